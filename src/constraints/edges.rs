@@ -1,0 +1,157 @@
+//! Edge-length constraints `g_k(x) = (|e_k|² − ℓ⁰_k²) / (2 ℓ⁰_k) = 0`.
+
+use crate::Vec2;
+use crate::ddg::Polyline;
+use crate::rod::RestShape;
+
+/// The active edge-length constraints of a rod (edges with at least one free vertex).
+#[derive(Clone, Debug)]
+pub struct EdgeLengths {
+    polyline: Polyline,
+    /// Edge index of each active constraint, increasing.
+    edges: Vec<usize>,
+    /// Rest length of each active constraint.
+    rest: Vec<f64>,
+}
+
+impl EdgeLengths {
+    /// The constraints of `rest`, leaving out edges whose two vertices are both in `fixed`.
+    pub fn new(rest: &RestShape, fixed: &[usize]) -> Self {
+        let polyline = rest.polyline;
+        let edges: Vec<usize> = (0..polyline.edge_count())
+            .filter(|&k| {
+                let (a, b) = polyline.edge_vertices(k);
+                !(fixed.contains(&a) && fixed.contains(&b))
+            })
+            .collect();
+        let rest = edges.iter().map(|&k| rest.edge_lengths[k]).collect();
+        Self {
+            polyline,
+            edges,
+            rest,
+        }
+    }
+
+    /// Number of active constraints.
+    pub fn len(&self) -> usize {
+        self.edges.len()
+    }
+
+    /// Whether there are no active constraints.
+    pub fn is_empty(&self) -> bool {
+        self.edges.is_empty()
+    }
+
+    /// Rest length `ℓ⁰` of constraint `j`.
+    pub fn rest_length(&self, j: usize) -> f64 {
+        self.rest[j]
+    }
+
+    /// The two vertices `(a, b)` of constraint `j` (its edge runs from `a` to `b`).
+    #[inline]
+    pub fn vertices(&self, j: usize) -> (usize, usize) {
+        self.polyline.edge_vertices(self.edges[j])
+    }
+
+    /// Whether constraints `j` and `j + 1` share a vertex (the last wraps to the first on a
+    /// ring whose edges are all active).
+    pub fn shares_vertex_with_next(&self, j: usize) -> bool {
+        let next = (j + 1) % self.len();
+        self.vertices(j).1 == self.vertices(next).0
+    }
+
+    /// `g_j(x)` (length).
+    #[inline]
+    pub fn residual(&self, j: usize, x: &[Vec2]) -> f64 {
+        let (a, b) = self.vertices(j);
+        let l0 = self.rest[j];
+        ((x[b] - x[a]).norm_squared() - l0 * l0) / (2.0 * l0)
+    }
+
+    /// `∂g_j/∂x_b = e / ℓ⁰` (dimensionless); the gradient with respect to `x_a` is its negative.
+    #[inline]
+    pub fn gradient(&self, j: usize, x: &[Vec2]) -> Vec2 {
+        let (a, b) = self.vertices(j);
+        (x[b] - x[a]) / self.rest[j]
+    }
+
+    /// Largest relative edge-length error `max_j |ℓ_j − ℓ⁰_j| / ℓ⁰_j` over active constraints.
+    pub fn max_relative_error(&self, x: &[Vec2]) -> f64 {
+        (0..self.len())
+            .map(|j| {
+                let (a, b) = self.vertices(j);
+                ((x[b] - x[a]).norm() - self.rest[j]).abs() / self.rest[j]
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// Projects `v` onto the velocity constraints `G(x) v = 0` in the metric of the
+    /// inverse masses `w` (`w_i = 0` for fixed vertices): `v ← v + W Gᵀ ν` with
+    /// `(G W Gᵀ) ν = −G v`. `G W Gᵀ` is (cyclic) tridiagonal, so this costs O(N).
+    /// `scratch` holds five vectors of length `len()`.
+    pub fn project_velocities(
+        &self,
+        x: &[Vec2],
+        w: &[f64],
+        v: &mut [Vec2],
+        scratch: &mut ProjectionScratch,
+    ) {
+        let m = self.len();
+        if m == 0 {
+            return;
+        }
+        scratch.resize(m);
+        let ProjectionScratch {
+            sub,
+            diag,
+            sup,
+            rhs,
+            work,
+        } = scratch;
+        let cyclic = self.polyline.is_closed() && m == self.polyline.edge_count();
+        for j in 0..m {
+            let (a, b) = self.vertices(j);
+            let g = self.gradient(j, x);
+            diag[j] = g.norm_squared() * (w[a] + w[b]);
+            rhs[j] = -g.dot(&(v[b] - v[a]));
+            sup[j] = 0.0;
+            sub[j] = 0.0;
+        }
+        for j in 0..m {
+            if (j + 1 < m || cyclic) && self.shares_vertex_with_next(j) {
+                let next = (j + 1) % m;
+                let shared = self.vertices(j).1;
+                // Row j: g_j couples to g_next through the shared vertex (+g_j · −g_next).
+                let c = -w[shared] * self.gradient(j, x).dot(&self.gradient(next, x));
+                sup[j] = c;
+                sub[next] = c;
+            }
+        }
+        super::solve_tridiagonal(sub, diag, sup, rhs, work, cyclic);
+        for j in 0..m {
+            let (a, b) = self.vertices(j);
+            let g = self.gradient(j, x) * rhs[j];
+            v[b] += g * w[b];
+            v[a] -= g * w[a];
+        }
+    }
+}
+
+/// Reusable storage for [`EdgeLengths::project_velocities`].
+#[derive(Clone, Debug, Default)]
+pub struct ProjectionScratch {
+    sub: Vec<f64>,
+    diag: Vec<f64>,
+    sup: Vec<f64>,
+    rhs: Vec<f64>,
+    work: Vec<f64>,
+}
+
+impl ProjectionScratch {
+    fn resize(&mut self, m: usize) {
+        for v in [&mut self.sub, &mut self.diag, &mut self.sup, &mut self.rhs] {
+            v.resize(m, 0.0);
+        }
+        self.work.resize(3 * m, 0.0);
+    }
+}

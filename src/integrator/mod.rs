@@ -1,0 +1,163 @@
+//! Time integration: a RATTLE scheme for inertial rods and an overdamped stepper for
+//! `ρ = 0`, sharing one implicit-midpoint Newton solve (see [`Integrator`]).
+
+mod kkt;
+mod step;
+
+pub use step::Integrator;
+
+use crate::Vec2;
+use crate::constraints::Boundary;
+use crate::ddg::CurveGeometry;
+use crate::forces::{Force, ForceKind, RodState, power};
+use crate::rod::Rod;
+
+/// Everything that is integrated: the rod, the forces acting on it, its boundary.
+#[derive(Debug)]
+pub struct Model {
+    /// The rod's state.
+    pub rod: Rod,
+    /// The force models (elastic, nonreciprocal, viscous, friction, pressure, …).
+    pub forces: Vec<Box<dyn Force>>,
+    /// End conditions of an open filament (ignored for rings).
+    pub boundary: Boundary,
+}
+
+/// The energy budget of a state: stored energies and the power flowing in and out.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EnergyBudget {
+    /// Kinetic energy `½ Σ m_i |v_i|²`.
+    pub kinetic: f64,
+    /// Sum of the conservative energies (bending, pressure, …).
+    pub potential: f64,
+    /// Power injected by active forces, `P = F_active · v`.
+    pub active_power: f64,
+    /// Power dissipated, `2R = −F_dissipative · v ≥ 0`.
+    pub dissipation: f64,
+}
+
+impl EnergyBudget {
+    /// Total stored energy `T + V`.
+    pub fn total(&self) -> f64 {
+        self.kinetic + self.potential
+    }
+}
+
+impl Model {
+    /// The geometry of the current configuration.
+    pub fn geometry(&self) -> CurveGeometry {
+        let mut g = CurveGeometry::new(self.rod.polyline());
+        g.update(&self.rod.positions, &self.rod.rest.voronoi);
+        g
+    }
+
+    /// Energies and powers at the current state.
+    pub fn energy_budget(&self) -> EnergyBudget {
+        let geometry = self.geometry();
+        let state = RodState {
+            rest: &self.rod.rest,
+            positions: &self.rod.positions,
+            velocities: &self.rod.velocities,
+            geometry: &geometry,
+        };
+        let mut budget = EnergyBudget {
+            kinetic: self.rod.kinetic_energy(),
+            ..Default::default()
+        };
+        let mut f = vec![Vec2::zeros(); self.rod.positions.len()];
+        for force in &self.forces {
+            match force.kind() {
+                ForceKind::Conservative => budget.potential += force.energy(&state).unwrap_or(0.0),
+                ForceKind::Active | ForceKind::Dissipative => {
+                    f.fill(Vec2::zeros());
+                    force.add_force(&state, &mut f);
+                    let p = power(&f, &self.rod.velocities);
+                    if force.kind() == ForceKind::Active {
+                        budget.active_power += p;
+                    } else {
+                        budget.dissipation -= p;
+                    }
+                }
+            }
+        }
+        budget
+    }
+
+    /// Sets a named parameter on every force that owns it; returns whether any did.
+    pub fn set_parameter(&mut self, name: &str, value: f64) -> bool {
+        let mut found = false;
+        for force in &mut self.forces {
+            found |= force.set_parameter(name, value);
+        }
+        found
+    }
+}
+
+/// Numerical parameters of the integrator.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IntegratorParams {
+    /// Relative tolerance of each step: on every edge length (`|ℓ − ℓ⁰|/ℓ⁰`) and on the
+    /// force balance (residual relative to the largest term). Default `1e−12`.
+    pub tolerance: f64,
+    /// Newton iterations allowed per step before giving up. Default 30.
+    pub max_iterations: usize,
+    /// The Newton matrix is refactorised when one iteration shrinks the residual by less
+    /// than this factor (a reused factorisation is otherwise kept across steps). Default 0.1.
+    pub refresh_contraction: f64,
+}
+
+impl Default for IntegratorParams {
+    fn default() -> Self {
+        Self {
+            tolerance: 1e-12,
+            max_iterations: 30,
+            refresh_contraction: 0.1,
+        }
+    }
+}
+
+/// Statistics of one step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepInfo {
+    /// Newton iterations (linear solves) taken.
+    pub iterations: usize,
+    /// Numeric factorisations of the Newton matrix performed.
+    pub factorizations: usize,
+    /// Largest relative edge-length error after the step.
+    pub edge_error: f64,
+    /// Relative force-balance residual after the step.
+    pub force_residual: f64,
+}
+
+/// Why a step failed. The rod is left at the start of the failed step.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum StepError {
+    /// The Newton iteration did not reach the tolerance.
+    #[error(
+        "the implicit step did not converge in {iterations} Newton iterations \
+         (edge-length error {edge_error:.3e}, force residual {force_residual:.3e}); try a smaller dt"
+    )]
+    NotConverged {
+        /// Iterations taken.
+        iterations: usize,
+        /// Relative edge-length error reached.
+        edge_error: f64,
+        /// Relative force residual reached.
+        force_residual: f64,
+    },
+    /// A non-finite number appeared (the state blew up).
+    #[error("non-finite {quantity} (the state blew up; try a smaller dt)")]
+    NonFinite {
+        /// What was non-finite.
+        quantity: &'static str,
+    },
+    /// The Newton matrix could not be factorised.
+    #[error("the Newton matrix is singular: {detail}")]
+    SingularMatrix {
+        /// Solver message.
+        detail: String,
+    },
+    /// The model cannot be integrated as set up.
+    #[error("{0}")]
+    IllPosed(String),
+}

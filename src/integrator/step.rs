@@ -1,0 +1,694 @@
+//! One time step: RATTLE with midpoint-evaluated forces (inertial rods, `ρ > 0`) and the
+//! overdamped midpoint stepper (`ρ = 0`), sharing one Newton solve.
+//!
+//! With `h` the time step, `V` the velocity over the step (so `x_{n+1} = x_n + h V`),
+//! `x_* = x_n + (h/2) V` the midpoint and `F(x, v)` the sum of all forces, a step is:
+//!
+//! 1. **Predict** `V` (inertial: `2 v_n − V_{n−1}`; overdamped: `V_{n−1}`) and reuse the
+//!    last multipliers.
+//! 2. **Solve** for `V`, the edge multipliers `λ` (and, overdamped without friction, the
+//!    rigid-motion multipliers `μ`) by Newton's method:
+//!    * `R_v = M (V − v_n) − (h/2) F(x_*, V) − G(x_a)ᵀ λ − Pᵀ μ = 0`,
+//!    * `R_g = g(x_n + h V) / h = 0` (every edge length to the tolerance),
+//!    * `R_p = P V = 0`,
+//!
+//!    where the multiplier acts at `x_a = x_n` (inertial, RATTLE) or `x_a = x_*`
+//!    (overdamped). The Newton matrix `[[M − (h²/4) ∂F/∂x − (h/2) ∂F/∂v, −G(x_a)ᵀ],
+//!    [G(x_{n+1}), 0]]` is sparse and banded; its LU factorisation is reused across
+//!    iterations and steps and refreshed only when convergence slows, so the iteration
+//!    always converges to the exact residual, not to the lagged matrix.
+//! 3. **Move**: `x_{n+1} = x_n + h V`.
+//! 4. **Velocity** (inertial): `v_{n+1} = V + (h/2) M⁻¹ F(x_*, V) + M⁻¹ G(x_{n+1})ᵀ ν` with
+//!    `ν` such that `G(x_{n+1}) v_{n+1} = 0` exactly (an O(N) tridiagonal solve).
+//!    Overdamped: `v_{n+1} = V`.
+//!
+//! With `η = β = ζ = 0` this is a constrained variational integrator (RATTLE with the
+//! midpoint quadrature of the potential): symplectic, time-reversible and second order,
+//! with bounded energy error. The midpoint quadrature, rather than Störmer–Verlet's
+//! trapezoid, is what makes the scheme stiffly stable: with the trapezoid, elastic
+//! forces at the step ends and viscosity at the midpoint, the overdamped high modes grow
+//! by `e^{+hA/η}` per step instead of decaying. Dissipative and active forces enter as
+//! generalized forces at the midpoint (discrete Lagrange–d'Alembert), split equally
+//! between the two half steps. Since every internal force is force- and torque-free
+//! about the configuration it is evaluated at, the scheme conserves linear and angular
+//! momentum exactly when `β = 0`.
+
+use super::kkt::KktSolver;
+use super::{IntegratorParams, Model, StepError, StepInfo};
+use crate::constraints::{EdgeLengths, ProjectionScratch};
+use crate::ddg::{CurveGeometry, Polyline, perp};
+use crate::forces::{JacobianBlocks, JacobianScale, RodState};
+use crate::{Mat2, Vec2};
+
+/// Number of past midpoint velocities the predictor extrapolates from.
+const PREDICTOR_HISTORY: usize = 3;
+
+/// The two integration schemes; they differ only where the multipliers act and in the
+/// velocity update.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Scheme {
+    /// `ρ > 0`: RATTLE, multipliers at `x_n`, exact velocity projection at `x_{n+1}`.
+    Inertial,
+    /// `ρ = 0`: multipliers at the midpoint, no velocity state.
+    Overdamped,
+}
+
+/// The integrator of a [`Model`]: parameters, and the reusable workspace of its steps.
+#[derive(Debug)]
+pub struct Integrator {
+    params: IntegratorParams,
+    scheme: Scheme,
+    constraints: EdgeLengths,
+    fixed: Vec<bool>,
+    inverse_mass: Vec<f64>,
+    /// Rigid motions pinned in the overdamped limit without friction (gauge modes).
+    gauge: Vec<Vec<Vec2>>,
+    gauge_kind: Gauge,
+    ws: Workspace,
+    kkt: KktSolver,
+    /// Time step the current factorisation was built for.
+    factorized_dt: f64,
+    /// `V` of the last steps (most recent first, at most [`PREDICTOR_HISTORY`]), for the
+    /// predictor; cleared when the time step changes.
+    history: Vec<Vec<Vec2>>,
+    /// Whether the current Newton solve started from a factorisation of an earlier step.
+    started_stale: bool,
+}
+
+/// Which rigid motions the overdamped stepper pins.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Gauge {
+    /// None (friction, inertia or the boundary fixes rigid motions).
+    None,
+    /// Translations and rotation about the centre of mass.
+    Rigid,
+    /// Rotation about the one fixed vertex.
+    RotationAbout(usize),
+}
+
+#[derive(Debug)]
+struct Workspace {
+    x0: Vec<Vec2>,
+    v0: Vec<Vec2>,
+    big_v: Vec<Vec2>,
+    lambda: Vec<f64>,
+    mu: Vec<f64>,
+    x_mid: Vec<Vec2>,
+    x_end: Vec<Vec2>,
+    geometry: CurveGeometry,
+    force: Vec<Vec2>,
+    residual: Vec<f64>,
+    frames: Vec<Mat2>,
+    blocks: JacobianBlocks,
+    projection: ProjectionScratch,
+}
+
+/// Size of the residual of one Newton iterate.
+#[derive(Clone, Copy, Debug)]
+struct Residual {
+    /// Largest relative edge error at `x_{n+1}`.
+    edge: f64,
+    /// Force-balance residual relative to its largest term.
+    force: f64,
+}
+
+impl Integrator {
+    /// An integrator for `model` (its topology, boundary and density fix the scheme).
+    pub fn new(model: &Model, params: IntegratorParams) -> Result<Self, StepError> {
+        let rod = &model.rod;
+        let n = rod.positions.len();
+        let polyline = rod.polyline();
+        let fixed_list = model.boundary.fixed_vertices(polyline);
+        let mut fixed = vec![false; n];
+        for &i in &fixed_list {
+            fixed[i] = true;
+        }
+        let constraints = EdgeLengths::new(&rod.rest, &fixed_list);
+        let scheme = if rod.density > 0.0 {
+            Scheme::Inertial
+        } else {
+            Scheme::Overdamped
+        };
+        if !(rod.density >= 0.0 && rod.density.is_finite()) {
+            return Err(StepError::IllPosed(format!(
+                "density must be ≥ 0, got {}",
+                rod.density
+            )));
+        }
+        let inverse_mass = (0..n)
+            .map(|i| {
+                if fixed[i] || scheme == Scheme::Overdamped {
+                    0.0
+                } else {
+                    1.0 / rod.mass(i)
+                }
+            })
+            .collect();
+        let damped = model.forces.iter().any(|f| f.damps_rigid_motion());
+        let gauge_kind = match (scheme, damped, fixed_list.as_slice()) {
+            (Scheme::Overdamped, false, []) => Gauge::Rigid,
+            (Scheme::Overdamped, false, [one]) => Gauge::RotationAbout(*one),
+            _ => Gauge::None,
+        };
+        let gauge_count = match gauge_kind {
+            Gauge::None => 0,
+            Gauge::Rigid => 3,
+            Gauge::RotationAbout(_) => 1,
+        };
+        let m = constraints.len();
+        let ws = Workspace {
+            x0: vec![Vec2::zeros(); n],
+            v0: vec![Vec2::zeros(); n],
+            big_v: vec![Vec2::zeros(); n],
+            lambda: vec![0.0; m],
+            mu: vec![0.0; gauge_count],
+            x_mid: vec![Vec2::zeros(); n],
+            x_end: vec![Vec2::zeros(); n],
+            geometry: CurveGeometry::new(polyline),
+            force: vec![Vec2::zeros(); n],
+            residual: vec![0.0; 2 * n + m + gauge_count],
+            frames: vec![Mat2::identity(); n],
+            blocks: JacobianBlocks::default(),
+            projection: ProjectionScratch::default(),
+        };
+        Ok(Self {
+            params,
+            scheme,
+            constraints,
+            fixed,
+            inverse_mass,
+            gauge: vec![vec![Vec2::zeros(); n]; gauge_count],
+            gauge_kind,
+            ws,
+            kkt: KktSolver::default(),
+            factorized_dt: f64::NAN,
+            history: Vec::with_capacity(PREDICTOR_HISTORY),
+            started_stale: false,
+        })
+    }
+
+    /// The integrator's parameters.
+    pub fn params(&self) -> IntegratorParams {
+        self.params
+    }
+
+    /// Forgets the reused factorisation (call after changing a model parameter; the
+    /// Newton iteration would also notice by itself, at the cost of iterations).
+    pub fn invalidate(&mut self) {
+        self.kkt.invalidate();
+    }
+
+    /// Advances `model` by one step of size `dt`. On error the rod is left unchanged.
+    pub fn step(&mut self, model: &mut Model, dt: f64) -> Result<StepInfo, StepError> {
+        if !(dt > 0.0 && dt.is_finite()) {
+            return Err(StepError::IllPosed(format!(
+                "time step must be > 0, got {dt}"
+            )));
+        }
+        if dt != self.factorized_dt {
+            self.kkt.invalidate();
+            self.history.clear();
+            self.factorized_dt = dt;
+        }
+        self.begin_step(model);
+        let mut info = match self.newton(model, dt) {
+            Ok(info) => info,
+            Err(StepError::NotConverged { .. }) if self.started_stale => {
+                // A lagged factorisation can fail where a fresh one converges: retry once.
+                self.kkt.invalidate();
+                self.begin_step(model);
+                self.newton(model, dt)?
+            }
+            Err(e) => return Err(e),
+        };
+        self.finish_step(model, dt);
+        info.edge_error = self.constraints.max_relative_error(&model.rod.positions);
+        Ok(info)
+    }
+}
+
+impl Integrator {
+    /// Step 1: copies the start state, predicts `V`, updates the gauge modes.
+    fn begin_step(&mut self, model: &Model) {
+        let rod = &model.rod;
+        let ws = &mut self.ws;
+        ws.x0.copy_from_slice(&rod.positions);
+        ws.v0.copy_from_slice(&rod.velocities);
+        // Polynomial extrapolation of V through the last midpoint velocities. (Not
+        // through v_n: for stiff, overdamped modes the midpoint rule makes the end-point
+        // velocity ring, v_{n+1} + v_n ≈ 2V, while V itself stays smooth.)
+        let h = &self.history;
+        for i in 0..ws.big_v.len() {
+            ws.big_v[i] = match h.len() {
+                0 => ws.v0[i],
+                1 => h[0][i],
+                2 => 2.0 * h[0][i] - h[1][i],
+                _ => 3.0 * (h[0][i] - h[1][i]) + h[2][i],
+            };
+        }
+        for (v, &fixed) in ws.big_v.iter_mut().zip(&self.fixed) {
+            if fixed {
+                *v = Vec2::zeros();
+            }
+        }
+        ws.mu.fill(0.0);
+        self.update_gauge(model);
+    }
+
+    /// The rigid-motion generators pinned by the overdamped stepper, at `x_n`, weighted
+    /// by the Voronoi lengths (so `P V = 0` means zero mean velocity / angular velocity).
+    fn update_gauge(&mut self, model: &Model) {
+        let voronoi = &model.rod.rest.voronoi;
+        let x = &self.ws.x0;
+        let rotation_centre = match self.gauge_kind {
+            Gauge::None => return,
+            Gauge::Rigid => {
+                let c = crate::ddg::centroid(x, voronoi);
+                for (i, &l) in voronoi.iter().enumerate() {
+                    self.gauge[0][i] = Vec2::new(l, 0.0);
+                    self.gauge[1][i] = Vec2::new(0.0, l);
+                }
+                c
+            }
+            Gauge::RotationAbout(pivot) => x[pivot],
+        };
+        let rotation = self.gauge.last_mut().expect("a rotation mode");
+        for (i, &l) in voronoi.iter().enumerate() {
+            rotation[i] = if self.fixed[i] {
+                Vec2::zeros()
+            } else {
+                perp(x[i] - rotation_centre) * l
+            };
+        }
+    }
+
+    /// Step 2: the Newton iteration on `(V, λ, μ)`.
+    ///
+    /// Converged when every edge length is within the tolerance and the last correction
+    /// moved the end positions by less than the tolerance times the shortest edge. (A
+    /// test on the force residual alone cannot be scaled honestly: for a nearly relaxed
+    /// rod the forces are tiny while the round-off of the constraint rows, `ε |x| / h`,
+    /// is not.)
+    fn newton(&mut self, model: &Model, h: f64) -> Result<StepInfo, StepError> {
+        let tol = self.params.tolerance;
+        let shortest_edge = model
+            .rod
+            .rest
+            .edge_lengths
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        self.started_stale = self.kkt.is_factorized();
+        let mut refresh = !self.kkt.is_factorized();
+        let (mut iterations, mut factorizations) = (0, 0);
+        let (mut last, mut before_last) = (f64::INFINITY, f64::INFINITY);
+        let mut first = f64::NAN;
+        loop {
+            let residual = self.evaluate(model, h)?;
+            if iterations > 0 && residual.edge <= tol && last <= tol {
+                self.remove_residual_torque(model, h);
+                return Ok(StepInfo {
+                    iterations,
+                    factorizations,
+                    edge_error: residual.edge,
+                    force_residual: residual.force,
+                });
+            }
+            let diverging = !first.is_nan() && last > 1e8 * first.max(1.0);
+            if iterations >= self.params.max_iterations || diverging {
+                return Err(StepError::NotConverged {
+                    iterations,
+                    edge_error: residual.edge,
+                    force_residual: residual.force,
+                });
+            }
+            if last > self.params.refresh_contraction * before_last {
+                refresh = true;
+            }
+            if refresh {
+                self.assemble(model, h);
+                self.kkt.factorize()?;
+                factorizations += 1;
+                refresh = false;
+            }
+            let r = &mut self.ws.residual;
+            for x in r.iter_mut() {
+                *x = -*x;
+            }
+            // The matrix lives in co-rotating vertex frames (see `update_frames`).
+            update_frames(
+                model.rod.polyline(),
+                &self.ws.geometry.edges,
+                &mut self.ws.frames,
+            );
+            rotate_vertices(r, &self.ws.frames, true);
+            self.kkt.solve_in_place(r);
+            rotate_vertices(r, &self.ws.frames, false);
+            let n = model.rod.positions.len();
+            let moved = r[..2 * n].iter().fold(0.0, |acc: f64, d| acc.max(d.abs())) * h;
+            self.apply_correction();
+            before_last = last;
+            last = moved / shortest_edge;
+            if first.is_nan() {
+                first = last;
+            }
+            iterations += 1;
+        }
+    }
+
+    /// Step 2b (inertial, no fixed vertices): removes the torque of the Newton residual.
+    ///
+    /// A step changes the angular momentum by exactly `Σ_i x_{n,i} × R_{v,i}` beyond the
+    /// physical torque impulse, because every force is torque-free about the configuration
+    /// it acts at. Adding the rigid rotation `δω J (x_n − c)` to `V`, with
+    /// `δω = −Σ x_n × R_v / Σ m |x_n − c|²`, cancels that term, so angular momentum is
+    /// conserved to round-off whatever the tolerance. The change is of the size of the
+    /// residual (within tolerance); it moves no mass centre and keeps the edge lengths.
+    fn remove_residual_torque(&mut self, model: &Model, h: f64) {
+        if self.scheme != Scheme::Inertial || self.fixed.iter().any(|&f| f) {
+            return;
+        }
+        let rod = &model.rod;
+        let ws = &mut self.ws;
+        let c = crate::ddg::centroid(&ws.x0, &rod.rest.voronoi);
+        let (mut torque, mut inertia) = (0.0, 0.0);
+        for (i, x) in ws.x0.iter().enumerate() {
+            let r = Vec2::new(ws.residual[2 * i], ws.residual[2 * i + 1]);
+            torque += crate::ddg::cross(*x, r);
+            inertia += rod.mass(i) * (x - c).norm_squared();
+        }
+        let spin = -torque / inertia;
+        for i in 0..ws.big_v.len() {
+            ws.big_v[i] += perp(ws.x0[i] - c) * spin;
+            ws.x_end[i] = ws.x0[i] + ws.big_v[i] * h;
+        }
+    }
+
+    /// Adds the Newton correction held in the residual buffer to `(V, λ, μ)`.
+    fn apply_correction(&mut self) {
+        let ws = &mut self.ws;
+        let n = ws.big_v.len();
+        let m = ws.lambda.len();
+        let delta = &ws.residual;
+        if !delta.iter().all(|d| d.is_finite()) {
+            // Leave the iterate alone; evaluate() will report the failure.
+            ws.big_v[0].x = f64::NAN;
+            return;
+        }
+        for (i, v) in ws.big_v.iter_mut().enumerate() {
+            *v += Vec2::new(delta[2 * i], delta[2 * i + 1]);
+        }
+        for (l, d) in ws.lambda.iter_mut().zip(&delta[2 * n..2 * n + m]) {
+            *l += d;
+        }
+        for (mu, d) in ws.mu.iter_mut().zip(&delta[2 * n + m..]) {
+            *mu += d;
+        }
+    }
+
+    /// Evaluates the residual `(R_v, R_g, R_p)` of the current iterate into the residual
+    /// buffer, leaving the midpoint geometry and force `F(x_*, V)` in the workspace.
+    fn evaluate(&mut self, model: &Model, h: f64) -> Result<Residual, StepError> {
+        let rod = &model.rod;
+        let n = rod.positions.len();
+        let m = self.constraints.len();
+        {
+            let ws = &mut self.ws;
+            for i in 0..n {
+                ws.x_mid[i] = ws.x0[i] + ws.big_v[i] * (0.5 * h);
+                ws.x_end[i] = ws.x0[i] + ws.big_v[i] * h;
+            }
+            ws.geometry.update(&ws.x_mid, &rod.rest.voronoi);
+            ws.force.fill(Vec2::zeros());
+            let state = RodState {
+                rest: &rod.rest,
+                positions: &ws.x_mid,
+                velocities: &ws.big_v,
+                geometry: &ws.geometry,
+            };
+            for f in &model.forces {
+                f.add_force(&state, &mut ws.force);
+            }
+        }
+        // R_v = M (V − v_n) − (h/2) F − G(x_a)ᵀ λ − Pᵀ μ, zero on fixed vertices.
+        let mut scale: f64 = 0.0;
+        let ws = &mut self.ws;
+        let anchor = match self.scheme {
+            Scheme::Inertial => &ws.x0,
+            Scheme::Overdamped => &ws.x_mid,
+        };
+        let r = &mut ws.residual;
+        for i in 0..n {
+            let inertia = (ws.big_v[i] - ws.v0[i]) * rod.mass(i);
+            let drive = ws.force[i] * (0.5 * h);
+            if !self.fixed[i] {
+                scale = scale.max(inertia.amax()).max(drive.amax());
+            }
+            set_vertex(r, i, inertia - drive);
+        }
+        for j in 0..m {
+            let (a, b) = self.constraints.vertices(j);
+            let pull = self.constraints.gradient(j, anchor) * ws.lambda[j];
+            scale = scale.max(pull.amax());
+            add_vertex(r, b, -pull);
+            add_vertex(r, a, pull);
+        }
+        for (mode, mu) in self.gauge.iter().zip(&ws.mu) {
+            for (i, p) in mode.iter().enumerate() {
+                add_vertex(r, i, -p * *mu);
+            }
+        }
+        for (i, &fixed) in self.fixed.iter().enumerate() {
+            if fixed {
+                set_vertex(r, i, Vec2::zeros());
+            }
+        }
+        let force_norm = r[..2 * n].iter().fold(0.0, |acc: f64, x| acc.max(x.abs()));
+        let mut force = if force_norm == 0.0 {
+            0.0
+        } else {
+            force_norm / scale
+        };
+        // R_g = g(x_{n+1}) / h.
+        let mut edge: f64 = 0.0;
+        for j in 0..m {
+            let g = self.constraints.residual(j, &self.ws.x_end);
+            self.ws.residual[2 * n + j] = g / h;
+            edge = edge.max(g.abs() / self.constraints.rest_length(j));
+        }
+        // R_p = P V.
+        for (k, mode) in self.gauge.iter().enumerate() {
+            let (p, size) = mode
+                .iter()
+                .zip(&self.ws.big_v)
+                .fold((0.0, 0.0), |(p, s), (m, v)| {
+                    (p + m.dot(v), s + m.norm() * v.norm())
+                });
+            self.ws.residual[2 * n + m + k] = p;
+            if p != 0.0 {
+                force = force.max(p.abs() / size);
+            }
+        }
+        if !(force.is_finite() && edge.is_finite()) {
+            return Err(StepError::NonFinite { quantity: "state" });
+        }
+        Ok(Residual { edge, force })
+    }
+}
+
+impl Integrator {
+    /// Assembles the Newton matrix at the current iterate (after `evaluate`).
+    fn assemble(&mut self, model: &Model, h: f64) {
+        let rod = &model.rod;
+        let n = rod.positions.len();
+        let m = self.constraints.len();
+        update_frames(rod.polyline(), &self.ws.geometry.edges, &mut self.ws.frames);
+        let ws = &mut self.ws;
+        self.kkt.begin(2 * n + m + self.gauge.len());
+        let mut kkt = FramedAssembly {
+            kkt: &mut self.kkt,
+            frames: &ws.frames,
+        };
+        ws.blocks.clear();
+        let state = RodState {
+            rest: &rod.rest,
+            positions: &ws.x_mid,
+            velocities: &ws.big_v,
+            geometry: &ws.geometry,
+        };
+        // ∂R_v/∂V = M − (h/2) [(h/2) ∂F/∂x + ∂F/∂v] − …
+        let scale = JacobianScale {
+            position: -0.25 * h * h,
+            velocity: -0.5 * h,
+        };
+        for f in &model.forces {
+            f.add_jacobian(&state, scale, &mut ws.blocks);
+        }
+        let fixed = &self.fixed;
+        if self.scheme == Scheme::Inertial {
+            for i in (0..n).filter(|&i| !fixed[i]) {
+                kkt.block(i, i, Mat2::identity() * rod.mass(i));
+            }
+        }
+        for &(a, b, block) in ws.blocks.entries.iter().filter(|(a, _, _)| !fixed[*a]) {
+            kkt.block(a, b, block);
+        }
+        let anchor = anchor(self.scheme, ws);
+        for j in 0..m {
+            let (a, b) = self.constraints.vertices(j);
+            let col = 2 * n + j;
+            if self.scheme == Scheme::Overdamped {
+                // −∂(G(x_*)ᵀ λ)/∂V = −(h/2) λ_j ∇²g_j, ∇²g_j = (1/ℓ⁰) [[I, −I], [−I, I]].
+                let c = 0.5 * h * ws.lambda[j] / self.constraints.rest_length(j);
+                for (row, other) in [(a, b), (b, a)] {
+                    if !fixed[row] {
+                        kkt.block(row, row, Mat2::identity() * -c);
+                        kkt.block(row, other, Mat2::identity() * c);
+                    }
+                }
+            }
+            let ga = self.constraints.gradient(j, anchor);
+            let ge = self.constraints.gradient(j, &ws.x_end);
+            for (vertex, sign) in [(b, 1.0), (a, -1.0)] {
+                if !fixed[vertex] {
+                    kkt.column(vertex, col, ga * -sign);
+                }
+                kkt.row(col, vertex, ge * sign);
+            }
+        }
+        for (k, mode) in self.gauge.iter().enumerate() {
+            let col = 2 * n + m + k;
+            for (i, p) in mode.iter().enumerate().filter(|(i, _)| !fixed[*i]) {
+                kkt.column(i, col, -p);
+                kkt.row(col, i, *p);
+            }
+        }
+        for i in (0..n).filter(|&i| fixed[i]) {
+            kkt.block(i, i, Mat2::identity());
+        }
+    }
+
+    /// Steps 3 and 4: moves the rod and sets its new velocities.
+    fn finish_step(&mut self, model: &mut Model, h: f64) {
+        let ws = &mut self.ws;
+        let rod = &mut model.rod;
+        match self.scheme {
+            Scheme::Inertial => {
+                for i in 0..ws.v0.len() {
+                    ws.v0[i] = if self.fixed[i] {
+                        Vec2::zeros()
+                    } else {
+                        ws.big_v[i] + ws.force[i] * (0.5 * h * self.inverse_mass[i])
+                    };
+                }
+                self.constraints.project_velocities(
+                    &ws.x_end,
+                    &self.inverse_mass,
+                    &mut ws.v0,
+                    &mut ws.projection,
+                );
+                rod.velocities.copy_from_slice(&ws.v0);
+            }
+            Scheme::Overdamped => rod.velocities.copy_from_slice(&ws.big_v),
+        }
+        rod.positions.copy_from_slice(&ws.x_end);
+        rod.time += h;
+        let oldest = if self.history.len() == PREDICTOR_HISTORY {
+            self.history.pop()
+        } else {
+            None
+        };
+        let mut latest = oldest.unwrap_or_default();
+        latest.clear();
+        latest.extend_from_slice(&ws.big_v);
+        self.history.insert(0, latest);
+    }
+}
+
+/// Positions at which the edge multipliers act: `x_n` (RATTLE) or the midpoint (overdamped).
+fn anchor(scheme: Scheme, ws: &Workspace) -> &[Vec2] {
+    match scheme {
+        Scheme::Inertial => &ws.x0,
+        Scheme::Overdamped => &ws.x_mid,
+    }
+}
+
+/// Per-vertex frames `R_i = [t_i, J t_i]` with `t_i` the unit bisector of the edges at
+/// vertex `i`.
+///
+/// The Newton matrix is factorised in these frames, `J_loc = Dᵀ J D` with `D` the
+/// block-diagonal frame rotations, and applied with the frames of the current iterate.
+/// Every force and constraint is rotation-equivariant, so `J_loc` is unchanged by rigid
+/// motions and barely changed by local rotations of the filament: a factorisation stays
+/// a good approximate inverse while the rod translates, spins or carries travelling
+/// waves, and is refreshed far less often than a matrix kept in the lab frame.
+fn update_frames(polyline: Polyline, edges: &[Vec2], frames: &mut [Mat2]) {
+    for (i, frame) in frames.iter_mut().enumerate() {
+        let before = polyline.edge_before(i).map(|k| edges[k]);
+        let after = polyline.edge_after(i).map(|k| edges[k]);
+        let mut t = before.unwrap_or_default() + after.unwrap_or_default();
+        if t.norm_squared() <= f64::MIN_POSITIVE {
+            t = after.or(before).unwrap_or_else(Vec2::x);
+        }
+        let t = t.normalize();
+        *frame = Mat2::new(t.x, -t.y, t.y, t.x);
+    }
+}
+
+/// Rotates the vertex components of a DOF vector into (`into = true`, `Rᵀ r`) or out of
+/// (`R r`) the vertex frames; multiplier components are scalars and stay.
+fn rotate_vertices(r: &mut [f64], frames: &[Mat2], into: bool) {
+    for (i, frame) in frames.iter().enumerate() {
+        let v = Vec2::new(r[2 * i], r[2 * i + 1]);
+        let w = if into {
+            frame.transpose() * v
+        } else {
+            frame * v
+        };
+        set_vertex(r, i, w);
+    }
+}
+
+/// Pushes Newton-matrix entries transformed into the vertex frames (`Dᵀ J D`).
+struct FramedAssembly<'a> {
+    kkt: &'a mut KktSolver,
+    frames: &'a [Mat2],
+}
+
+impl FramedAssembly<'_> {
+    /// A 2×2 block coupling vertex rows `a` to vertex columns `b`: `R_aᵀ B R_b`.
+    fn block(&mut self, a: usize, b: usize, block: Mat2) {
+        let local = self.frames[a].transpose() * block * self.frames[b];
+        for (r, c) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+            self.kkt.push(2 * a + r, 2 * b + c, local[(r, c)]);
+        }
+    }
+
+    /// A column `v` of vertex rows `a` in a multiplier column: `R_aᵀ v`.
+    fn column(&mut self, a: usize, col: usize, v: Vec2) {
+        let local = self.frames[a].transpose() * v;
+        self.kkt.push(2 * a, col, local.x);
+        self.kkt.push(2 * a + 1, col, local.y);
+    }
+
+    /// A row `w` of a multiplier row over vertex columns `b`: `(R_bᵀ w)ᵀ`.
+    fn row(&mut self, row: usize, b: usize, w: Vec2) {
+        let local = self.frames[b].transpose() * w;
+        self.kkt.push(row, 2 * b, local.x);
+        self.kkt.push(row, 2 * b + 1, local.y);
+    }
+}
+
+/// Writes vertex `i`'s two components into a DOF vector.
+#[inline]
+fn set_vertex(r: &mut [f64], i: usize, v: Vec2) {
+    r[2 * i] = v.x;
+    r[2 * i + 1] = v.y;
+}
+
+/// Adds to vertex `i`'s two components of a DOF vector.
+#[inline]
+fn add_vertex(r: &mut [f64], i: usize, v: Vec2) {
+    r[2 * i] += v.x;
+    r[2 * i + 1] += v.y;
+}

@@ -1,0 +1,122 @@
+//! The rod: its reference (rest) shape, mass density, and dynamic state.
+
+use crate::Vec2;
+use crate::ddg::{self, Polyline, cross};
+
+/// The reference configuration: constrained edge lengths and the Voronoi lengths built
+/// from them. Fixed for the whole run (edges are inextensible).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RestShape {
+    /// Topology of the polyline.
+    pub polyline: Polyline,
+    /// Rest edge lengths `ℓ⁰_k` (length).
+    pub edge_lengths: Vec<f64>,
+    /// Rest Voronoi lengths `ℓ̄_i = (ℓ⁰_{i−1} + ℓ⁰_i)/2` (length).
+    pub voronoi: Vec<f64>,
+}
+
+impl RestShape {
+    /// The rest shape whose edge lengths are those of `points`.
+    pub fn from_points(polyline: Polyline, points: &[Vec2]) -> Self {
+        let edge_lengths = ddg::edge_lengths(polyline, points);
+        let voronoi = ddg::voronoi_lengths(polyline, &edge_lengths);
+        Self {
+            polyline,
+            edge_lengths,
+            voronoi,
+        }
+    }
+
+    /// Total rest length `L = Σ ℓ⁰_k`.
+    pub fn length(&self) -> f64 {
+        self.edge_lengths.iter().sum()
+    }
+}
+
+/// A planar inextensible rod: rest shape, line density, positions, velocities, time.
+///
+/// Masses are lumped at vertices, `m_i = ρ ℓ̄_i`; `ρ = 0` is the overdamped limit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Rod {
+    /// The reference configuration.
+    pub rest: RestShape,
+    /// Line density `ρ` (mass/length); 0 for the overdamped limit. Default 1.
+    pub density: f64,
+    /// Vertex positions `x_i` (length).
+    pub positions: Vec<Vec2>,
+    /// Vertex velocities `v_i` (length/time); for `ρ = 0` the velocity of the last step.
+    pub velocities: Vec<Vec2>,
+    /// Current time (time units).
+    pub time: f64,
+}
+
+impl Rod {
+    /// A rod at rest in the configuration `points`, which also defines its rest lengths.
+    pub fn at_rest(polyline: Polyline, points: Vec<Vec2>, density: f64) -> Self {
+        let rest = RestShape::from_points(polyline, &points);
+        let velocities = vec![Vec2::zeros(); points.len()];
+        Self {
+            rest,
+            density,
+            positions: points,
+            velocities,
+            time: 0.0,
+        }
+    }
+
+    /// Topology of the rod.
+    pub fn polyline(&self) -> Polyline {
+        self.rest.polyline
+    }
+
+    /// Lumped vertex mass `m_i = ρ ℓ̄_i`.
+    #[inline]
+    pub fn mass(&self, i: usize) -> f64 {
+        self.density * self.rest.voronoi[i]
+    }
+
+    /// Linear momentum `P = Σ m_i v_i`.
+    pub fn momentum(&self) -> Vec2 {
+        (0..self.positions.len())
+            .map(|i| self.velocities[i] * self.mass(i))
+            .sum()
+    }
+
+    /// Angular momentum about the origin `L = Σ m_i x_i × v_i`.
+    pub fn angular_momentum(&self) -> f64 {
+        (0..self.positions.len())
+            .map(|i| self.mass(i) * cross(self.positions[i], self.velocities[i]))
+            .sum()
+    }
+
+    /// Kinetic energy `T = ½ Σ m_i |v_i|²`.
+    pub fn kinetic_energy(&self) -> f64 {
+        (0..self.positions.len())
+            .map(|i| 0.5 * self.mass(i) * self.velocities[i].norm_squared())
+            .sum()
+    }
+
+    /// Centre of mass (the Voronoi-weighted centroid).
+    pub fn centroid(&self) -> Vec2 {
+        ddg::centroid(&self.positions, &self.rest.voronoi)
+    }
+
+    /// Current total length `Σ ℓ_k`.
+    pub fn length(&self) -> f64 {
+        ddg::total_length(self.polyline(), &self.positions)
+    }
+
+    /// Largest relative edge-length error `max_k |ℓ_k − ℓ⁰_k| / ℓ⁰_k`.
+    pub fn max_edge_error(&self) -> f64 {
+        ddg::edge_lengths(self.polyline(), &self.positions)
+            .iter()
+            .zip(&self.rest.edge_lengths)
+            .map(|(l, l0)| (l - l0).abs() / l0)
+            .fold(0.0, f64::max)
+    }
+
+    /// Curvature at every vertex, measured with the rest Voronoi lengths.
+    pub fn curvatures(&self) -> Vec<f64> {
+        ddg::curvatures(self.polyline(), &self.positions, &self.rest.voronoi)
+    }
+}

@@ -1,0 +1,148 @@
+//! Initial shapes: perturbed rings and lines with exactly equal edges.
+//!
+//! A perturbed curve is sampled by walking equal chords along it, so every edge has
+//! the same length and the unperturbed regular polygon (or straight line) is the exact
+//! relaxed state of the discrete rod. For a ring the common chord is found by shooting:
+//! it is the chord for which `N` steps close the curve.
+
+use crate::Vec2;
+
+/// One Fourier component of an initial perturbation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Perturbation {
+    /// Mode number `m` (ring: `cos(mθ + phase)`; line: `sin(mπx/L + phase)`).
+    pub mode: u32,
+    /// Amplitude: relative radial displacement for a ring (dimensionless), transverse
+    /// displacement for a line (length).
+    pub amplitude: f64,
+    /// Phase (radians).
+    pub phase: f64,
+}
+
+/// Points of a ring `x(θ) = r (1 + u(θ)) (cos θ, sin θ)`, `u = Σ a cos(mθ + phase)`,
+/// counter-clockwise, vertex 0 at `θ = 0`, all edges equal.
+pub fn ring(radius: f64, vertices: usize, perturbations: &[Perturbation]) -> Vec<Vec2> {
+    let curve = |theta: f64| {
+        let (mut u, mut du) = (0.0, 0.0);
+        for p in perturbations {
+            let m = f64::from(p.mode);
+            u += p.amplitude * (m * theta + p.phase).cos();
+            du -= p.amplitude * m * (m * theta + p.phase).sin();
+        }
+        let (s, c) = theta.sin_cos();
+        let rho = radius * (1.0 + u);
+        let point = Vec2::new(rho * c, rho * s);
+        let tangent = Vec2::new(radius * du * c - rho * s, radius * du * s + rho * c);
+        (point, tangent)
+    };
+    let full = std::f64::consts::TAU;
+    // Parameter reached after `vertices` equal chords of length `chord`.
+    let end_of_walk = |chord: f64| walk(&curve, 0.0, chord, vertices).1;
+    let mut lo = 0.0;
+    let mut hi = polygon_length(&curve, full, 16 * vertices) / vertices as f64;
+    while end_of_walk(hi) < full {
+        hi *= 1.01;
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if end_of_walk(mid) < full {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    walk(&curve, 0.0, 0.5 * (lo + hi), vertices - 1).0
+}
+
+/// Points of a line along +x from the origin, `y(x) = Σ a sin(mπx/L + phase)`, with
+/// `vertices − 1` equal edges of total length `length`.
+pub fn line(length: f64, vertices: usize, perturbations: &[Perturbation]) -> Vec<Vec2> {
+    let curve = |x: f64| {
+        let (mut y, mut dy) = (0.0, 0.0);
+        for p in perturbations {
+            let k = f64::from(p.mode) * std::f64::consts::PI / length;
+            y += p.amplitude * (k * x + p.phase).sin();
+            dy += p.amplitude * k * (k * x + p.phase).cos();
+        }
+        (Vec2::new(x, y), Vec2::new(1.0, dy))
+    };
+    walk(&curve, 0.0, length / (vertices - 1) as f64, vertices - 1).0
+}
+
+/// Length of the inscribed polygon with `samples` equal parameter steps on `[0, span]`.
+fn polygon_length(curve: &impl Fn(f64) -> (Vec2, Vec2), span: f64, samples: usize) -> f64 {
+    (0..samples)
+        .map(|k| {
+            let a = curve(span * k as f64 / samples as f64).0;
+            let b = curve(span * (k + 1) as f64 / samples as f64).0;
+            (b - a).norm()
+        })
+        .sum()
+}
+
+/// Walks `steps` chords of length `chord` along `curve` from parameter `t0`; returns the
+/// visited points (the start and every chord's end) and the final parameter.
+fn walk(
+    curve: &impl Fn(f64) -> (Vec2, Vec2),
+    t0: f64,
+    chord: f64,
+    steps: usize,
+) -> (Vec<Vec2>, f64) {
+    let mut points = Vec::with_capacity(steps + 1);
+    let mut t = t0;
+    let (mut here, _) = curve(t);
+    points.push(here);
+    for _ in 0..steps {
+        t = next_chord_parameter(curve, t, here, chord);
+        here = curve(t).0;
+        points.push(here);
+    }
+    (points, t)
+}
+
+/// The parameter `t > t0` at which `|x(t) − x(t0)| = chord` (first crossing), by
+/// bracketing and then bisection refined with Newton steps.
+fn next_chord_parameter(
+    curve: &impl Fn(f64) -> (Vec2, Vec2),
+    t0: f64,
+    start: Vec2,
+    chord: f64,
+) -> f64 {
+    let gap = |t: f64| (curve(t).0 - start).norm() - chord;
+    let speed = curve(t0).1.norm();
+    let guess = chord / speed;
+    let (mut lo, mut hi) = (t0, t0 + guess);
+    while gap(hi) < 0.0 {
+        lo = hi;
+        hi += guess;
+    }
+    let mut t = hi;
+    for _ in 0..200 {
+        let (point, tangent) = curve(t);
+        let d = point - start;
+        let g = d.norm() - chord;
+        if g.abs() <= 2.0 * f64::EPSILON * chord {
+            return t;
+        }
+        if g < 0.0 {
+            lo = t
+        } else {
+            hi = t
+        }
+        let slope = d.dot(&tangent) / d.norm();
+        let newton = t - g / slope;
+        let next = if slope > 0.0 && newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+        if (next - t).abs() <= f64::EPSILON * t.abs().max(1.0) {
+            return next;
+        }
+        t = next;
+    }
+    t
+}

@@ -1,0 +1,133 @@
+//! Shared helpers for the integration tests: random shapes, finite differences, and
+//! assembled dense Jacobians.
+#![allow(dead_code)]
+
+use oddrod::Vec2;
+use oddrod::ddg::{CurveGeometry, Polyline};
+use oddrod::forces::{Force, JacobianBlocks, JacobianScale, RodState};
+use oddrod::rod::RestShape;
+use proptest::prelude::*;
+
+/// A random polyline: a regular polygon (ring) or a gently bent line, with vertices
+/// jittered by up to 30% of the edge length, and random velocities.
+#[derive(Clone, Debug)]
+pub struct Sample {
+    pub polyline: Polyline,
+    pub positions: Vec<Vec2>,
+    pub velocities: Vec<Vec2>,
+}
+
+pub fn sample(closed: bool) -> impl Strategy<Value = Sample> {
+    (5usize..12).prop_flat_map(move |n| {
+        let jitter = proptest::collection::vec((-0.3f64..0.3, -0.3f64..0.3), n);
+        let vel = proptest::collection::vec((-1.0f64..1.0, -1.0f64..1.0), n);
+        (Just(n), jitter, vel, 0.3f64..2.0, -3.0f64..3.0).prop_map(move |(n, jit, vel, r, rot)| {
+            let (polyline, base): (Polyline, Vec<Vec2>) = if closed {
+                let pts = (0..n)
+                    .map(|i| {
+                        let t = std::f64::consts::TAU * i as f64 / n as f64 + rot;
+                        Vec2::new(r * t.cos(), r * t.sin())
+                    })
+                    .collect();
+                (Polyline::ring(n), pts)
+            } else {
+                let pts = (0..n)
+                    .map(|i| {
+                        let s = i as f64 / (n - 1) as f64;
+                        Vec2::new(r * s, 0.3 * r * (2.0 * s + rot).sin())
+                    })
+                    .collect();
+                (Polyline::open(n), pts)
+            };
+            let h = r * std::f64::consts::TAU / n as f64;
+            let positions = base
+                .iter()
+                .zip(&jit)
+                .map(|(p, (a, b))| p + Vec2::new(a * h, b * h))
+                .collect();
+            let velocities = vel.iter().map(|(a, b)| Vec2::new(*a, *b)).collect();
+            Sample {
+                polyline,
+                positions,
+                velocities,
+            }
+        })
+    })
+}
+
+/// Force of `force` at `(x, v)` with geometry recomputed, Voronoi lengths from `rest`.
+pub fn force_at(force: &dyn Force, rest: &RestShape, x: &[Vec2], v: &[Vec2]) -> Vec<Vec2> {
+    let mut g = CurveGeometry::new(rest.polyline);
+    g.update(x, &rest.voronoi);
+    let state = RodState {
+        rest,
+        positions: x,
+        velocities: v,
+        geometry: &g,
+    };
+    let mut out = vec![Vec2::zeros(); x.len()];
+    force.add_force(&state, &mut out);
+    out
+}
+
+/// The dense `2N × 2N` matrix `scale.position ∂F/∂x + scale.velocity ∂F/∂v` from blocks.
+pub fn dense_jacobian(
+    force: &dyn Force,
+    rest: &RestShape,
+    x: &[Vec2],
+    v: &[Vec2],
+    scale: JacobianScale,
+) -> Vec<Vec<f64>> {
+    let mut g = CurveGeometry::new(rest.polyline);
+    g.update(x, &rest.voronoi);
+    let state = RodState {
+        rest,
+        positions: x,
+        velocities: v,
+        geometry: &g,
+    };
+    let mut blocks = JacobianBlocks::default();
+    force.add_jacobian(&state, scale, &mut blocks);
+    let n = 2 * x.len();
+    let mut m = vec![vec![0.0; n]; n];
+    for (i, j, b) in blocks.entries {
+        for r in 0..2 {
+            for c in 0..2 {
+                m[2 * i + r][2 * j + c] += b[(r, c)];
+            }
+        }
+    }
+    m
+}
+
+/// Central finite-difference Jacobian of `f` (a map from 2N DOFs to 2N values).
+pub fn fd_jacobian(x: &[Vec2], eps: f64, f: impl Fn(&[Vec2]) -> Vec<Vec2>) -> Vec<Vec<f64>> {
+    let n = 2 * x.len();
+    let mut m = vec![vec![0.0; n]; n];
+    for col in 0..n {
+        let mut xp = x.to_vec();
+        let mut xm = x.to_vec();
+        xp[col / 2][col % 2] += eps;
+        xm[col / 2][col % 2] -= eps;
+        let (fp, fm) = (f(&xp), f(&xm));
+        for row in 0..n {
+            m[row][col] = (fp[row / 2][row % 2] - fm[row / 2][row % 2]) / (2.0 * eps);
+        }
+    }
+    m
+}
+
+/// Largest entry-wise difference between two matrices, relative to the largest entry.
+pub fn relative_difference(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
+    let scale = a
+        .iter()
+        .flatten()
+        .chain(b.iter().flatten())
+        .fold(0.0f64, |s, x| s.max(x.abs()));
+    let diff = a
+        .iter()
+        .flatten()
+        .zip(b.iter().flatten())
+        .fold(0.0f64, |s, (x, y)| s.max((x - y).abs()));
+    if scale == 0.0 { 0.0 } else { diff / scale }
+}

@@ -1,0 +1,99 @@
+//! Analytic Jacobians of every force model against central finite differences, on random
+//! rings and open filaments (proptest). `∂F/∂x` and `∂F/∂v` are checked separately; the
+//! pressure's dense rank-one term `−U'' ∇A ∇Aᵀ`, which the model leaves out of its
+//! banded Jacobian on purpose, is added back before comparing.
+
+mod common;
+
+use common::*;
+use oddrod::Vec2;
+use oddrod::forces::*;
+use oddrod::rod::RestShape;
+use proptest::prelude::*;
+
+const EPS: f64 = 1e-6;
+const TOL: f64 = 1e-6;
+
+fn models(closed: bool) -> Vec<Box<dyn Force>> {
+    let mut m: Vec<Box<dyn Force>> = vec![
+        Box::new(ElasticBending {
+            rigidity: 1.3,
+            spontaneous_curvature: -0.7,
+        }),
+        Box::new(NonreciprocalMoment { zeta: 2.1 }),
+        Box::new(BendingViscosity { eta: 0.8 }),
+        Box::new(SubstrateFriction { beta: 1.7 }),
+    ];
+    if closed {
+        m.push(Box::new(Pressure {
+            chi: 3.0,
+            target_area: 0.5,
+        }));
+    }
+    m
+}
+
+fn check(s: &Sample) -> Result<(), TestCaseError> {
+    // Rest lengths differ from the jittered shape's: forces must not assume they agree.
+    let mut rest = RestShape::from_points(s.polyline, &s.positions);
+    for l in &mut rest.voronoi {
+        *l *= 1.1;
+    }
+    for force in models(s.polyline.is_closed()) {
+        let f = force.as_ref();
+        let x = &s.positions;
+        let v = &s.velocities;
+        let jx = dense_jacobian(
+            f,
+            &rest,
+            x,
+            v,
+            JacobianScale {
+                position: 1.0,
+                velocity: 0.0,
+            },
+        );
+        let mut fx = fd_jacobian(x, EPS, |xx| force_at(f, &rest, xx, v));
+        if force.name() == "pressure" {
+            let a = oddrod::ddg::area(x);
+            let upp = 3.0 / (a * a);
+            let mut g = vec![Vec2::zeros(); x.len()];
+            oddrod::ddg::area_gradient(x, &mut g);
+            for r in 0..2 * x.len() {
+                for c in 0..2 * x.len() {
+                    fx[r][c] += upp * g[r / 2][r % 2] * g[c / 2][c % 2];
+                }
+            }
+        }
+        let ex = relative_difference(&jx, &fx);
+        prop_assert!(ex < TOL, "{}: ∂F/∂x differs by {ex:e}", force.name());
+        let jv = dense_jacobian(
+            f,
+            &rest,
+            x,
+            v,
+            JacobianScale {
+                position: 0.0,
+                velocity: 1.0,
+            },
+        );
+        let fv = fd_jacobian(v, EPS, |vv| force_at(f, &rest, x, vv));
+        let ev = relative_difference(&jv, &fv);
+        prop_assert!(ev < TOL, "{}: ∂F/∂v differs by {ev:e}", force.name());
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn ring_force_jacobians_match_finite_differences(s in sample(true)) {
+        check(&s)?;
+    }
+
+    #[test]
+    fn open_filament_force_jacobians_match_finite_differences(s in sample(false)) {
+        check(&s)?;
+    }
+}
