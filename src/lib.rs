@@ -29,7 +29,9 @@ pub mod constraints;
 pub mod ddg;
 pub mod forces;
 pub mod integrator;
+pub mod output;
 pub mod rod;
+pub mod scenario;
 pub mod shapes;
 
 /// A planar vector (position, velocity, force).

@@ -2,8 +2,10 @@
 
 use crate::ddg::Polyline;
 
-/// The condition at one end of an open filament.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// The condition at one end of an open filament (scenario files spell it `"free"`,
+/// `"pinned"`, `"clamped"`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum EndCondition {
     /// No force and no moment at the end (default).
     #[default]

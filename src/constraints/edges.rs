@@ -117,20 +117,19 @@ impl EdgeLengths {
             sup[j] = 0.0;
             sub[j] = 0.0;
         }
-        for j in 0..m {
+        for (j, coupling) in sup.iter_mut().enumerate() {
             if (j + 1 < m || cyclic) && self.shares_vertex_with_next(j) {
                 let next = (j + 1) % m;
                 let shared = self.vertices(j).1;
                 // Row j: g_j couples to g_next through the shared vertex (+g_j · −g_next).
-                let c = -w[shared] * self.gradient(j, x).dot(&self.gradient(next, x));
-                sup[j] = c;
-                sub[next] = c;
+                *coupling = -w[shared] * self.gradient(j, x).dot(&self.gradient(next, x));
+                sub[next] = *coupling;
             }
         }
         super::solve_tridiagonal(sub, diag, sup, rhs, work, cyclic);
-        for j in 0..m {
+        for (j, nu) in rhs.iter().enumerate() {
             let (a, b) = self.vertices(j);
-            let g = self.gradient(j, x) * rhs[j];
+            let g = self.gradient(j, x) * *nu;
             v[b] += g * w[b];
             v[a] -= g * w[a];
         }

@@ -102,7 +102,8 @@ pub struct IntegratorParams {
     /// Newton iterations allowed per step before giving up. Default 30.
     pub max_iterations: usize,
     /// The Newton matrix is refactorised when one iteration shrinks the residual by less
-    /// than this factor (a reused factorisation is otherwise kept across steps). Default 0.1.
+    /// than this factor (a reused factorisation is otherwise kept across steps). Default 0.5:
+    /// at N = 128 a factorisation costs about fifteen Newton iterations.
     pub refresh_contraction: f64,
 }
 
@@ -111,7 +112,7 @@ impl Default for IntegratorParams {
         Self {
             tolerance: 1e-12,
             max_iterations: 30,
-            refresh_contraction: 0.1,
+            refresh_contraction: 0.5,
         }
     }
 }

@@ -40,6 +40,10 @@ use crate::ddg::{CurveGeometry, Polyline, perp};
 use crate::forces::{JacobianBlocks, JacobianScale, RodState};
 use crate::{Mat2, Vec2};
 
+/// Newton corrections that move positions by less than this many ulps of the largest
+/// coordinate are at round-off: the iteration has converged as far as it can.
+const ROUNDOFF_ULPS: f64 = 8.0;
+
 /// Number of past midpoint velocities the predictor extrapolates from.
 const PREDICTOR_HISTORY: usize = 3;
 
@@ -298,6 +302,8 @@ impl Integrator {
             .iter()
             .copied()
             .fold(f64::INFINITY, f64::min);
+        let extent = self.ws.x0.iter().fold(0.0f64, |m, x| m.max(x.amax()));
+        let roundoff = ROUNDOFF_ULPS * f64::EPSILON * extent.max(shortest_edge) / shortest_edge;
         self.started_stale = self.kkt.is_factorized();
         let mut refresh = !self.kkt.is_factorized();
         let (mut iterations, mut factorizations) = (0, 0);
@@ -305,7 +311,8 @@ impl Integrator {
         let mut first = f64::NAN;
         loop {
             let residual = self.evaluate(model, h)?;
-            if iterations > 0 && residual.edge <= tol && last <= tol {
+            let at_roundoff = last <= roundoff || (last <= tol && last > 0.5 * before_last);
+            if iterations > 0 && residual.edge <= tol && at_roundoff {
                 self.remove_residual_torque(model, h);
                 return Ok(StepInfo {
                     iterations,

@@ -131,3 +131,14 @@ pub fn relative_difference(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
         .fold(0.0f64, |s, (x, y)| s.max((x - y).abs()));
     if scale == 0.0 { 0.0 } else { diff / scale }
 }
+
+/// A model built from scenario text (the `[time]` table is only used for validation).
+pub fn model_from(text: &str) -> oddrod::integrator::Model {
+    let scenario = oddrod::scenario::Scenario::parse(text, &[]).expect("valid scenario");
+    oddrod::scenario::build(&scenario).expect("buildable scenario")
+}
+
+/// An integrator with default parameters.
+pub fn integrator_for(model: &oddrod::integrator::Model) -> oddrod::integrator::Integrator {
+    oddrod::integrator::Integrator::new(model, Default::default()).expect("integrator")
+}

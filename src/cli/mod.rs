@@ -1,0 +1,65 @@
+//! Command-line interface (clap).
+
+mod run;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Simulate and analyse planar nonreciprocal active filaments.
+#[derive(Parser, Debug)]
+#[command(name = "oddrod", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run a scenario file and write its outputs into a directory.
+    Run(run::RunArgs),
+}
+
+/// Exit code for input the tool refuses (bad scenario, bad flags).
+const BAD_INPUT: u8 = 2;
+/// Exit code for a run that started but failed.
+const RUN_FAILED: u8 = 1;
+
+/// Parses the command line and runs the command.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run(args) => run::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(failure) => {
+            eprintln!("error: {}", failure.message);
+            ExitCode::from(failure.code)
+        }
+    }
+}
+
+/// A command's failure: a one-line message and the exit code.
+#[derive(Debug)]
+pub struct Failure {
+    message: String,
+    code: u8,
+}
+
+impl Failure {
+    /// Input the tool refuses.
+    pub fn bad_input(message: impl std::fmt::Display) -> Self {
+        Self {
+            message: message.to_string(),
+            code: BAD_INPUT,
+        }
+    }
+
+    /// A run that started and failed.
+    pub fn run_failed(message: impl std::fmt::Display) -> Self {
+        Self {
+            message: message.to_string(),
+            code: RUN_FAILED,
+        }
+    }
+}

@@ -1,0 +1,246 @@
+//! PNG plots of a run: shape snapshots, a curvature kymograph, and mode amplitudes.
+//!
+//! Drawn with plotters' bitmap backend and a bundled DejaVu font, so no system font or
+//! library is needed.
+
+use std::path::Path;
+use std::sync::Once;
+
+use plotters::prelude::*;
+
+use super::{MODES, Recorder, write_atomic_with};
+
+/// Writes `snapshots.png`, `kymograph.png` and (rings) `modes.png` into `dir`.
+pub fn write_run_plots(dir: &Path, recorder: &Recorder, closed: bool) -> std::io::Result<()> {
+    register_font();
+    if !recorder.frames.t.is_empty() {
+        write_atomic_with(&dir.join("snapshots.png"), |p| {
+            snapshots(p, recorder).map_err(other)
+        })?;
+        write_atomic_with(&dir.join("kymograph.png"), |p| {
+            kymograph(p, recorder).map_err(other)
+        })?;
+    }
+    if closed && recorder.series.rows.len() > 1 {
+        write_atomic_with(&dir.join("modes.png"), |p| {
+            modes(p, recorder).map_err(other)
+        })?;
+    }
+    Ok(())
+}
+
+type Result<T> = std::result::Result<T, Box<dyn std::error::Error>>;
+
+fn other(e: Box<dyn std::error::Error>) -> std::io::Error {
+    std::io::Error::other(e.to_string())
+}
+
+fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular())
+            .unwrap_or_else(|_| panic!("the bundled DejaVu font is valid"));
+    });
+}
+
+/// Up to `count` frame indices spread evenly over the run, always including the last.
+fn spread(frames: usize, count: usize) -> Vec<usize> {
+    if frames <= count {
+        return (0..frames).collect();
+    }
+    (0..count).map(|k| k * (frames - 1) / (count - 1)).collect()
+}
+
+/// Shapes at eight times, earlier ones fainter; vertex 0 (a material point) marked.
+fn snapshots(path: &Path, r: &Recorder) -> Result<()> {
+    let f = &r.frames;
+    let picks = spread(f.t.len(), 8);
+    let (mut lo, mut hi) = (
+        (f64::INFINITY, f64::INFINITY),
+        (f64::NEG_INFINITY, f64::NEG_INFINITY),
+    );
+    for &k in &picks {
+        for (x, y) in f.x[k].iter().zip(&f.y[k]) {
+            lo = (lo.0.min(*x), lo.1.min(*y));
+            hi = (hi.0.max(*x), hi.1.max(*y));
+        }
+    }
+    // Equal aspect ratio: a square window around the shapes.
+    let half = 0.55 * (hi.0 - lo.0).max(hi.1 - lo.1).max(1e-12);
+    let c = (0.5 * (lo.0 + hi.0), 0.5 * (lo.1 + hi.1));
+    let root = BitMapBackend::new(path, (700, 700)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!(
+                "shape at t = {:.3} … {:.3} (darker = later; red: vertex 0)",
+                f.t[picks[0]],
+                f.t[*picks.last().unwrap()]
+            ),
+            ("sans-serif", 20),
+        )
+        .margin(15)
+        .x_label_area_size(40)
+        .y_label_area_size(55)
+        .build_cartesian_2d(c.0 - half..c.0 + half, c.1 - half..c.1 + half)?;
+    chart.configure_mesh().x_desc("x").y_desc("y").draw()?;
+    let closed = r.series.columns.iter().any(|c| c == "amp_rms");
+    for (j, &k) in picks.iter().enumerate() {
+        let alpha = 0.15 + 0.85 * (j + 1) as f64 / picks.len() as f64;
+        let mut pts: Vec<(f64, f64)> = f.x[k].iter().copied().zip(f.y[k].iter().copied()).collect();
+        if closed {
+            pts.push(pts[0]);
+        }
+        let colour = RGBColor(30, 80, 180).mix(alpha);
+        chart.draw_series(LineSeries::new(pts, colour.stroke_width(2)))?;
+        chart.draw_series(std::iter::once(Circle::new(
+            (f.x[k][0], f.y[k][0]),
+            4,
+            RED.mix(alpha).filled(),
+        )))?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+/// Blue–white–red for `v ∈ [−1, 1]`.
+fn diverging(v: f64) -> RGBColor {
+    let v = v.clamp(-1.0, 1.0);
+    let mix = |a: f64, b: f64, s: f64| (a + (b - a) * s).round() as u8;
+    if v < 0.0 {
+        RGBColor(
+            mix(255.0, 40.0, -v),
+            mix(255.0, 70.0, -v),
+            mix(255.0, 180.0, -v),
+        )
+    } else {
+        RGBColor(
+            mix(255.0, 190.0, v),
+            mix(255.0, 30.0, v),
+            mix(255.0, 30.0, v),
+        )
+    }
+}
+
+/// Curvature deviation `κ − ⟨κ⟩` over material arclength (x) and time (y).
+fn kymograph(path: &Path, r: &Recorder) -> Result<()> {
+    let f = &r.frames;
+    let n = f.kappa[0].len();
+    let rows = spread(f.t.len(), 600);
+    let cols = spread(n, 400);
+    let mean = f.kappa[0].iter().sum::<f64>() / n as f64;
+    let range = rows
+        .iter()
+        .flat_map(|&k| f.kappa[k].iter())
+        .fold(0.0f64, |m, k| m.max((k - mean).abs()))
+        .max(1e-300);
+    let (t0, t1) = (f.t[0], *f.t.last().unwrap());
+    let t1 = if t1 > t0 { t1 } else { t0 + 1.0 };
+    let root = BitMapBackend::new(path, (800, 650)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!("curvature κ − ⟨κ⟩ (colour range ±{range:.3})"),
+            ("sans-serif", 22),
+        )
+        .margin(15)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..1.0f64, t0..t1)?;
+    chart
+        .configure_mesh()
+        .x_desc("material arclength s / L")
+        .y_desc("t")
+        .disable_mesh()
+        .draw()?;
+    let dt = (t1 - t0) / rows.len().max(1) as f64;
+    let ds = 1.0 / cols.len() as f64;
+    chart.draw_series(rows.iter().flat_map(|&k| {
+        cols.iter().enumerate().map(move |(j, &i)| {
+            let s0 = j as f64 * ds;
+            let t = f.t[k];
+            Rectangle::new(
+                [(s0, t), (s0 + ds, t + dt)],
+                diverging((f.kappa[k][i] - mean) / range).filled(),
+            )
+        })
+    }))?;
+    root.present()?;
+    Ok(())
+}
+
+/// `|û_m|(t)` for m = 2…8 and `amp_rms`, log scale.
+fn modes(path: &Path, r: &Recorder) -> Result<()> {
+    let s = &r.series;
+    let t = s.column("t").expect("t column");
+    let mut curves: Vec<(String, Vec<f64>)> = MODES
+        .map(|m| {
+            let re = s.column(&format!("re_m{m}")).expect("mode column");
+            let im = s.column(&format!("im_m{m}")).expect("mode column");
+            (
+                format!("|û_{m}|"),
+                re.iter().zip(&im).map(|(a, b)| a.hypot(*b)).collect(),
+            )
+        })
+        .collect();
+    curves.push((
+        "amp_rms".into(),
+        s.column("amp_rms").expect("amp_rms column"),
+    ));
+    let top = curves
+        .iter()
+        .flat_map(|(_, v)| v.iter().copied())
+        .filter(|v| v.is_finite())
+        .fold(f64::MIN_POSITIVE, f64::max);
+    // Modes that stay at round-off (e.g. odd modes of an even perturbation) are left out.
+    let floor = top * 1e-12;
+    curves.retain(|(_, v)| v.iter().any(|a| *a > floor));
+    let bottom = curves
+        .iter()
+        .flat_map(|(_, v)| v.iter().copied())
+        .filter(|v| *v > floor)
+        .fold(top, f64::min);
+    let root = BitMapBackend::new(path, (800, 550)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (t0, t1) = (t[0], *t.last().unwrap());
+    let mut chart = ChartBuilder::on(&root)
+        .caption("mode amplitudes", ("sans-serif", 22))
+        .margin(15)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(
+            t0..t1.max(t0 + 1e-12),
+            (bottom * 0.5..top * 2.0).log_scale(),
+        )?;
+    chart
+        .configure_mesh()
+        .x_desc("t")
+        .y_desc("amplitude")
+        .y_label_formatter(&|v| format!("{v:.0e}"))
+        .draw()?;
+    for (k, (name, values)) in curves.iter().enumerate() {
+        let colour = Palette99::pick(k).to_rgba();
+        let pts = t
+            .iter()
+            .copied()
+            .zip(values.iter().copied())
+            .filter(|(_, v)| *v > floor);
+        let style = if name == "amp_rms" {
+            BLACK.stroke_width(2)
+        } else {
+            colour.stroke_width(2)
+        };
+        chart
+            .draw_series(LineSeries::new(pts, style))?
+            .label(name.clone())
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], style));
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::LowerRight)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}

@@ -1,0 +1,255 @@
+//! Recording a run (series rows and frames) and writing its files.
+
+use std::io::Write;
+use std::path::Path;
+
+use ndarray::{Array1, Array2};
+use serde::Serialize;
+
+use super::{MODES, ring_modes, write_atomic, write_atomic_with};
+use crate::ddg;
+use crate::scenario::{Observer, RunStatus, Scenario, Simulation};
+
+/// Time series of scalar diagnostics, one row per output time.
+#[derive(Clone, Debug, Default)]
+pub struct Series {
+    /// Column names.
+    pub columns: Vec<String>,
+    /// Rows (same length as `columns`).
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl Series {
+    /// The values of one column.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let k = self.columns.iter().position(|c| c == name)?;
+        Some(self.rows.iter().map(|r| r[k]).collect())
+    }
+
+    /// CSV text with a header line.
+    pub fn to_csv(&self) -> String {
+        let mut s = self.columns.join(",");
+        s.push('\n');
+        for row in &self.rows {
+            let line: Vec<String> = row.iter().map(|v| format!("{v:.17e}")).collect();
+            s.push_str(&line.join(","));
+            s.push('\n');
+        }
+        s
+    }
+}
+
+/// Shapes and curvatures at output times.
+#[derive(Clone, Debug, Default)]
+pub struct Frames {
+    /// Output times.
+    pub t: Vec<f64>,
+    /// Vertex x coordinates per frame.
+    pub x: Vec<Vec<f64>>,
+    /// Vertex y coordinates per frame.
+    pub y: Vec<Vec<f64>>,
+    /// Vertex curvatures per frame.
+    pub kappa: Vec<Vec<f64>>,
+}
+
+impl Frames {
+    /// Writes `t` (F), `x`, `y`, `kappa` (F × N) as a numpy `.npz` archive.
+    pub fn write_npz(&self, path: &Path) -> std::io::Result<()> {
+        let n = self.x.first().map_or(0, Vec::len);
+        let to2 = |rows: &[Vec<f64>]| {
+            Array2::from_shape_vec((rows.len(), n), rows.concat()).expect("rectangular frames")
+        };
+        write_atomic_with(path, |tmp| {
+            let mut npz = ndarray_npy::NpzWriter::new(std::fs::File::create(tmp)?);
+            let io = |e: ndarray_npy::WriteNpzError| std::io::Error::other(e.to_string());
+            npz.add_array("t", &Array1::from_vec(self.t.clone()))
+                .map_err(io)?;
+            npz.add_array("x", &to2(&self.x)).map_err(io)?;
+            npz.add_array("y", &to2(&self.y)).map_err(io)?;
+            npz.add_array("kappa", &to2(&self.kappa)).map_err(io)?;
+            npz.finish().map_err(io)?.flush()
+        })
+    }
+}
+
+/// An [`Observer`] that keeps the series and (optionally) the frames in memory.
+#[derive(Clone, Debug, Default)]
+pub struct Recorder {
+    /// The series.
+    pub series: Series,
+    /// The frames (empty unless recorded).
+    pub frames: Frames,
+    /// Whether to record frames.
+    pub keep_frames: bool,
+}
+
+impl Recorder {
+    /// A recorder; `keep_frames` decides whether shapes are stored.
+    pub fn new(keep_frames: bool) -> Self {
+        Self {
+            keep_frames,
+            ..Default::default()
+        }
+    }
+}
+
+impl Observer for Recorder {
+    fn observe(&mut self, sim: &Simulation) {
+        let model = &sim.model;
+        let rod = &model.rod;
+        let closed = rod.polyline().is_closed();
+        if self.series.columns.is_empty() {
+            self.series.columns = series_columns(closed);
+        }
+        let budget = model.energy_budget();
+        let centroid = rod.centroid();
+        let p = rod.momentum();
+        let mut row = vec![
+            rod.time,
+            budget.kinetic,
+            budget.potential,
+            budget.total(),
+            budget.active_power,
+            budget.dissipation,
+            rod.max_edge_error(),
+            rod.length() / sim.initial.length - 1.0,
+            centroid.x,
+            centroid.y,
+            p.x,
+            p.y,
+            rod.angular_momentum(),
+        ];
+        if closed {
+            row.push(ddg::area(&rod.positions));
+            let modes = ring_modes(&rod.positions, &rod.rest.voronoi, rod.rest.length());
+            row.push(modes.amp_rms);
+            for c in &modes.coefficients {
+                row.push(c.re);
+                row.push(c.im);
+            }
+        }
+        self.series.rows.push(row);
+        if self.keep_frames {
+            self.frames.t.push(rod.time);
+            self.frames
+                .x
+                .push(rod.positions.iter().map(|p| p.x).collect());
+            self.frames
+                .y
+                .push(rod.positions.iter().map(|p| p.y).collect());
+            self.frames.kappa.push(rod.curvatures());
+        }
+    }
+}
+
+fn series_columns(closed: bool) -> Vec<String> {
+    let mut c: Vec<String> = [
+        "t",
+        "kinetic",
+        "potential",
+        "energy",
+        "active_power",
+        "dissipation",
+        "edge_error",
+        "length_change",
+        "centroid_x",
+        "centroid_y",
+        "momentum_x",
+        "momentum_y",
+        "angular_momentum",
+    ]
+    .map(String::from)
+    .to_vec();
+    if closed {
+        c.push("area".into());
+        c.push("amp_rms".into());
+        for m in MODES {
+            c.push(format!("re_m{m}"));
+            c.push(format!("im_m{m}"));
+        }
+    }
+    c
+}
+
+/// `summary.json`: what was run, how it ended, and its conservation diagnostics.
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    /// `"running"`, `"completed"` or `"failed"`.
+    pub status: String,
+    /// Why the run failed.
+    pub error: Option<String>,
+    /// The oddrod version that ran.
+    pub oddrod_version: String,
+    /// The resolved scenario (overrides applied, defaults filled in).
+    pub scenario: Scenario,
+    /// Steps taken.
+    pub steps: u64,
+    /// Steps the scenario asks for.
+    pub total_steps: u64,
+    /// Final simulation time.
+    pub time: f64,
+    /// Wall-clock seconds spent stepping.
+    pub wall_seconds: f64,
+    /// Steps per wall-clock second.
+    pub steps_per_second: f64,
+    /// Largest relative edge-length error after any step.
+    pub max_edge_error: f64,
+    /// `L(t_end)/L(0) − 1`.
+    pub relative_length_change: f64,
+    /// Stored energy (kinetic + bending + pressure) at the end.
+    pub final_energy: f64,
+    /// `|P(t_end) − P(0)|` (conserved when friction is zero).
+    pub momentum_drift: f64,
+    /// `|L(t_end) − L(0)|` about the origin (conserved when friction is zero).
+    pub angular_momentum_drift: f64,
+    /// Mean Newton iterations per step.
+    pub newton_iterations_per_step: f64,
+    /// Factorisations of the Newton matrix.
+    pub factorizations: u64,
+}
+
+impl Summary {
+    /// The summary of a simulation in its current state.
+    pub fn of(sim: &Simulation, status: Option<&RunStatus>) -> Self {
+        let rod = &sim.model.rod;
+        let (status, error) = match status {
+            None => ("running".to_string(), None),
+            Some(RunStatus::Completed) => ("completed".to_string(), None),
+            Some(RunStatus::Failed(e)) => ("failed".to_string(), Some(e.clone())),
+        };
+        let steps = sim.steps_taken;
+        Self {
+            status,
+            error,
+            oddrod_version: env!("CARGO_PKG_VERSION").to_string(),
+            scenario: sim.scenario.clone(),
+            steps,
+            total_steps: sim.total_steps(),
+            time: rod.time,
+            wall_seconds: sim.wall_seconds,
+            steps_per_second: if sim.wall_seconds > 0.0 {
+                steps as f64 / sim.wall_seconds
+            } else {
+                0.0
+            },
+            max_edge_error: sim.max_edge_error,
+            relative_length_change: rod.length() / sim.initial.length - 1.0,
+            final_energy: sim.model.energy_budget().total(),
+            momentum_drift: (rod.momentum() - sim.initial.momentum).norm(),
+            angular_momentum_drift: (rod.angular_momentum() - sim.initial.angular_momentum).abs(),
+            newton_iterations_per_step: if steps > 0 {
+                sim.newton_iterations as f64 / steps as f64
+            } else {
+                0.0
+            },
+            factorizations: sim.factorizations,
+        }
+    }
+
+    /// Writes `summary.json` atomically.
+    pub fn write(&self, path: &Path) -> std::io::Result<()> {
+        let mut text = serde_json::to_string_pretty(self).map_err(std::io::Error::other)?;
+        text.push('\n');
+        write_atomic(path, text.as_bytes())
+    }
+}

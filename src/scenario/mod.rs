@@ -1,0 +1,429 @@
+//! Scenario files: the TOML schema, its validation, and `--set key=value` overrides.
+//!
+//! Every table rejects unknown keys (naming them), every number is checked for range
+//! and finiteness when the file is loaded, so a run never starts from a bad input.
+//! See the README for the full reference.
+
+mod build;
+mod protocol;
+mod run;
+
+pub use build::build;
+pub use protocol::{PROTOCOL_PARAMETERS, Protocol};
+pub use run::{Observer, RunStatus, Simulation};
+
+use crate::constraints::EndCondition;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// A whole scenario file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// The filament's shape and discretisation.
+    pub filament: Filament,
+    /// Material parameters.
+    #[serde(default)]
+    pub material: Material,
+    /// Friction and pressure.
+    #[serde(default)]
+    pub environment: Environment,
+    /// Time step, duration, output interval.
+    pub time: Time,
+    /// Newton solver settings.
+    #[serde(default)]
+    pub solver: Solver,
+    /// What to write.
+    #[serde(default)]
+    pub output: Output,
+    /// Parameter changes during the run.
+    #[serde(default)]
+    pub protocol: Vec<ProtocolStep>,
+}
+
+/// Shape of the filament.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Shape {
+    /// A closed ring of radius `radius`.
+    Ring,
+    /// An open filament of length `length` along +x.
+    Line,
+}
+
+/// `[filament]`
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Filament {
+    /// `"ring"` or `"line"`.
+    pub shape: Shape,
+    /// Ring radius (length); rings only.
+    pub radius: Option<f64>,
+    /// Filament length (length); lines only.
+    pub length: Option<f64>,
+    /// Number of vertices (≥ 3).
+    pub vertices: usize,
+    /// Initial perturbation modes.
+    #[serde(default)]
+    pub perturbation: Vec<Perturbation>,
+    /// End conditions `[start, end]` of a line; default `["free", "free"]`.
+    pub ends: Option<[EndCondition; 2]>,
+}
+
+/// One initial perturbation mode.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Perturbation {
+    /// Mode number `m ≥ 1`.
+    pub mode: u32,
+    /// Amplitude (relative radial displacement for a ring, length for a line).
+    pub amplitude: f64,
+    /// Phase (radians), default 0.
+    #[serde(default)]
+    pub phase: f64,
+}
+
+/// `[material]`
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Material {
+    /// Bending rigidity `A` (default 1).
+    pub bending: f64,
+    /// Bending viscosity `η` (default 1).
+    pub viscosity: f64,
+    /// Line density `ρ` (default 1; 0 = overdamped).
+    pub density: f64,
+    /// Nonreciprocity `ζ` (default 0).
+    pub zeta: f64,
+    /// Spontaneous curvature `κ₀` (default 0).
+    pub kappa0: f64,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Self {
+            bending: 1.0,
+            viscosity: 1.0,
+            density: 1.0,
+            zeta: 0.0,
+            kappa0: 0.0,
+        }
+    }
+}
+
+/// `[environment]`
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Environment {
+    /// Substrate friction `β` (default 0).
+    pub friction: f64,
+    /// Pressure on a ring, `{ chi = …, target_area = … }`.
+    pub pressure: Option<PressureSpec>,
+}
+
+/// `pressure = { chi, target_area }`
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PressureSpec {
+    /// Inverse compressibility `χ`.
+    pub chi: f64,
+    /// Target area `A₀`.
+    pub target_area: f64,
+}
+
+/// `[time]`
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Time {
+    /// Time step.
+    pub dt: f64,
+    /// Total simulated time.
+    pub duration: f64,
+    /// Time between recorded frames and series rows (rounded to a whole number of steps).
+    pub output_interval: f64,
+}
+
+/// `[solver]`
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Solver {
+    /// Relative tolerance on edge lengths and Newton corrections (default 1e−12).
+    pub tolerance: f64,
+    /// Newton iterations per step before giving up (default 30).
+    pub max_iterations: usize,
+}
+
+impl Default for Solver {
+    fn default() -> Self {
+        let p = crate::integrator::IntegratorParams::default();
+        Self {
+            tolerance: p.tolerance,
+            max_iterations: p.max_iterations,
+        }
+    }
+}
+
+/// `[output]`
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Output {
+    /// Write `frames.npz` (default true).
+    pub frames: bool,
+    /// Write PNG plots (default true).
+    pub plots: bool,
+}
+
+impl Default for Output {
+    fn default() -> Self {
+        Self {
+            frames: true,
+            plots: true,
+        }
+    }
+}
+
+/// `[[protocol]]`: at time `at`, set the listed parameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProtocolStep {
+    /// When (simulation time).
+    pub at: f64,
+    /// Parameter values, e.g. `{ zeta = 1.0 }`.
+    pub set: BTreeMap<String, f64>,
+}
+
+/// A scenario problem: one line naming the key and what is wrong.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct ScenarioError(pub String);
+
+fn bad(msg: impl Into<String>) -> ScenarioError {
+    ScenarioError(msg.into())
+}
+
+impl Scenario {
+    /// Reads, overrides (`key=value`, dotted keys such as `material.zeta=2`) and
+    /// validates a scenario file.
+    pub fn load(path: &Path, overrides: &[String]) -> Result<Self, ScenarioError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| bad(format!("{}: cannot read: {e}", path.display())))?;
+        Self::parse(&text, overrides).map_err(|e| bad(format!("{}: {}", path.display(), e.0)))
+    }
+
+    /// Parses, overrides and validates scenario text.
+    pub fn parse(text: &str, overrides: &[String]) -> Result<Self, ScenarioError> {
+        let mut doc: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+            bad(match e.span() {
+                Some(span) => format!("line {}: {}", line_of(text, span.start), e.message().trim()),
+                None => e.message().trim().to_string(),
+            })
+        })?;
+        for o in overrides {
+            apply_override(&mut doc, o)?;
+        }
+        // Deserialise from text so that errors (unknown keys, wrong types) carry a line.
+        let resolved = if overrides.is_empty() {
+            text.to_string()
+        } else {
+            doc.to_string()
+        };
+        let scenario: Scenario = toml::from_str(&resolved).map_err(|e| {
+            let message = e.message().trim().replace('\n', " ");
+            bad(match e.span() {
+                Some(span) if overrides.is_empty() => {
+                    format!("line {}: {message}", line_of(&resolved, span.start))
+                }
+                _ => message,
+            })
+        })?;
+        scenario.validate()?;
+        Ok(scenario)
+    }
+
+    /// Checks every value; the error names the key.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        let f = &self.filament;
+        let min_vertices = 3;
+        if f.vertices < min_vertices {
+            return Err(bad(format!(
+                "filament.vertices must be ≥ {min_vertices}, got {}",
+                f.vertices
+            )));
+        }
+        match f.shape {
+            Shape::Ring => {
+                let r = f
+                    .radius
+                    .ok_or_else(|| bad("filament.radius is required for a ring"))?;
+                positive("filament.radius", r)?;
+                if f.length.is_some() {
+                    return Err(bad(
+                        "filament.length is for lines; a ring takes filament.radius",
+                    ));
+                }
+                if f.ends.is_some() {
+                    return Err(bad("filament.ends is for lines; a ring has no ends"));
+                }
+            }
+            Shape::Line => {
+                let l = f
+                    .length
+                    .ok_or_else(|| bad("filament.length is required for a line"))?;
+                positive("filament.length", l)?;
+                if f.radius.is_some() {
+                    return Err(bad(
+                        "filament.radius is for rings; a line takes filament.length",
+                    ));
+                }
+            }
+        }
+        let mut total_amplitude = 0.0;
+        for (k, p) in f.perturbation.iter().enumerate() {
+            if p.mode == 0 {
+                return Err(bad(format!("filament.perturbation[{k}].mode must be ≥ 1")));
+            }
+            finite(
+                &format!("filament.perturbation[{k}].amplitude"),
+                p.amplitude,
+            )?;
+            finite(&format!("filament.perturbation[{k}].phase"), p.phase)?;
+            total_amplitude += p.amplitude.abs();
+        }
+        if f.shape == Shape::Ring && total_amplitude >= 1.0 {
+            return Err(bad(
+                "filament.perturbation amplitudes of a ring must sum to < 1 (relative radial displacement)",
+            ));
+        }
+        let m = &self.material;
+        non_negative("material.bending", m.bending)?;
+        non_negative("material.viscosity", m.viscosity)?;
+        non_negative("material.density", m.density)?;
+        finite("material.zeta", m.zeta)?;
+        finite("material.kappa0", m.kappa0)?;
+        let e = &self.environment;
+        non_negative("environment.friction", e.friction)?;
+        if let Some(p) = &e.pressure {
+            if f.shape != Shape::Ring {
+                return Err(bad("environment.pressure needs a ring"));
+            }
+            non_negative("environment.pressure.chi", p.chi)?;
+            positive("environment.pressure.target_area", p.target_area)?;
+        }
+        if m.density == 0.0 && m.viscosity == 0.0 && e.friction == 0.0 {
+            return Err(bad(
+                "material.density = 0 (overdamped) needs material.viscosity > 0 or environment.friction > 0",
+            ));
+        }
+        let t = &self.time;
+        positive("time.dt", t.dt)?;
+        positive("time.duration", t.duration)?;
+        positive("time.output_interval", t.output_interval)?;
+        if t.output_interval < t.dt {
+            return Err(bad(format!(
+                "time.output_interval ({}) must be ≥ time.dt ({})",
+                t.output_interval, t.dt
+            )));
+        }
+        if t.duration / t.dt > 1e12 {
+            return Err(bad("time.duration / time.dt is more than 10¹² steps"));
+        }
+        positive("solver.tolerance", self.solver.tolerance)?;
+        if self.solver.max_iterations == 0 {
+            return Err(bad("solver.max_iterations must be ≥ 1"));
+        }
+        for (k, step) in self.protocol.iter().enumerate() {
+            finite(&format!("protocol[{k}].at"), step.at)?;
+            if step.at < 0.0 {
+                return Err(bad(format!(
+                    "protocol[{k}].at must be ≥ 0, got {}",
+                    step.at
+                )));
+            }
+            for (name, value) in &step.set {
+                if !PROTOCOL_PARAMETERS.contains(&name.as_str()) {
+                    return Err(bad(format!(
+                        "protocol[{k}].set: unknown parameter `{name}` (one of: {})",
+                        PROTOCOL_PARAMETERS.join(", ")
+                    )));
+                }
+                finite(&format!("protocol[{k}].set.{name}"), *value)?;
+                if matches!(name.as_str(), "chi" | "target_area") && e.pressure.is_none() {
+                    return Err(bad(format!(
+                        "protocol[{k}].set.{name} needs environment.pressure"
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The number of time steps, `round(duration / dt)`.
+    pub fn steps(&self) -> u64 {
+        (self.time.duration / self.time.dt).round().max(1.0) as u64
+    }
+
+    /// Steps between outputs, `round(output_interval / dt)` (at least 1).
+    pub fn output_every(&self) -> u64 {
+        (self.time.output_interval / self.time.dt).round().max(1.0) as u64
+    }
+}
+
+fn finite(key: &str, v: f64) -> Result<(), ScenarioError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(bad(format!("{key} must be a finite number, got {v}")))
+    }
+}
+
+fn positive(key: &str, v: f64) -> Result<(), ScenarioError> {
+    finite(key, v)?;
+    if v > 0.0 {
+        Ok(())
+    } else {
+        Err(bad(format!("{key} must be > 0, got {v}")))
+    }
+}
+
+fn non_negative(key: &str, v: f64) -> Result<(), ScenarioError> {
+    finite(key, v)?;
+    if v >= 0.0 {
+        Ok(())
+    } else {
+        Err(bad(format!("{key} must be ≥ 0, got {v}")))
+    }
+}
+
+fn line_of(text: &str, offset: usize) -> usize {
+    text[..offset.min(text.len())].matches('\n').count() + 1
+}
+
+/// Applies `a.b.c=value` to the TOML table; `value` is TOML (a bare word is a string).
+fn apply_override(doc: &mut toml::Table, assignment: &str) -> Result<(), ScenarioError> {
+    let (key, value) = assignment
+        .split_once('=')
+        .ok_or_else(|| bad(format!("--set {assignment}: expected key=value")))?;
+    let key = key.trim();
+    let value = value.trim();
+    let parsed: toml::Value = format!("v = {value}")
+        .parse::<toml::Table>()
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(value.to_string()));
+    let parts: Vec<&str> = key.split('.').collect();
+    if parts.iter().any(|p| p.is_empty()) {
+        return Err(bad(format!("--set {assignment}: empty key segment")));
+    }
+    let mut table = doc;
+    for part in &parts[..parts.len() - 1] {
+        let entry = table
+            .entry(part.to_string())
+            .or_insert_with(|| toml::Value::Table(Default::default()));
+        table = entry
+            .as_table_mut()
+            .ok_or_else(|| bad(format!("--set {assignment}: `{part}` is not a table")))?;
+    }
+    table.insert(parts[parts.len() - 1].to_string(), parsed);
+    Ok(())
+}
