@@ -29,6 +29,7 @@ pub mod constraints;
 pub mod ddg;
 pub mod forces;
 pub mod integrator;
+pub mod linear;
 pub mod output;
 pub mod rod;
 pub mod scenario;

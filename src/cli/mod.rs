@@ -1,5 +1,6 @@
 //! Command-line interface (clap).
 
+mod linear;
 mod run;
 
 use clap::{Parser, Subcommand};
@@ -17,6 +18,11 @@ struct Cli {
 enum Command {
     /// Run a scenario file and write its outputs into a directory.
     Run(run::RunArgs),
+    /// Dispersion relations of the flat filament and the ring (linear theory).
+    #[command(subcommand)]
+    Dispersion(linear::Dispersion),
+    /// Map of the most unstable ring mode over (ζ, β).
+    Phase(linear::PhaseArgs),
 }
 
 /// Exit code for input the tool refuses (bad scenario, bad flags).
@@ -26,9 +32,25 @@ const RUN_FAILED: u8 = 1;
 
 /// Parses the command line and runs the command.
 pub fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if !e.use_stderr() => e.exit(), // --help, --version
+        Err(e) => {
+            // One line: clap's first line names the argument and the problem.
+            let text = e.render().to_string();
+            let first = text
+                .lines()
+                .find(|l| !l.trim().is_empty())
+                .unwrap_or("invalid arguments");
+            let first = first.strip_prefix("error: ").unwrap_or(first);
+            eprintln!("error: {first} (see --help)");
+            return ExitCode::from(BAD_INPUT);
+        }
+    };
     let result = match cli.command {
         Command::Run(args) => run::run(args),
+        Command::Dispersion(command) => linear::dispersion(command),
+        Command::Phase(args) => linear::phase(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -244,3 +244,256 @@ fn modes(path: &Path, r: &Recorder) -> Result<()> {
     root.present()?;
     Ok(())
 }
+
+/// One curve of a [`line_plot`].
+#[derive(Clone, Debug)]
+pub struct Curve {
+    /// Legend text.
+    pub label: String,
+    /// Points `(x, y)`; non-finite points are skipped.
+    pub points: Vec<(f64, f64)>,
+    /// Colour `(r, g, b)`.
+    pub colour: (u8, u8, u8),
+    /// Dashed instead of solid.
+    pub dashed: bool,
+    /// Mark the points with dots (for discrete abscissae such as mode numbers).
+    pub markers: bool,
+    /// Whether the y axis is fitted to this curve; a curve that is not (say a fast
+    /// decay rate hundreds of times larger than the growth rate of interest) is
+    /// clipped at the panel's edge.
+    pub fit: bool,
+}
+
+/// One panel of a [`line_plot`]: a y-axis label and its curves.
+#[derive(Clone, Debug)]
+pub struct Panel {
+    /// y-axis label.
+    pub y_label: String,
+    /// The curves.
+    pub curves: Vec<Curve>,
+}
+
+/// The paper's colours: λ₊ orange, λ₋ blue.
+pub const PLUS: (u8, u8, u8) = (230, 120, 20);
+/// See [`PLUS`].
+pub const MINUS: (u8, u8, u8) = (40, 100, 200);
+
+/// A PNG of panels stacked vertically over a shared x axis, written atomically, with a
+/// zero line where y changes sign.
+pub fn line_plot(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> std::io::Result<()> {
+    register_font();
+    write_atomic_with(path, |p| {
+        draw_panels(p, title, x_label, panels).map_err(other)
+    })
+}
+
+fn draw_panels(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> Result<()> {
+    let finite = |c: &Curve| {
+        c.points
+            .iter()
+            .copied()
+            .filter(|(x, y)| x.is_finite() && y.is_finite())
+            .collect::<Vec<_>>()
+    };
+    let all: Vec<(f64, f64)> = panels
+        .iter()
+        .flat_map(|p| p.curves.iter())
+        .flat_map(&finite)
+        .collect();
+    let (mut x0, mut x1) = all
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.0), b.max(p.0))
+        });
+    if !x0.is_finite() {
+        (x0, x1) = (0.0, 1.0);
+    }
+    let x1 = if x1 > x0 { x1 } else { x0 + 1.0 };
+    let root =
+        BitMapBackend::new(path, (900, 380 * panels.len().max(1) as u32 + 40)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let root = root.titled(title, ("sans-serif", 22))?;
+    for (area, panel) in root
+        .split_evenly((panels.len().max(1), 1))
+        .iter()
+        .zip(panels)
+    {
+        let fitted: Vec<(f64, f64)> = panel
+            .curves
+            .iter()
+            .filter(|c| c.fit)
+            .flat_map(&finite)
+            .collect();
+        let (mut y0, mut y1) = fitted
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(p.1), b.max(p.1))
+            });
+        if !y0.is_finite() {
+            (y0, y1) = (-1.0, 1.0);
+        }
+        let pad = 0.08 * (y1 - y0).max(1e-9 * y1.abs().max(1.0));
+        let (y0, y1) = (y0 - pad, y1 + pad);
+        let mut chart = ChartBuilder::on(area)
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(75)
+            .build_cartesian_2d(x0..x1, y0..y1)?;
+        let integer_x = all.iter().all(|(x, _)| x.fract() == 0.0);
+        chart
+            .configure_mesh()
+            .x_desc(x_label)
+            .y_desc(panel.y_label.as_str())
+            .x_label_formatter(&|x| {
+                if integer_x {
+                    format!("{x:.0}")
+                } else {
+                    format!("{x}")
+                }
+            })
+            .draw()?;
+        if y0 < 0.0 && y1 > 0.0 {
+            chart.draw_series(LineSeries::new([(x0, 0.0), (x1, 0.0)], BLACK.mix(0.6)))?;
+        }
+        for c in &panel.curves {
+            let colour = RGBColor(c.colour.0, c.colour.1, c.colour.2);
+            let style = colour.stroke_width(2);
+            // Unfitted curves show only where they fall inside the panel.
+            let all_points = finite(c);
+            let pts: Vec<(f64, f64)> = all_points
+                .iter()
+                .copied()
+                .filter(|(_, y)| (y0..=y1).contains(y))
+                .collect();
+            let label = if pts.len() < all_points.len() {
+                format!("{} (partly off scale)", c.label)
+            } else {
+                c.label.clone()
+            };
+            let legend = move |(x, y): (i32, i32)| PathElement::new([(x, y), (x + 24, y)], style);
+            if c.dashed {
+                chart
+                    .draw_series(DashedLineSeries::new(pts.clone(), 8, 5, style))?
+                    .label(label)
+                    .legend(legend);
+            } else {
+                chart
+                    .draw_series(LineSeries::new(pts.clone(), style))?
+                    .label(label)
+                    .legend(legend);
+            }
+            if c.markers {
+                chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, colour.filled())))?;
+            }
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerLeft)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+/// A PNG map of integer categories over a regular (x, y) grid, e.g. the most unstable
+/// mode over (ζ, β): `cells` are `(x, y, category)`, `name(category)` labels the legend.
+pub fn category_map(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    cells: &[(f64, f64, u32)],
+    name: impl Fn(u32) -> String,
+) -> std::io::Result<()> {
+    register_font();
+    write_atomic_with(path, |p| {
+        draw_categories(p, title, x_label, y_label, cells, &name).map_err(other)
+    })
+}
+
+/// Grey for category 0 (stable), then the paper's blue, orange, green, … for 1, 2, 3, …
+/// (the phase map passes mode `m` as category `m − 1`).
+fn category_colour(k: u32) -> RGBColor {
+    const COLOURS: [RGBColor; 8] = [
+        RGBColor(40, 100, 200),
+        RGBColor(230, 120, 20),
+        RGBColor(40, 160, 60),
+        RGBColor(200, 40, 40),
+        RGBColor(140, 90, 190),
+        RGBColor(140, 80, 60),
+        RGBColor(220, 110, 190),
+        RGBColor(120, 120, 30),
+    ];
+    if k == 0 {
+        RGBColor(190, 190, 190)
+    } else {
+        COLOURS[(k as usize - 1) % COLOURS.len()]
+    }
+}
+
+fn draw_categories(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    cells: &[(f64, f64, u32)],
+    name: &dyn Fn(u32) -> String,
+) -> Result<()> {
+    let mut xs: Vec<f64> = cells.iter().map(|c| c.0).collect();
+    let mut ys: Vec<f64> = cells.iter().map(|c| c.1).collect();
+    for v in [&mut xs, &mut ys] {
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+    }
+    let half = |v: &[f64]| {
+        if v.len() > 1 {
+            0.5 * (v[1] - v[0])
+        } else {
+            0.5
+        }
+    };
+    let (hx, hy) = (half(&xs), half(&ys));
+    let root = BitMapBackend::new(path, (850, 650)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d(
+            xs[0] - hx..xs[xs.len() - 1] + hx,
+            ys[0] - hy..ys[ys.len() - 1] + hy,
+        )?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .disable_mesh()
+        .draw()?;
+    chart.draw_series(cells.iter().map(|&(x, y, k)| {
+        Rectangle::new(
+            [(x - hx, y - hy), (x + hx, y + hy)],
+            category_colour(k).filled(),
+        )
+    }))?;
+    let mut present: Vec<u32> = cells.iter().map(|c| c.2).collect();
+    present.sort_unstable();
+    present.dedup();
+    for k in present {
+        let colour = category_colour(k);
+        chart
+            .draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())?
+            .label(name(k))
+            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 14, y + 6)], colour.filled()));
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
