@@ -96,13 +96,15 @@ impl Model {
 /// Numerical parameters of the integrator.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IntegratorParams {
-    /// Relative tolerance of each step: on every edge length (`|ℓ − ℓ⁰|/ℓ⁰`) and on the
-    /// force balance (residual relative to the largest term). Default `1e−12`.
+    /// Relative tolerance on every edge length (`|ℓ − ℓ⁰|/ℓ⁰`) after each step. Default
+    /// `1e−12`. Newton corrections are iterated further, until they reach round-off (or
+    /// fall below this tolerance and stop shrinking), so that momentum and energy are not
+    /// biased by a lagging solve.
     pub tolerance: f64,
     /// Newton iterations allowed per step before giving up. Default 30.
     pub max_iterations: usize,
     /// The Newton matrix is refactorised when one iteration shrinks the residual by less
-    /// than this factor (a reused factorisation is otherwise kept across steps). Default 0.5:
+    /// than this factor (a reused factorisation is otherwise kept across steps). Default 0.1;
     /// at N = 128 a factorisation costs about fifteen Newton iterations.
     pub refresh_contraction: f64,
 }
@@ -112,7 +114,7 @@ impl Default for IntegratorParams {
         Self {
             tolerance: 1e-12,
             max_iterations: 30,
-            refresh_contraction: 0.5,
+            refresh_contraction: 0.1,
         }
     }
 }

@@ -4,8 +4,8 @@
 //! With `h` the time step, `V` the velocity over the step (so `x_{n+1} = x_n + h V`),
 //! `x_* = x_n + (h/2) V` the midpoint and `F(x, v)` the sum of all forces, a step is:
 //!
-//! 1. **Predict** `V` (inertial: `2 v_n − V_{n−1}`; overdamped: `V_{n−1}`) and reuse the
-//!    last multipliers.
+//! 1. **Predict** `V` and the multipliers by cubic extrapolation through the last four
+//!    steps' values.
 //! 2. **Solve** for `V`, the edge multipliers `λ` (and, overdamped without friction, the
 //!    rigid-motion multipliers `μ`) by Newton's method:
 //!    * `R_v = M (V − v_n) − (h/2) F(x_*, V) − G(x_a)ᵀ λ − Pᵀ μ = 0`,
@@ -15,8 +15,11 @@
 //!    where the multiplier acts at `x_a = x_n` (inertial, RATTLE) or `x_a = x_*`
 //!    (overdamped). The Newton matrix `[[M − (h²/4) ∂F/∂x − (h/2) ∂F/∂v, −G(x_a)ᵀ],
 //!    [G(x_{n+1}), 0]]` is sparse and banded; its LU factorisation is reused across
-//!    iterations and steps and refreshed only when convergence slows, so the iteration
-//!    always converges to the exact residual, not to the lagged matrix.
+//!    iterations and steps (in co-rotating vertex frames) and refreshed only when
+//!    convergence slows; the iteration converges to the exact residual, to round-off.
+//!
+//!    2b. (Inertial, no fixed vertices.) The residual's net force and torque are removed
+//!    by a rigid motion of `V`, so momentum and angular momentum are exact.
 //! 3. **Move**: `x_{n+1} = x_n + h V`.
 //! 4. **Velocity** (inertial): `v_{n+1} = V + (h/2) M⁻¹ F(x_*, V) + M⁻¹ G(x_{n+1})ᵀ ν` with
 //!    `ν` such that `G(x_{n+1}) v_{n+1} = 0` exactly (an O(N) tridiagonal solve).
@@ -45,7 +48,24 @@ use crate::{Mat2, Vec2};
 const ROUNDOFF_ULPS: f64 = 8.0;
 
 /// Number of past midpoint velocities the predictor extrapolates from.
-const PREDICTOR_HISTORY: usize = 3;
+const PREDICTOR_HISTORY: usize = 4;
+
+/// Weights of the polynomial extrapolation through the last k values (most recent first),
+/// for k = 0 … 4.
+const EXTRAPOLATION: [&[f64]; 5] = [
+    &[],
+    &[1.0],
+    &[2.0, -1.0],
+    &[3.0, -3.0, 1.0],
+    &[4.0, -6.0, 4.0, -1.0],
+];
+
+/// The solution of one step, kept for the predictor.
+#[derive(Clone, Debug, Default)]
+struct Snapshot {
+    velocity: Vec<Vec2>,
+    multipliers: Vec<f64>,
+}
 
 /// The two integration schemes; they differ only where the multipliers act and in the
 /// velocity update.
@@ -74,7 +94,7 @@ pub struct Integrator {
     factorized_dt: f64,
     /// `V` of the last steps (most recent first, at most [`PREDICTOR_HISTORY`]), for the
     /// predictor; cleared when the time step changes.
-    history: Vec<Vec<Vec2>>,
+    history: Vec<Snapshot>,
     /// Whether the current Newton solve started from a factorisation of an earlier step.
     started_stale: bool,
 }
@@ -238,17 +258,29 @@ impl Integrator {
         let ws = &mut self.ws;
         ws.x0.copy_from_slice(&rod.positions);
         ws.v0.copy_from_slice(&rod.velocities);
-        // Polynomial extrapolation of V through the last midpoint velocities. (Not
+        // Polynomial extrapolation of V and λ through the last steps' values. (Not
         // through v_n: for stiff, overdamped modes the midpoint rule makes the end-point
         // velocity ring, v_{n+1} + v_n ≈ 2V, while V itself stays smooth.)
-        let h = &self.history;
-        for i in 0..ws.big_v.len() {
-            ws.big_v[i] = match h.len() {
-                0 => ws.v0[i],
-                1 => h[0][i],
-                2 => 2.0 * h[0][i] - h[1][i],
-                _ => 3.0 * (h[0][i] - h[1][i]) + h[2][i],
-            };
+        let weights = EXTRAPOLATION[self.history.len()];
+        if self.history.is_empty() {
+            ws.big_v.copy_from_slice(&ws.v0);
+        } else {
+            for i in 0..ws.big_v.len() {
+                ws.big_v[i] = self
+                    .history
+                    .iter()
+                    .zip(weights)
+                    .map(|(s, w)| s.velocity[i] * *w)
+                    .sum();
+            }
+            for j in 0..ws.lambda.len() {
+                ws.lambda[j] = self
+                    .history
+                    .iter()
+                    .zip(weights)
+                    .map(|(s, w)| s.multipliers[j] * w)
+                    .sum();
+            }
         }
         for (v, &fixed) in ws.big_v.iter_mut().zip(&self.fixed) {
             if fixed {
@@ -288,11 +320,16 @@ impl Integrator {
 
     /// Step 2: the Newton iteration on `(V, λ, μ)`.
     ///
-    /// Converged when every edge length is within the tolerance and the last correction
-    /// moved the end positions by less than the tolerance times the shortest edge. (A
-    /// test on the force residual alone cannot be scaled honestly: for a nearly relaxed
-    /// rod the forces are tiny while the round-off of the constraint rows, `ε |x| / h`,
-    /// is not.)
+    /// Converged when every edge length is within the tolerance and the corrections have
+    /// reached round-off: the last one moved the end positions by less than a few ulps of
+    /// the coordinates, or by less than the tolerance (relative to the shortest edge) and
+    /// no longer shrinks. Solving to round-off rather than to the tolerance is what keeps
+    /// energy in the conservative limit free of drift. (A test on the force residual
+    /// cannot be scaled honestly: for a nearly relaxed rod the forces are tiny while the
+    /// round-off of the constraint rows, `ε |x| / h`, is not.)
+    ///
+    /// The factorisation is refreshed when a correction above the tolerance shrinks by
+    /// less than `refresh_contraction`.
     fn newton(&mut self, model: &Model, h: f64) -> Result<StepInfo, StepError> {
         let tol = self.params.tolerance;
         let shortest_edge = model
@@ -313,7 +350,7 @@ impl Integrator {
             let residual = self.evaluate(model, h)?;
             let at_roundoff = last <= roundoff || (last <= tol && last > 0.5 * before_last);
             if iterations > 0 && residual.edge <= tol && at_roundoff {
-                self.remove_residual_torque(model, h);
+                self.remove_residual_impulse(model, h);
                 return Ok(StepInfo {
                     iterations,
                     factorizations,
@@ -329,7 +366,9 @@ impl Integrator {
                     force_residual: residual.force,
                 });
             }
-            if last > self.params.refresh_contraction * before_last {
+            // Refresh when a lagged matrix converges too slowly — but not while polishing
+            // within the tolerance, where the ratio of tiny corrections is mostly noise.
+            if last > tol && last > self.params.refresh_contraction * before_last {
                 refresh = true;
             }
             if refresh {
@@ -363,30 +402,35 @@ impl Integrator {
         }
     }
 
-    /// Step 2b (inertial, no fixed vertices): removes the torque of the Newton residual.
+    /// Step 2b (inertial, no fixed vertices): removes the net force and torque of the
+    /// Newton residual.
     ///
-    /// A step changes the angular momentum by exactly `Σ_i x_{n,i} × R_{v,i}` beyond the
-    /// physical torque impulse, because every force is torque-free about the configuration
-    /// it acts at. Adding the rigid rotation `δω J (x_n − c)` to `V`, with
-    /// `δω = −Σ x_n × R_v / Σ m |x_n − c|²`, cancels that term, so angular momentum is
-    /// conserved to round-off whatever the tolerance. The change is of the size of the
-    /// residual (within tolerance); it moves no mass centre and keeps the edge lengths.
-    fn remove_residual_torque(&mut self, model: &Model, h: f64) {
+    /// Every force is force- and torque-free about the configuration it acts at, so a
+    /// step changes the momentum by exactly `Σ_i R_{v,i}` and the angular momentum by
+    /// `Σ_i x_{n,i} × R_{v,i}` beyond the physical impulses (friction, loads). Adding the
+    /// rigid motion `u + ω J (x_n − c)` to `V`, with `u = −Σ R_v / Σ m` and
+    /// `ω = −Σ (x_n − c) × R_v / Σ m |x_n − c|²` (c the centre of mass), cancels both, so
+    /// momentum and angular momentum are conserved to round-off whatever the Newton
+    /// iteration left. The change is of the size of the residual; it keeps the edge
+    /// lengths (a rigid motion).
+    fn remove_residual_impulse(&mut self, model: &Model, h: f64) {
         if self.scheme != Scheme::Inertial || self.fixed.iter().any(|&f| f) {
             return;
         }
         let rod = &model.rod;
         let ws = &mut self.ws;
         let c = crate::ddg::centroid(&ws.x0, &rod.rest.voronoi);
-        let (mut torque, mut inertia) = (0.0, 0.0);
+        let (mut force, mut torque, mut mass, mut inertia) = (Vec2::zeros(), 0.0, 0.0, 0.0);
         for (i, x) in ws.x0.iter().enumerate() {
             let r = Vec2::new(ws.residual[2 * i], ws.residual[2 * i + 1]);
-            torque += crate::ddg::cross(*x, r);
+            force += r;
+            torque += crate::ddg::cross(x - c, r);
+            mass += rod.mass(i);
             inertia += rod.mass(i) * (x - c).norm_squared();
         }
-        let spin = -torque / inertia;
+        let (shift, spin) = (-force / mass, -torque / inertia);
         for i in 0..ws.big_v.len() {
-            ws.big_v[i] += perp(ws.x0[i] - c) * spin;
+            ws.big_v[i] += shift + perp(ws.x0[i] - c) * spin;
             ws.x_end[i] = ws.x0[i] + ws.big_v[i] * h;
         }
     }
@@ -600,14 +644,15 @@ impl Integrator {
         }
         rod.positions.copy_from_slice(&ws.x_end);
         rod.time += h;
-        let oldest = if self.history.len() == PREDICTOR_HISTORY {
-            self.history.pop()
+        let mut latest = if self.history.len() == PREDICTOR_HISTORY {
+            self.history.pop().expect("full history")
         } else {
-            None
+            Snapshot::default()
         };
-        let mut latest = oldest.unwrap_or_default();
-        latest.clear();
-        latest.extend_from_slice(&ws.big_v);
+        latest.velocity.clear();
+        latest.velocity.extend_from_slice(&ws.big_v);
+        latest.multipliers.clear();
+        latest.multipliers.extend_from_slice(&ws.lambda);
         self.history.insert(0, latest);
     }
 }
