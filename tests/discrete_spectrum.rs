@@ -38,9 +38,9 @@ fn dense_rates(model: &Model) -> Vec<Complex64> {
     let dense = |scale: JacobianScale| {
         let mut m = Mat::<f64>::zeros(2 * n, 2 * n);
         for f in &model.forces {
-            let mut blocks = JacobianBlocks::default();
+            let mut blocks = JacobianBlocks::new(rod.polyline());
             f.add_jacobian(&state, scale, &mut blocks);
-            for (a, b, block) in blocks.entries {
+            for (a, b, block) in blocks.iter() {
                 for (r, c) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
                     m[(2 * a + r, 2 * b + c)] += block[(r, c)];
                 }

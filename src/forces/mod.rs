@@ -24,7 +24,7 @@ pub use nonreciprocal::NonreciprocalMoment;
 pub use pressure::Pressure;
 pub use viscous::BendingViscosity;
 
-use crate::ddg::CurveGeometry;
+use crate::ddg::{CurveGeometry, Polyline};
 use crate::rod::RestShape;
 use crate::{Mat2, Vec2};
 
@@ -61,26 +61,75 @@ pub struct JacobianScale {
     pub velocity: f64,
 }
 
-/// A list of 2×2 blocks `(row vertex, column vertex, block)`; repeated entries add up.
+/// Reach of the banded part of a Jacobian: blocks couple vertices at most this far apart
+/// along the filament (the nonreciprocal moment's stencil, `i − 3 … i + 3`).
+pub const JACOBIAN_BAND: usize = 3;
+
+/// 2×2 Jacobian blocks `(row vertex, column vertex)`, summed as they are added.
 ///
-/// Forces emit their blocks in an order that depends only on the topology, never on
-/// values, so the integrator can reuse the sparsity pattern of its Newton matrix.
-#[derive(Clone, Debug, Default)]
+/// Blocks between vertices at most [`JACOBIAN_BAND`] apart along the filament (every
+/// moment force) are accumulated in place in a band; any others (say between two
+/// segments in contact) are kept as a list. Iteration visits the whole band in a fixed
+/// order, so the sparsity pattern the integrator factorises depends only on the topology.
+#[derive(Clone, Debug)]
 pub struct JacobianBlocks {
-    /// The blocks, in emission order.
-    pub entries: Vec<(usize, usize, Mat2)>,
+    polyline: Polyline,
+    band: Vec<[Mat2; 2 * JACOBIAN_BAND + 1]>,
+    extra: Vec<(usize, usize, Mat2)>,
 }
 
 impl JacobianBlocks {
+    /// Empty blocks for a polyline.
+    pub fn new(polyline: Polyline) -> Self {
+        Self {
+            polyline,
+            band: vec![[Mat2::zeros(); 2 * JACOBIAN_BAND + 1]; polyline.vertices],
+            extra: Vec::new(),
+        }
+    }
+
     /// Adds `block` at vertex row `i`, vertex column `j`.
     #[inline]
     pub fn add(&mut self, i: usize, j: usize, block: Mat2) {
-        self.entries.push((i, j, block));
+        match self.band_offset(i, j) {
+            Some(d) => self.band[i][d] += block,
+            None => self.extra.push((i, j, block)),
+        }
     }
 
-    /// Removes every block, keeping the storage.
+    /// Zeroes every block, keeping the storage.
     pub fn clear(&mut self) {
-        self.entries.clear();
+        self.band.fill([Mat2::zeros(); 2 * JACOBIAN_BAND + 1]);
+        self.extra.clear();
+    }
+
+    /// Every block `(i, j, block)`: the whole band (zeros included, in a fixed order),
+    /// then the blocks outside it.
+    pub fn iter(&self) -> impl Iterator<Item = (usize, usize, Mat2)> + '_ {
+        let p = self.polyline;
+        let banded = self.band.iter().enumerate().flat_map(move |(i, row)| {
+            row.iter().enumerate().filter_map(move |(d, b)| {
+                p.offset(i, d as isize - JACOBIAN_BAND as isize)
+                    .map(|j| (i, j, *b))
+            })
+        });
+        banded.chain(self.extra.iter().copied())
+    }
+
+    /// The band slot of `(i, j)`: the offset `j − i` (wrapped on a ring, smallest in
+    /// magnitude) shifted to `0 … 2·JACOBIAN_BAND`, if within reach.
+    #[inline]
+    fn band_offset(&self, i: usize, j: usize) -> Option<usize> {
+        let n = self.polyline.vertices as isize;
+        let mut d = j as isize - i as isize;
+        if self.polyline.is_closed() {
+            d = d.rem_euclid(n);
+            if d > n / 2 {
+                d -= n;
+            }
+        }
+        let reach = JACOBIAN_BAND as isize;
+        (-reach..=reach).contains(&d).then(|| (d + reach) as usize)
     }
 }
 

@@ -192,7 +192,7 @@ impl Integrator {
             force: vec![Vec2::zeros(); n],
             residual: vec![0.0; 2 * n + m + gauge_count],
             frames: vec![Mat2::identity(); n],
-            blocks: JacobianBlocks::default(),
+            blocks: JacobianBlocks::new(polyline),
             projection: ProjectionScratch::default(),
         };
         Ok(Self {
@@ -581,7 +581,7 @@ impl Integrator {
                 kkt.block(i, i, Mat2::identity() * rod.mass(i));
             }
         }
-        for &(a, b, block) in ws.blocks.entries.iter().filter(|(a, _, _)| !fixed[*a]) {
+        for (a, b, block) in ws.blocks.iter().filter(|(a, _, _)| !fixed[*a]) {
             kkt.block(a, b, block);
         }
         let anchor = anchor(self.scheme, ws);

@@ -109,9 +109,9 @@ pub fn ring_spectrum(
                 &mut d_row,
             ),
         ] {
-            let mut blocks = JacobianBlocks::default();
+            let mut blocks = JacobianBlocks::new(polyline);
             f.add_jacobian(&state, scale, &mut blocks);
-            for (a, b, block) in blocks.entries {
+            for (a, b, block) in blocks.iter() {
                 if a == 0 {
                     row[b] += block;
                 }

@@ -86,11 +86,11 @@ pub fn dense_jacobian(
         velocities: v,
         geometry: &g,
     };
-    let mut blocks = JacobianBlocks::default();
+    let mut blocks = JacobianBlocks::new(rest.polyline);
     force.add_jacobian(&state, scale, &mut blocks);
     let n = 2 * x.len();
     let mut m = vec![vec![0.0; n]; n];
-    for (i, j, b) in blocks.entries {
+    for (i, j, b) in blocks.iter() {
         for r in 0..2 {
             for c in 0..2 {
                 m[2 * i + r][2 * j + c] += b[(r, c)];
