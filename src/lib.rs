@@ -34,6 +34,7 @@ pub mod output;
 pub mod rod;
 pub mod scenario;
 pub mod shapes;
+pub mod sweep;
 
 /// A planar vector (position, velocity, force).
 pub type Vec2 = nalgebra::Vector2<f64>;

@@ -2,6 +2,7 @@
 
 mod linear;
 mod run;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -18,11 +19,17 @@ struct Cli {
 enum Command {
     /// Run a scenario file and write its outputs into a directory.
     Run(run::RunArgs),
+    /// Continue an interrupted run from its last checkpoint (bit for bit).
+    Resume(run::ResumeArgs),
     /// Dispersion relations of the flat filament and the ring (linear theory).
     #[command(subcommand)]
     Dispersion(linear::Dispersion),
     /// Map of the most unstable ring mode over (ζ, β).
     Phase(linear::PhaseArgs),
+    /// Run a scenario over a grid of parameter values, in parallel.
+    Sweep(sweep::SweepArgs),
+    /// Rebuild the table of a (sharded) sweep from its point directories.
+    Merge(sweep::MergeArgs),
 }
 
 /// Exit code for input the tool refuses (bad scenario, bad flags).
@@ -49,8 +56,11 @@ pub fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Run(args) => run::run(args),
+        Command::Resume(args) => run::resume(args),
         Command::Dispersion(command) => linear::dispersion(command),
         Command::Phase(args) => linear::phase(args),
+        Command::Sweep(args) => sweep::sweep(args),
+        Command::Merge(args) => sweep::merge(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

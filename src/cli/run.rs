@@ -1,22 +1,28 @@
-//! `oddrod run SCENARIO.toml --out DIR [--set key=value]…`
+//! `oddrod run SCENARIO.toml --out DIR [--set key=value]…` and `oddrod resume DIR`.
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use indicatif::{ProgressBar, ProgressStyle};
-use oddrod::output::{Recorder, Summary, plots};
+use oddrod::output::run_files::names;
+use oddrod::output::{Checkpoint, RunFiles, Summary};
 use oddrod::scenario::{RunStatus, Scenario, Simulation};
 
 use super::Failure;
 
-/// Files a run writes into its output directory.
+/// Files a run writes into its output directory (removed by `--force`).
 const OUTPUT_FILES: &[&str] = &[
-    "summary.json",
-    "series.csv",
-    "frames.npz",
+    names::SUMMARY,
+    names::CHECKPOINT,
+    names::SERIES,
+    names::FRAMES,
+    names::SERIES_PARTIAL,
+    names::FRAMES_PARTIAL,
     "snapshots.png",
     "kymograph.png",
     "modes.png",
+    "energy.png",
+    "shape.gif",
 ];
 
 #[derive(clap::Args, Debug)]
@@ -32,69 +38,97 @@ pub struct RunArgs {
     /// Replace the outputs of an earlier run in DIR.
     #[arg(long)]
     force: bool,
-    /// No progress bar.
+    /// No progress bar and no closing line.
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct ResumeArgs {
+    /// The directory of an interrupted run.
+    dir: PathBuf,
+    /// No progress bar and no closing line.
     #[arg(long)]
     quiet: bool,
 }
 
 pub fn run(args: RunArgs) -> Result<(), Failure> {
     let scenario = Scenario::load(&args.scenario, &args.overrides).map_err(Failure::bad_input)?;
-    let mut sim = Simulation::new(scenario).map_err(Failure::bad_input)?;
+    let sim = Simulation::new(scenario).map_err(Failure::bad_input)?;
     prepare_directory(&args.out, args.force)?;
-    let summary_path = args.out.join("summary.json");
-    let io = |what: &str, e: std::io::Error| Failure::run_failed(format!("{what}: {e}"));
-    Summary::of(&sim, None)
-        .write(&summary_path)
-        .map_err(|e| io("writing summary.json", e))?;
+    let files = RunFiles::create(&args.out, &sim).map_err(|e| io_failure(&args.out, e))?;
+    execute(sim, files, &args.out, args.quiet)
+}
 
+pub fn resume(args: ResumeArgs) -> Result<(), Failure> {
+    let dir = &args.dir;
+    let summary = std::fs::read_to_string(dir.join(names::SUMMARY))
+        .map_err(|e| Failure::bad_input(format!("{}: not a run directory ({e})", dir.display())))?;
+    let status = serde_json::from_str::<serde_json::Value>(&summary)
+        .ok()
+        .and_then(|v| v["status"].as_str().map(String::from))
+        .unwrap_or_default();
+    if status == "completed" {
+        if !args.quiet {
+            eprintln!("{} has already completed; nothing to resume", dir.display());
+        }
+        return Ok(());
+    }
+    let checkpoint = Checkpoint::read(dir).map_err(Failure::bad_input)?;
+    let sim = Simulation::restore(checkpoint.simulation).map_err(Failure::bad_input)?;
+    let files = RunFiles::reopen(dir, &sim, checkpoint.outputs).map_err(|e| io_failure(dir, e))?;
+    if !args.quiet {
+        eprintln!(
+            "resuming {} at step {} (t = {:.6})",
+            dir.display(),
+            sim.steps_taken,
+            sim.model.rod.time
+        );
+    }
+    execute(sim, files, dir, args.quiet)
+}
+
+/// Runs to the end and writes the final outputs.
+fn execute(
+    mut sim: Simulation,
+    mut files: RunFiles,
+    dir: &Path,
+    quiet: bool,
+) -> Result<(), Failure> {
     let total = sim.total_steps();
-    let bar = progress_bar(total, args.quiet);
-    let mut recorder = Recorder::new(sim.scenario.output.frames);
-    let status = sim.run(&mut recorder, |step| {
+    let bar = progress_bar(total, sim.steps_taken, quiet);
+    let status = sim.run(&mut files, |step| {
         if step % 256 == 0 || step == total {
             bar.set_position(step);
         }
     });
     bar.finish_and_clear();
-
-    oddrod::output::write_atomic(
-        &args.out.join("series.csv"),
-        recorder.series.to_csv().as_bytes(),
-    )
-    .map_err(|e| io("writing series.csv", e))?;
-    if sim.scenario.output.frames {
-        recorder
-            .frames
-            .write_npz(&args.out.join("frames.npz"))
-            .map_err(|e| io("writing frames.npz", e))?;
-    }
-    if sim.scenario.output.plots {
-        plots::write_run_plots(&args.out, &recorder, sim.model.rod.polyline().is_closed())
-            .map_err(|e| io("writing plots", e))?;
-    }
-    let summary = Summary::of(&sim, Some(&status));
-    summary
-        .write(&summary_path)
-        .map_err(|e| io("writing summary.json", e))?;
+    let summary: Summary = files
+        .finish(&sim, &status)
+        .map_err(|e| io_failure(dir, e))?;
     match status {
         RunStatus::Completed => {
-            if !args.quiet {
+            if !quiet {
                 eprintln!(
                     "completed {} steps in {:.2} s ({:.0} steps/s); max edge error {:.1e}; outputs in {}",
                     summary.steps,
                     summary.wall_seconds,
                     summary.steps_per_second,
                     summary.max_edge_error,
-                    args.out.display()
+                    dir.display()
                 );
             }
             Ok(())
         }
         RunStatus::Failed(e) => Err(Failure::run_failed(format!(
             "{e} (outputs up to the failure are in {})",
-            args.out.display()
+            dir.display()
         ))),
     }
+}
+
+fn io_failure(dir: &Path, e: std::io::Error) -> Failure {
+    Failure::run_failed(format!("writing outputs in {}: {e}", dir.display()))
 }
 
 /// Creates the output directory; refuses one that holds anything unless `force`, in
@@ -119,7 +153,7 @@ fn prepare_directory(dir: &Path, force: bool) -> Result<(), Failure> {
         .map_err(|e| Failure::bad_input(format!("cannot create {}: {e}", dir.display())))
 }
 
-fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
+fn progress_bar(total: u64, done: u64, quiet: bool) -> ProgressBar {
     if quiet || !std::io::stderr().is_terminal() {
         return ProgressBar::hidden();
     }
@@ -128,5 +162,6 @@ fn progress_bar(total: u64, quiet: bool) -> ProgressBar {
         ProgressStyle::with_template("{bar:40} {pos}/{len} steps  {per_sec}  eta {eta}")
             .expect("valid template"),
     );
+    bar.set_position(done);
     bar
 }

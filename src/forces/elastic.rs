@@ -58,6 +58,14 @@ impl Force for ElasticBending {
         Some(e)
     }
 
+    fn parameter(&self, name: &str) -> Option<f64> {
+        match name {
+            "bending" => Some(self.rigidity),
+            "kappa0" => Some(self.spontaneous_curvature),
+            _ => None,
+        }
+    }
+
     fn set_parameter(&mut self, name: &str, value: f64) -> bool {
         match name {
             "bending" => self.rigidity = value,

@@ -41,6 +41,10 @@ impl Force for SubstrateFriction {
         self.beta > 0.0
     }
 
+    fn parameter(&self, name: &str) -> Option<f64> {
+        (name == "friction").then_some(self.beta)
+    }
+
     fn set_parameter(&mut self, name: &str, value: f64) -> bool {
         if name == "friction" {
             self.beta = value;

@@ -164,6 +164,11 @@ pub trait Force: std::fmt::Debug + Send + Sync {
     fn set_parameter(&mut self, _name: &str, _value: f64) -> bool {
         false
     }
+
+    /// The value of a named parameter this force owns.
+    fn parameter(&self, _name: &str) -> Option<f64> {
+        None
+    }
 }
 
 /// `F · v` summed over vertices.

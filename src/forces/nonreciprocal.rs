@@ -59,6 +59,10 @@ impl Force for NonreciprocalMoment {
         }
     }
 
+    fn parameter(&self, name: &str) -> Option<f64> {
+        (name == "zeta").then_some(self.zeta)
+    }
+
     fn set_parameter(&mut self, name: &str, value: f64) -> bool {
         if name == "zeta" {
             self.zeta = value;

@@ -64,6 +64,14 @@ impl Force for Pressure {
         Some(self.chi * (a / self.target_area - a.ln()))
     }
 
+    fn parameter(&self, name: &str) -> Option<f64> {
+        match name {
+            "chi" => Some(self.chi),
+            "target_area" => Some(self.target_area),
+            _ => None,
+        }
+    }
+
     fn set_parameter(&mut self, name: &str, value: f64) -> bool {
         match name {
             "chi" => self.chi = value,

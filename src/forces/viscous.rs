@@ -55,6 +55,10 @@ impl Force for BendingViscosity {
         }
     }
 
+    fn parameter(&self, name: &str) -> Option<f64> {
+        (name == "viscosity").then_some(self.eta)
+    }
+
     fn set_parameter(&mut self, name: &str, value: f64) -> bool {
         if name == "viscosity" {
             self.eta = value;

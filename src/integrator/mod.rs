@@ -4,7 +4,7 @@
 mod kkt;
 mod step;
 
-pub use step::Integrator;
+pub use step::{Integrator, IntegratorState};
 
 use crate::Vec2;
 use crate::constraints::Boundary;
@@ -81,6 +81,11 @@ impl Model {
             }
         }
         budget
+    }
+
+    /// The value of a named parameter (from the first force that owns it).
+    pub fn parameter(&self, name: &str) -> Option<f64> {
+        self.forces.iter().find_map(|f| f.parameter(name))
     }
 
     /// Sets a named parameter on every force that owns it; returns whether any did.

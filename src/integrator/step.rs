@@ -90,13 +90,35 @@ pub struct Integrator {
     gauge_kind: Gauge,
     ws: Workspace,
     kkt: KktSolver,
-    /// Time step the current factorisation was built for.
+    /// Time step of the predictor history and of the current factorisation.
     factorized_dt: f64,
     /// `V` of the last steps (most recent first, at most [`PREDICTOR_HISTORY`]), for the
     /// predictor; cleared when the time step changes.
     history: Vec<Snapshot>,
     /// Whether the current Newton solve started from a factorisation of an earlier step.
     started_stale: bool,
+}
+
+/// The resumable state of an [`Integrator`] (serialisable; see [`Integrator::state`]):
+/// the predictor's history. (A reused factorisation is not part of it: checkpoints
+/// discard it, see [`Integrator::invalidate`].)
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct IntegratorState {
+    /// The time step of the history (NaN before the first step).
+    pub time_step: f64,
+    /// Midpoint velocities and multipliers of the last steps, most recent first.
+    pub history: Vec<(Vec<[f64; 2]>, Vec<f64>)>,
+}
+
+/// The rigid motions the overdamped stepper must pin for `model`: those that neither
+/// friction nor the fixed vertices determine.
+fn gauge_kind(model: &Model, scheme: Scheme, fixed: &[usize]) -> Gauge {
+    let damped = model.forces.iter().any(|f| f.damps_rigid_motion());
+    match (scheme, damped, fixed) {
+        (Scheme::Overdamped, false, []) => Gauge::Rigid,
+        (Scheme::Overdamped, false, [one]) => Gauge::RotationAbout(*one),
+        _ => Gauge::None,
+    }
 }
 
 /// Which rigid motions the overdamped stepper pins.
@@ -168,12 +190,7 @@ impl Integrator {
                 }
             })
             .collect();
-        let damped = model.forces.iter().any(|f| f.damps_rigid_motion());
-        let gauge_kind = match (scheme, damped, fixed_list.as_slice()) {
-            (Scheme::Overdamped, false, []) => Gauge::Rigid,
-            (Scheme::Overdamped, false, [one]) => Gauge::RotationAbout(*one),
-            _ => Gauge::None,
-        };
+        let gauge_kind = gauge_kind(model, scheme, &fixed_list);
         let gauge_count = match gauge_kind {
             Gauge::None => 0,
             Gauge::Rigid => 3,
@@ -222,6 +239,53 @@ impl Integrator {
         self.kkt.invalidate();
     }
 
+    /// Whether this integrator still fits `model` after a parameter change (switching
+    /// friction on or off changes the rigid-motion gauge of the overdamped stepper).
+    pub fn fits(&self, model: &Model) -> bool {
+        let fixed: Vec<usize> = (0..self.fixed.len()).filter(|&i| self.fixed[i]).collect();
+        gauge_kind(model, self.scheme, &fixed) == self.gauge_kind
+    }
+
+    /// The predictor's history, from which [`restore`](Self::restore) continues. Together
+    /// with a fresh factorisation (see [`invalidate`](Self::invalidate)) it makes the next
+    /// steps bit-for-bit what they would have been.
+    pub fn state(&self) -> IntegratorState {
+        let vec = |v: &[Vec2]| v.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>();
+        IntegratorState {
+            time_step: self.factorized_dt,
+            history: self
+                .history
+                .iter()
+                .map(|s| (vec(&s.velocity), s.multipliers.clone()))
+                .collect(),
+        }
+    }
+
+    /// An integrator for `model` continuing from `state` with a fresh factorisation: it
+    /// steps exactly as the saved integrator would have after [`invalidate`](Self::invalidate).
+    pub fn restore(
+        model: &Model,
+        params: IntegratorParams,
+        state: &IntegratorState,
+    ) -> Result<Self, StepError> {
+        let mut it = Self::new(model, params)?;
+        let n = model.rod.positions.len();
+        for (velocity, multipliers) in &state.history {
+            if velocity.len() != n || multipliers.len() != it.ws.lambda.len() {
+                return Err(StepError::IllPosed(
+                    "the saved integrator state does not fit this model".into(),
+                ));
+            }
+            let velocity = velocity.iter().map(|p| Vec2::new(p[0], p[1])).collect();
+            it.history.push(Snapshot {
+                velocity,
+                multipliers: multipliers.clone(),
+            });
+        }
+        it.factorized_dt = state.time_step;
+        Ok(it)
+    }
+
     /// Advances `model` by one step of size `dt`. On error the rod is left unchanged.
     pub fn step(&mut self, model: &mut Model, dt: f64) -> Result<StepInfo, StepError> {
         if !(dt > 0.0 && dt.is_finite()) {
@@ -230,7 +294,7 @@ impl Integrator {
             )));
         }
         if dt != self.factorized_dt {
-            self.kkt.invalidate();
+            self.invalidate();
             self.history.clear();
             self.factorized_dt = dt;
         }
@@ -457,19 +521,25 @@ impl Integrator {
         }
     }
 
+    /// The midpoint and end positions of the current iterate, and the midpoint geometry.
+    fn update_iterate_geometry(&mut self, model: &Model, h: f64) {
+        let ws = &mut self.ws;
+        for i in 0..ws.x0.len() {
+            ws.x_mid[i] = ws.x0[i] + ws.big_v[i] * (0.5 * h);
+            ws.x_end[i] = ws.x0[i] + ws.big_v[i] * h;
+        }
+        ws.geometry.update(&ws.x_mid, &model.rod.rest.voronoi);
+    }
+
     /// Evaluates the residual `(R_v, R_g, R_p)` of the current iterate into the residual
     /// buffer, leaving the midpoint geometry and force `F(x_*, V)` in the workspace.
     fn evaluate(&mut self, model: &Model, h: f64) -> Result<Residual, StepError> {
         let rod = &model.rod;
         let n = rod.positions.len();
         let m = self.constraints.len();
+        self.update_iterate_geometry(model, h);
         {
             let ws = &mut self.ws;
-            for i in 0..n {
-                ws.x_mid[i] = ws.x0[i] + ws.big_v[i] * (0.5 * h);
-                ws.x_end[i] = ws.x0[i] + ws.big_v[i] * h;
-            }
-            ws.geometry.update(&ws.x_mid, &rod.rest.voronoi);
             ws.force.fill(Vec2::zeros());
             let state = RodState {
                 rest: &rod.rest,

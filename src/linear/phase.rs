@@ -19,8 +19,14 @@ impl Grid {
         if self.n == 1 {
             return vec![self.lo];
         }
+        // Rounded to 15 significant digits, so that 1.36 + 0.04 reads 1.4, not 1.4000000000000001.
+        let clean = |v: f64| {
+            format!("{v:.14e}")
+                .parse::<f64>()
+                .expect("a formatted number parses")
+        };
         (0..self.n)
-            .map(|k| self.lo + (self.hi - self.lo) * k as f64 / (self.n - 1) as f64)
+            .map(|k| clean(self.lo + (self.hi - self.lo) * k as f64 / (self.n - 1) as f64))
             .collect()
     }
 }

@@ -2,12 +2,18 @@
 //! atomically (a temporary file in the same directory, then a rename), so a file is
 //! either absent, or complete.
 
+mod limit_cycle;
 mod modes;
 pub mod plots;
 mod record;
+pub mod run_files;
 
+pub use limit_cycle::{LimitCycle, limit_cycle};
 pub use modes::{MODES, RingModes, ring_modes};
-pub use record::{Frames, Recorder, Series, Summary};
+pub use record::{
+    Frame, Frames, Recorder, Series, Summary, csv_line, frame_of, series_columns, series_row,
+};
+pub use run_files::{Checkpoint, OutputMark, RunFiles};
 
 use std::io::Write;
 use std::path::Path;

@@ -8,7 +8,7 @@ use std::sync::Once;
 
 use plotters::prelude::*;
 
-use super::{MODES, Recorder, write_atomic_with};
+use super::{Frames, MODES, Recorder, write_atomic_with};
 
 /// Writes `snapshots.png`, `kymograph.png` and (rings) `modes.png` into `dir`.
 pub fn write_run_plots(dir: &Path, recorder: &Recorder, closed: bool) -> std::io::Result<()> {
@@ -18,8 +18,11 @@ pub fn write_run_plots(dir: &Path, recorder: &Recorder, closed: bool) -> std::io
             snapshots(p, recorder).map_err(other)
         })?;
         write_atomic_with(&dir.join("kymograph.png"), |p| {
-            kymograph(p, recorder).map_err(other)
+            kymograph(p, recorder, closed).map_err(other)
         })?;
+    }
+    if recorder.series.rows.len() > 1 {
+        energy(&dir.join("energy.png"), recorder)?;
     }
     if closed && recorder.series.rows.len() > 1 {
         write_atomic_with(&dir.join("modes.png"), |p| {
@@ -122,8 +125,20 @@ fn diverging(v: f64) -> RGBColor {
     }
 }
 
-/// Curvature deviation `κ − ⟨κ⟩` over material arclength (x) and time (y).
-fn kymograph(path: &Path, r: &Recorder) -> Result<()> {
+/// Polar angle in `[0, 2π)` of every vertex of a frame about the vertices' mean.
+fn polar_angles(x: &[f64], y: &[f64]) -> Vec<f64> {
+    let n = x.len() as f64;
+    let (cx, cy) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    x.iter()
+        .zip(y)
+        .map(|(a, b)| (b - cy).atan2(a - cx).rem_euclid(std::f64::consts::TAU))
+        .collect()
+}
+
+/// Curvature deviation `κ − ⟨κ⟩` against time. Rings: over the lab-frame polar angle,
+/// with the material point of vertex 0 marked, which moves against the waves; lines:
+/// over material arclength.
+fn kymograph(path: &Path, r: &Recorder, closed: bool) -> Result<()> {
     let f = &r.frames;
     let n = f.kappa[0].len();
     let rows = spread(f.t.len(), 600);
@@ -136,6 +151,7 @@ fn kymograph(path: &Path, r: &Recorder) -> Result<()> {
         .max(1e-300);
     let (t0, t1) = (f.t[0], *f.t.last().unwrap());
     let t1 = if t1 > t0 { t1 } else { t0 + 1.0 };
+    let width = if closed { std::f64::consts::TAU } else { 1.0 };
     let root = BitMapBackend::new(path, (800, 650)).into_drawing_area();
     root.fill(&WHITE)?;
     let mut chart = ChartBuilder::on(&root)
@@ -146,26 +162,126 @@ fn kymograph(path: &Path, r: &Recorder) -> Result<()> {
         .margin(15)
         .x_label_area_size(40)
         .y_label_area_size(60)
-        .build_cartesian_2d(0.0..1.0f64, t0..t1)?;
+        .build_cartesian_2d(0.0..width, t0..t1)?;
+    let x_desc = if closed {
+        "polar angle θ (black: material point, vertex 0)"
+    } else {
+        "material arclength s / L"
+    };
     chart
         .configure_mesh()
-        .x_desc("material arclength s / L")
+        .x_desc(x_desc)
         .y_desc("t")
         .disable_mesh()
         .draw()?;
     let dt = (t1 - t0) / rows.len().max(1) as f64;
-    let ds = 1.0 / cols.len() as f64;
-    chart.draw_series(rows.iter().flat_map(|&k| {
-        cols.iter().enumerate().map(move |(j, &i)| {
-            let s0 = j as f64 * ds;
-            let t = f.t[k];
-            Rectangle::new(
-                [(s0, t), (s0 + ds, t + dt)],
-                diverging((f.kappa[k][i] - mean) / range).filled(),
-            )
-        })
-    }))?;
+    let ds = width / cols.len() as f64;
+    let mut cells = Vec::with_capacity(rows.len() * cols.len());
+    let mut material = Vec::with_capacity(rows.len());
+    for &k in &rows {
+        let t = f.t[k];
+        let centres: Vec<f64> = if closed {
+            let theta = polar_angles(&f.x[k], &f.y[k]);
+            material.push((theta[0], t));
+            cols.iter().map(|&i| theta[i]).collect()
+        } else {
+            (0..cols.len()).map(|j| (j as f64 + 0.5) * ds).collect()
+        };
+        for (&i, c) in cols.iter().zip(centres) {
+            let colour = diverging((f.kappa[k][i] - mean) / range).filled();
+            // Cells overlap a little: vertices are not evenly spread in angle.
+            let (a, b) = (c - 0.75 * ds, c + 0.75 * ds);
+            // A ring's cell may straddle θ = 0: draw both pieces.
+            for (lo, hi) in [(a, b), (a + width, b + width), (a - width, b - width)] {
+                if hi > 0.0 && lo < width {
+                    cells.push(Rectangle::new(
+                        [(lo.max(0.0), t), (hi.min(width), t + dt)],
+                        colour,
+                    ));
+                }
+            }
+        }
+    }
+    chart.draw_series(cells)?;
+    chart.draw_series(material.iter().map(|&p| Circle::new(p, 1, BLACK.filled())))?;
     root.present()?;
+    Ok(())
+}
+
+/// Stored energy (top) and power (bottom) against time: the energy budget
+/// `dE/dt = P_active − 2R`.
+fn energy(path: &Path, r: &Recorder) -> std::io::Result<()> {
+    let s = &r.series;
+    let t = s.column("t").expect("t column");
+    let curve = |name: &str, label: &str, colour| Curve {
+        label: label.into(),
+        points: t
+            .iter()
+            .copied()
+            .zip(s.column(name).expect("series column"))
+            .collect(),
+        colour,
+        dashed: false,
+        markers: false,
+        fit: true,
+    };
+    let stored = Panel {
+        y_label: "energy".into(),
+        curves: vec![
+            curve("energy", "stored E = T + V", (0, 0, 0)),
+            curve("kinetic", "kinetic T", (40, 100, 200)),
+            curve("potential", "bending + pressure V", (40, 160, 60)),
+        ],
+    };
+    let flows = Panel {
+        y_label: "power".into(),
+        curves: vec![
+            curve("active_power", "injected by activity P", (230, 120, 20)),
+            curve("dissipation", "dissipated 2R", (200, 40, 40)),
+        ],
+    };
+    line_plot(path, "energy budget", "t", &[stored, flows])
+}
+
+/// An animated GIF of the shape (at most 300 frames, 50 ms each, fixed axes).
+pub fn write_animation(path: &Path, frames: &Frames, closed: bool) -> std::io::Result<()> {
+    register_font();
+    write_atomic_with(path, |p| animation(p, frames, closed).map_err(other))
+}
+
+fn animation(path: &Path, f: &Frames, closed: bool) -> Result<()> {
+    let picks = spread(f.t.len(), 300);
+    let (mut lo, mut hi) = (
+        (f64::INFINITY, f64::INFINITY),
+        (f64::NEG_INFINITY, f64::NEG_INFINITY),
+    );
+    for &k in &picks {
+        for (x, y) in f.x[k].iter().zip(&f.y[k]) {
+            lo = (lo.0.min(*x), lo.1.min(*y));
+            hi = (hi.0.max(*x), hi.1.max(*y));
+        }
+    }
+    let half = 0.55 * (hi.0 - lo.0).max(hi.1 - lo.1).max(1e-12);
+    let c = (0.5 * (lo.0 + hi.0), 0.5 * (lo.1 + hi.1));
+    let root = BitMapBackend::gif(path, (500, 500), 50)?.into_drawing_area();
+    for &k in &picks {
+        root.fill(&WHITE)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(format!("t = {:.3}", f.t[k]), ("sans-serif", 18))
+            .margin(10)
+            .build_cartesian_2d(c.0 - half..c.0 + half, c.1 - half..c.1 + half)?;
+        let mut pts: Vec<(f64, f64)> = f.x[k].iter().copied().zip(f.y[k].iter().copied()).collect();
+        if closed {
+            pts.push(pts[0]);
+        }
+        chart.draw_series(LineSeries::new(pts, RGBColor(30, 80, 180).stroke_width(3)))?;
+        chart.draw_series(std::iter::once(Circle::new(
+            (f.x[k][0], f.y[k][0]),
+            5,
+            RED.filled(),
+        )))?;
+        root.present()?;
+    }
     Ok(())
 }
 

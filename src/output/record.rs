@@ -6,7 +6,7 @@ use std::path::Path;
 use ndarray::{Array1, Array2};
 use serde::Serialize;
 
-use super::{MODES, ring_modes, write_atomic, write_atomic_with};
+use super::{LimitCycle, MODES, limit_cycle, ring_modes, write_atomic, write_atomic_with};
 use crate::ddg;
 use crate::scenario::{Observer, RunStatus, Scenario, Simulation};
 
@@ -31,11 +31,39 @@ impl Series {
         let mut s = self.columns.join(",");
         s.push('\n');
         for row in &self.rows {
-            let line: Vec<String> = row.iter().map(|v| format!("{v:.17e}")).collect();
-            s.push_str(&line.join(","));
+            s.push_str(&csv_line(row));
             s.push('\n');
         }
         s
+    }
+
+    /// Parses CSV text written by [`to_csv`](Self::to_csv).
+    pub fn from_csv(text: &str) -> Result<Self, String> {
+        let mut lines = text.lines();
+        let columns: Vec<String> = lines
+            .next()
+            .ok_or("empty series")?
+            .split(',')
+            .map(String::from)
+            .collect();
+        let rows = lines
+            .map(|l| {
+                let row: Vec<f64> = l
+                    .split(',')
+                    .map(|c| c.parse::<f64>().map_err(|e| e.to_string()))
+                    .collect::<Result<_, _>>()?;
+                if row.len() == columns.len() {
+                    Ok(row)
+                } else {
+                    Err(format!(
+                        "a row has {} values for {} columns",
+                        row.len(),
+                        columns.len()
+                    ))
+                }
+            })
+            .collect::<Result<_, String>>()?;
+        Ok(Self { columns, rows })
     }
 }
 
@@ -94,55 +122,95 @@ impl Recorder {
 }
 
 impl Observer for Recorder {
-    fn observe(&mut self, sim: &Simulation) {
-        let model = &sim.model;
-        let rod = &model.rod;
-        let closed = rod.polyline().is_closed();
+    fn observe(&mut self, sim: &Simulation) -> std::io::Result<()> {
         if self.series.columns.is_empty() {
-            self.series.columns = series_columns(closed);
+            self.series.columns = series_columns(sim.model.rod.polyline().is_closed());
         }
-        let budget = model.energy_budget();
-        let centroid = rod.centroid();
-        let p = rod.momentum();
-        let mut row = vec![
-            rod.time,
-            budget.kinetic,
-            budget.potential,
-            budget.total(),
-            budget.active_power,
-            budget.dissipation,
-            rod.max_edge_error(),
-            rod.length() / sim.initial.length - 1.0,
-            centroid.x,
-            centroid.y,
-            p.x,
-            p.y,
-            rod.angular_momentum(),
-        ];
-        if closed {
-            row.push(ddg::area(&rod.positions));
-            let modes = ring_modes(&rod.positions, &rod.rest.voronoi, rod.rest.length());
-            row.push(modes.amp_rms);
-            for c in &modes.coefficients {
-                row.push(c.re);
-                row.push(c.im);
-            }
-        }
-        self.series.rows.push(row);
+        self.series.rows.push(series_row(sim));
         if self.keep_frames {
-            self.frames.t.push(rod.time);
-            self.frames
-                .x
-                .push(rod.positions.iter().map(|p| p.x).collect());
-            self.frames
-                .y
-                .push(rod.positions.iter().map(|p| p.y).collect());
-            self.frames.kappa.push(rod.curvatures());
+            self.frames.push(&frame_of(sim));
         }
+        Ok(())
     }
 }
 
-fn series_columns(closed: bool) -> Vec<String> {
+/// One output frame: time, vertex coordinates and curvatures.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    /// Time.
+    pub t: f64,
+    /// Vertex x coordinates.
+    pub x: Vec<f64>,
+    /// Vertex y coordinates.
+    pub y: Vec<f64>,
+    /// Vertex curvatures.
+    pub kappa: Vec<f64>,
+}
+
+impl Frames {
+    /// Appends a frame.
+    pub fn push(&mut self, f: &Frame) {
+        self.t.push(f.t);
+        self.x.push(f.x.clone());
+        self.y.push(f.y.clone());
+        self.kappa.push(f.kappa.clone());
+    }
+}
+
+/// The frame of a simulation's current state.
+pub fn frame_of(sim: &Simulation) -> Frame {
+    let rod = &sim.model.rod;
+    Frame {
+        t: rod.time,
+        x: rod.positions.iter().map(|p| p.x).collect(),
+        y: rod.positions.iter().map(|p| p.y).collect(),
+        kappa: rod.curvatures(),
+    }
+}
+
+/// The series row of a simulation's current state (columns of [`series_columns`]).
+pub fn series_row(sim: &Simulation) -> Vec<f64> {
+    let model = &sim.model;
+    let rod = &model.rod;
+    let budget = model.energy_budget();
+    let centroid = rod.centroid();
+    let p = rod.momentum();
+    let mut row = vec![
+        rod.time,
+        budget.kinetic,
+        budget.potential,
+        budget.total(),
+        budget.active_power,
+        budget.dissipation,
+        rod.max_edge_error(),
+        rod.length() / sim.initial.length - 1.0,
+        centroid.x,
+        centroid.y,
+        p.x,
+        p.y,
+        rod.angular_momentum(),
+    ];
+    if rod.polyline().is_closed() {
+        row.push(ddg::area(&rod.positions));
+        let modes = ring_modes(&rod.positions, &rod.rest.voronoi, rod.rest.length());
+        row.push(modes.amp_rms);
+        for c in &modes.coefficients {
+            row.push(c.re);
+            row.push(c.im);
+        }
+    }
+    row
+}
+
+/// A series row as a CSV line (no newline): every value with 17 significant digits, so
+/// the text round-trips exactly.
+pub fn csv_line(row: &[f64]) -> String {
+    let cells: Vec<String> = row.iter().map(|v| format!("{v:.17e}")).collect();
+    cells.join(",")
+}
+
+/// The names of the series columns (rings add area and mode coefficients).
+pub fn series_columns(closed: bool) -> Vec<String> {
     let mut c: Vec<String> = [
         "t",
         "kinetic",
@@ -206,6 +274,8 @@ pub struct Summary {
     pub newton_iterations_per_step: f64,
     /// Factorisations of the Newton matrix.
     pub factorizations: u64,
+    /// Steady amplitude and frequency over the last quarter of a ring run.
+    pub limit_cycle: Option<LimitCycle>,
 }
 
 impl Summary {
@@ -226,24 +296,31 @@ impl Summary {
             steps,
             total_steps: sim.total_steps(),
             time: rod.time,
-            wall_seconds: sim.wall_seconds,
-            steps_per_second: if sim.wall_seconds > 0.0 {
-                steps as f64 / sim.wall_seconds
+            wall_seconds: sim.stats.wall_seconds,
+            steps_per_second: if sim.stats.wall_seconds > 0.0 {
+                steps as f64 / sim.stats.wall_seconds
             } else {
                 0.0
             },
-            max_edge_error: sim.max_edge_error,
+            max_edge_error: sim.stats.max_edge_error,
             relative_length_change: rod.length() / sim.initial.length - 1.0,
             final_energy: sim.model.energy_budget().total(),
-            momentum_drift: (rod.momentum() - sim.initial.momentum).norm(),
+            momentum_drift: (rod.momentum() - sim.initial.momentum()).norm(),
             angular_momentum_drift: (rod.angular_momentum() - sim.initial.angular_momentum).abs(),
             newton_iterations_per_step: if steps > 0 {
-                sim.newton_iterations as f64 / steps as f64
+                sim.stats.newton_iterations as f64 / steps as f64
             } else {
                 0.0
             },
-            factorizations: sim.factorizations,
+            factorizations: sim.stats.factorizations,
+            limit_cycle: None,
         }
+    }
+
+    /// Adds the limit-cycle analysis of a ring's series (last quarter of the run).
+    pub fn with_limit_cycle(mut self, series: &Series) -> Self {
+        self.limit_cycle = limit_cycle(series, 0.25);
+        self
     }
 
     /// Writes `summary.json` atomically.

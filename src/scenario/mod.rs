@@ -10,7 +10,7 @@ mod run;
 
 pub use build::build;
 pub use protocol::{PROTOCOL_PARAMETERS, Protocol};
-pub use run::{Observer, RunStatus, Simulation};
+pub use run::{Invariants, Observer, RunStats, RunStatus, Simulation, SimulationState};
 
 use crate::constraints::EndCondition;
 use serde::{Deserialize, Serialize};
@@ -172,6 +172,11 @@ pub struct Output {
     pub frames: bool,
     /// Write PNG plots (default true).
     pub plots: bool,
+    /// Also write an animated GIF of the shape (default false).
+    pub animation: bool,
+    /// Write a checkpoint every this many outputs (default 10); `oddrod resume` continues
+    /// from the last one.
+    pub checkpoint_every: u64,
 }
 
 impl Default for Output {
@@ -179,18 +184,28 @@ impl Default for Output {
         Self {
             frames: true,
             plots: true,
+            animation: false,
+            checkpoint_every: 10,
         }
     }
 }
 
-/// `[[protocol]]`: at time `at`, set the listed parameters.
+/// `[[protocol]]`: at time `at`, set the listed parameters (`set`), or ramp them
+/// linearly from their value at `at` to the given values at `until` (`ramp`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ProtocolStep {
     /// When (simulation time).
     pub at: f64,
-    /// Parameter values, e.g. `{ zeta = 1.0 }`.
+    /// End of the ramps (required with `ramp`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub until: Option<f64>,
+    /// Step changes, e.g. `{ zeta = 1.0 }`.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub set: BTreeMap<String, f64>,
+    /// Ramp targets, e.g. `{ friction = 0.0 }`.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub ramp: BTreeMap<String, f64>,
 }
 
 /// A scenario problem: one line naming the key and what is wrong.
@@ -328,6 +343,9 @@ impl Scenario {
         if t.duration / t.dt > 1e12 {
             return Err(bad("time.duration / time.dt is more than 10¹² steps"));
         }
+        if self.output.checkpoint_every == 0 {
+            return Err(bad("output.checkpoint_every must be ≥ 1"));
+        }
         positive("solver.tolerance", self.solver.tolerance)?;
         if self.solver.max_iterations == 0 {
             return Err(bad("solver.max_iterations must be ≥ 1"));
@@ -340,17 +358,38 @@ impl Scenario {
                     step.at
                 )));
             }
-            for (name, value) in &step.set {
+            if step.set.is_empty() && step.ramp.is_empty() {
+                return Err(bad(format!(
+                    "protocol[{k}] sets nothing: give `set` or `ramp`"
+                )));
+            }
+            match (step.ramp.is_empty(), step.until) {
+                (false, None) => return Err(bad(format!("protocol[{k}].ramp needs `until`"))),
+                (true, Some(_)) => return Err(bad(format!("protocol[{k}].until is for `ramp`"))),
+                (false, Some(until)) if !(until.is_finite() && until > step.at) => {
+                    return Err(bad(format!(
+                        "protocol[{k}].until must be after at = {}, got {until}",
+                        step.at
+                    )));
+                }
+                _ => {}
+            }
+            for (name, value) in step.set.iter().chain(&step.ramp) {
                 if !PROTOCOL_PARAMETERS.contains(&name.as_str()) {
                     return Err(bad(format!(
-                        "protocol[{k}].set: unknown parameter `{name}` (one of: {})",
+                        "protocol[{k}]: unknown parameter `{name}` (one of: {})",
                         PROTOCOL_PARAMETERS.join(", ")
                     )));
                 }
-                finite(&format!("protocol[{k}].set.{name}"), *value)?;
+                let key = format!("protocol[{k}].{name}");
+                match name.as_str() {
+                    "zeta" | "kappa0" => finite(&key, *value)?,
+                    "target_area" => positive(&key, *value)?,
+                    _ => non_negative(&key, *value)?,
+                }
                 if matches!(name.as_str(), "chi" | "target_area") && e.pressure.is_none() {
                     return Err(bad(format!(
-                        "protocol[{k}].set.{name} needs environment.pressure"
+                        "protocol[{k}].{name} needs environment.pressure"
                     )));
                 }
             }

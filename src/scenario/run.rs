@@ -1,15 +1,26 @@
-//! Running a scenario: stepping, protocol changes, and observers that record output.
+//! Running a scenario: stepping, protocol changes, observers that record output, and
+//! checkpoints from which a run continues bit for bit.
 
+use std::collections::BTreeMap;
 use std::time::Instant;
 
-use super::{Protocol, Scenario, ScenarioError, build};
-use crate::Vec2;
-use crate::integrator::{Integrator, IntegratorParams, Model, StepError};
+use serde::{Deserialize, Serialize};
 
-/// Something that records the state at output times (series rows, frames, …).
+use super::{PROTOCOL_PARAMETERS, Protocol, Scenario, ScenarioError, build};
+use crate::Vec2;
+use crate::integrator::{Integrator, IntegratorParams, IntegratorState, Model, StepError};
+
+/// Something that records a run: the state at output times, and checkpoints. An error
+/// stops the run (it is reported as a failure).
 pub trait Observer {
     /// Called at `t = 0`, every `output_interval`, and after the last step.
-    fn observe(&mut self, sim: &Simulation);
+    fn observe(&mut self, sim: &Simulation) -> std::io::Result<()>;
+
+    /// Called after the observation of every `checkpoint_every`-th output, and at the
+    /// end; a run can be continued from here ([`Simulation::restore`]).
+    fn checkpoint(&mut self, _sim: &Simulation) -> std::io::Result<()> {
+        Ok(())
+    }
 }
 
 /// How a run ended.
@@ -32,7 +43,16 @@ pub struct Simulation {
     protocol: Protocol,
     /// Steps taken.
     pub steps_taken: u64,
-    /// Largest relative edge-length error seen after any step.
+    /// Run statistics.
+    pub stats: RunStats,
+    /// Initial total length, momentum and angular momentum (for drift diagnostics).
+    pub initial: Invariants,
+}
+
+/// Statistics accumulated over a run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct RunStats {
+    /// Largest relative edge-length error after any step.
     pub max_edge_error: f64,
     /// Newton iterations, summed over steps.
     pub newton_iterations: u64,
@@ -40,17 +60,15 @@ pub struct Simulation {
     pub factorizations: u64,
     /// Wall-clock seconds spent in steps (output excluded).
     pub wall_seconds: f64,
-    /// Initial total length, momentum and angular momentum (for drift diagnostics).
-    pub initial: Invariants,
 }
 
 /// Quantities a run should conserve (some only without friction).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Invariants {
     /// Total length `Σ ℓ_k`.
     pub length: f64,
     /// Linear momentum.
-    pub momentum: Vec2,
+    pub momentum: [f64; 2],
     /// Angular momentum about the origin.
     pub angular_momentum: f64,
 }
@@ -58,12 +76,43 @@ pub struct Invariants {
 impl Invariants {
     /// The invariants of a model's current state.
     pub fn of(model: &Model) -> Self {
+        let p = model.rod.momentum();
         Self {
             length: model.rod.length(),
-            momentum: model.rod.momentum(),
+            momentum: [p.x, p.y],
             angular_momentum: model.rod.angular_momentum(),
         }
     }
+
+    /// The linear momentum as a vector.
+    pub fn momentum(&self) -> Vec2 {
+        Vec2::new(self.momentum[0], self.momentum[1])
+    }
+}
+
+/// Everything needed to continue a run exactly (serialisable).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SimulationState {
+    /// The resolved scenario.
+    pub scenario: Scenario,
+    /// Steps taken.
+    pub steps_taken: u64,
+    /// Simulation time.
+    pub time: f64,
+    /// Vertex positions.
+    pub positions: Vec<[f64; 2]>,
+    /// Vertex velocities.
+    pub velocities: Vec<[f64; 2]>,
+    /// Current values of the protocol parameters.
+    pub parameters: BTreeMap<String, f64>,
+    /// Protocol progress.
+    pub protocol: Protocol,
+    /// Integrator state (predictor history, factorisation point).
+    pub integrator: IntegratorState,
+    /// Statistics so far.
+    pub stats: RunStats,
+    /// Initial invariants.
+    pub initial: Invariants,
 }
 
 impl Simulation {
@@ -80,11 +129,63 @@ impl Simulation {
             integrator,
             protocol,
             steps_taken: 0,
-            max_edge_error: 0.0,
-            newton_iterations: 0,
-            factorizations: 0,
-            wall_seconds: 0.0,
+            stats: RunStats::default(),
             initial,
+        })
+    }
+
+    /// The state from which [`restore`](Self::restore) continues this run exactly.
+    pub fn state(&self) -> SimulationState {
+        let rod = &self.model.rod;
+        let vec = |v: &[Vec2]| v.iter().map(|p| [p.x, p.y]).collect();
+        SimulationState {
+            scenario: self.scenario.clone(),
+            steps_taken: self.steps_taken,
+            time: rod.time,
+            positions: vec(&rod.positions),
+            velocities: vec(&rod.velocities),
+            parameters: PROTOCOL_PARAMETERS
+                .iter()
+                .filter_map(|&name| self.model.parameter(name).map(|v| (name.to_string(), v)))
+                .collect(),
+            protocol: self.protocol.clone(),
+            integrator: self.integrator.state(),
+            stats: self.stats,
+            initial: self.initial,
+        }
+    }
+
+    /// Continues a run from a saved state.
+    pub fn restore(state: SimulationState) -> Result<Self, ScenarioError> {
+        state.scenario.validate()?;
+        let mut model = build(&state.scenario)?;
+        let n = model.rod.positions.len();
+        if state.positions.len() != n || state.velocities.len() != n {
+            return Err(ScenarioError(
+                "checkpoint: the saved rod does not match its scenario".into(),
+            ));
+        }
+        let vec = |v: &[[f64; 2]]| v.iter().map(|p| Vec2::new(p[0], p[1])).collect();
+        model.rod.positions = vec(&state.positions);
+        model.rod.velocities = vec(&state.velocities);
+        model.rod.time = state.time;
+        for (name, value) in &state.parameters {
+            model.set_parameter(name, *value);
+        }
+        let integrator = Integrator::restore(
+            &model,
+            integrator_params(&state.scenario),
+            &state.integrator,
+        )
+        .map_err(|e| ScenarioError(format!("checkpoint: {e}")))?;
+        Ok(Self {
+            scenario: state.scenario,
+            model,
+            integrator,
+            protocol: state.protocol,
+            steps_taken: state.steps_taken,
+            stats: state.stats,
+            initial: state.initial,
         })
     }
 
@@ -93,14 +194,23 @@ impl Simulation {
         self.scenario.steps()
     }
 
-    /// Runs to the end (or the first failure), calling `observer` at output times and
-    /// `progress(step)` after every step.
+    /// Runs to the end (or the first failure), calling the observer at output times and
+    /// checkpoints, and `progress(step)` after every step.
     pub fn run(&mut self, observer: &mut dyn Observer, mut progress: impl FnMut(u64)) -> RunStatus {
         let total = self.total_steps();
         let every = self.scenario.output_every();
+        let checkpoint_every = every * self.scenario.output.checkpoint_every;
         let dt = self.scenario.time.dt;
+        let write_failed =
+            |e: std::io::Error| RunStatus::Failed(format!("writing outputs failed: {e}"));
         if self.steps_taken == 0 {
-            observer.observe(self);
+            if let Err(e) = observer
+                .observe(self)
+                .and_then(|()| observer.checkpoint(self))
+            {
+                return write_failed(e);
+            }
+            self.integrator.invalidate();
         }
         let mut status = RunStatus::Completed;
         while self.steps_taken < total {
@@ -110,21 +220,33 @@ impl Simulation {
             }
             let clock = Instant::now();
             let result = self.integrator.step(&mut self.model, dt);
-            self.wall_seconds += clock.elapsed().as_secs_f64();
+            self.stats.wall_seconds += clock.elapsed().as_secs_f64();
             match result {
                 Ok(info) => {
                     self.steps_taken += 1;
-                    self.max_edge_error = self.max_edge_error.max(info.edge_error);
-                    self.newton_iterations += info.iterations as u64;
-                    self.factorizations += info.factorizations as u64;
+                    self.stats.max_edge_error = self.stats.max_edge_error.max(info.edge_error);
+                    self.stats.newton_iterations += info.iterations as u64;
+                    self.stats.factorizations += info.factorizations as u64;
                 }
                 Err(e) => {
                     status = self.failure(e);
                     break;
                 }
             }
-            if self.steps_taken.is_multiple_of(every) || self.steps_taken == total {
-                observer.observe(self);
+            let last = self.steps_taken == total;
+            let mut written = Ok(());
+            if self.steps_taken.is_multiple_of(every) || last {
+                written = observer.observe(self);
+            }
+            if written.is_ok() && (self.steps_taken.is_multiple_of(checkpoint_every) || last) {
+                written = observer.checkpoint(self);
+                // A resumed run starts without a factorisation; so does this one, so that
+                // both follow the same arithmetic from here.
+                self.integrator.invalidate();
+            }
+            if let Err(e) = written {
+                status = write_failed(e);
+                break;
             }
             progress(self.steps_taken);
         }
@@ -139,19 +261,24 @@ impl Simulation {
         ))
     }
 
-    /// Applies protocol steps that are due before the next step. A change rebuilds the
-    /// integrator: parameters such as friction decide its structure (the overdamped gauge).
+    /// Applies the protocol's parameter values for the next step. The integrator keeps
+    /// its factorisation (the Newton iteration refreshes it if the change matters) unless
+    /// the change alters its structure, in which case it is rebuilt.
     fn apply_protocol(&mut self, dt: f64) -> Result<(), StepError> {
-        let due = self.protocol.due(self.model.rod.time, dt);
-        if due.is_empty() {
-            return Ok(());
-        }
-        for step in &due {
-            for (name, value) in &step.set {
-                self.model.set_parameter(name, *value);
+        let model = &self.model;
+        let changes = self.protocol.changes(model.rod.time, dt, |name| {
+            model.parameter(name).unwrap_or(0.0)
+        });
+        let mut changed = false;
+        for (name, value) in changes {
+            if self.model.parameter(&name) != Some(value) {
+                self.model.set_parameter(&name, value);
+                changed = true;
             }
         }
-        self.integrator = Integrator::new(&self.model, integrator_params(&self.scenario))?;
+        if changed && !self.integrator.fits(&self.model) {
+            self.integrator = Integrator::new(&self.model, integrator_params(&self.scenario))?;
+        }
         Ok(())
     }
 }

@@ -1,0 +1,117 @@
+//! `oddrod sweep SCENARIO.toml --param key=LO:HI:N… --out DIR [--shard i/n]` and
+//! `oddrod merge DIR`.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+use indicatif::{ProgressBar, ProgressStyle};
+use oddrod::sweep::{PointOutcome, Shard, Sweep, SweptParameter};
+
+use super::Failure;
+
+#[derive(clap::Args, Debug)]
+pub struct SweepArgs {
+    /// Base scenario file (TOML).
+    scenario: PathBuf,
+    /// A swept parameter, `key=LO:HI:N` (repeatable; the grid is their product). `key` is
+    /// a dotted scenario key or one of zeta, bending, viscosity, density, kappa0,
+    /// friction (beta), radius, length, vertices, dt.
+    #[arg(long = "param", value_name = "KEY=LO:HI:N", required = true)]
+    parameters: Vec<SweptParameter>,
+    /// Override a base scenario value for every point (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    overrides: Vec<String>,
+    /// Sweep directory (one run directory per point, plus sweep.csv).
+    #[arg(long)]
+    out: PathBuf,
+    /// Run only the points with index mod n = i (0 ≤ i < n), e.g. for a SLURM array:
+    /// `--shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT`.
+    #[arg(long, value_name = "I/N")]
+    shard: Option<Shard>,
+    /// Points run at once (default: the machine's cores).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct MergeArgs {
+    /// Sweep directory.
+    dir: PathBuf,
+}
+
+pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
+    let text = std::fs::read_to_string(&args.scenario).map_err(|e| {
+        Failure::bad_input(format!("{}: cannot read: {e}", args.scenario.display()))
+    })?;
+    let sweep = Sweep {
+        scenario: text,
+        overrides: args.overrides,
+        parameters: args.parameters,
+    };
+    sweep.prepare(&args.out).map_err(Failure::bad_input)?;
+    let jobs = args
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let count = sweep
+        .points()
+        .iter()
+        .filter(|p| args.shard.is_none_or(|s| p.index % s.count == s.index))
+        .count();
+    let bar = if args.quiet || !std::io::stderr().is_terminal() {
+        ProgressBar::hidden()
+    } else {
+        let bar = ProgressBar::new(count as u64);
+        bar.set_style(
+            ProgressStyle::with_template("{bar:40} {pos}/{len} points  eta {eta}  {msg}")
+                .expect("template"),
+        );
+        bar
+    };
+    let outcomes = sweep
+        .run(&args.out, args.shard, jobs, |point, outcome| {
+            if let PointOutcome::Failed(e) = outcome {
+                bar.println(format!("point {} failed: {e}", point.index));
+            }
+            bar.inc(1);
+        })
+        .map_err(Failure::run_failed)?;
+    bar.finish_and_clear();
+    sweep
+        .write_table(&args.out)
+        .map_err(|e| Failure::run_failed(format!("writing sweep.csv: {e}")))?;
+    let failed = outcomes
+        .iter()
+        .filter(|(_, o)| matches!(o, PointOutcome::Failed(_)))
+        .count();
+    let skipped = outcomes
+        .iter()
+        .filter(|(_, o)| *o == PointOutcome::Skipped)
+        .count();
+    if !args.quiet {
+        eprintln!(
+            "{} points: {} ran, {skipped} already complete, {failed} failed; table in {}",
+            outcomes.len(),
+            outcomes.len() - skipped - failed,
+            args.out.join("sweep.csv").display()
+        );
+    }
+    if failed > 0 {
+        return Err(Failure::run_failed(format!(
+            "{failed} of {} points failed (see their summary.json)",
+            outcomes.len()
+        )));
+    }
+    Ok(())
+}
+
+pub fn merge(args: MergeArgs) -> Result<(), Failure> {
+    let sweep = Sweep::read(&args.dir).map_err(Failure::bad_input)?;
+    sweep
+        .write_table(&args.dir)
+        .map_err(|e| Failure::run_failed(format!("writing sweep.csv: {e}")))?;
+    eprintln!("wrote {}", args.dir.join("sweep.csv").display());
+    Ok(())
+}

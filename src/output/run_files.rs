@@ -1,0 +1,240 @@
+//! The files of a run directory, written as the run goes, and resumable.
+//!
+//! While running, rows and frames are appended to `series.partial.csv` and
+//! `frames.partial.bin` (raw little-endian f64: per frame `t`, then `x`, `y`, `kappa`).
+//! At every checkpoint they are flushed to disk and `checkpoint.json` — the simulation
+//! state and the byte lengths of the partial files — is written atomically. A run killed
+//! at any moment, even mid-write, is resumed by truncating the partial files to those
+//! lengths and restoring the state; since the simulation is deterministic, everything
+//! after is what the uninterrupted run would have written, bit for bit. At the end the
+//! partial files become `series.csv` and `frames.npz`, the plots are drawn, and
+//! `summary.json` says how the run ended.
+
+use std::fs::{File, OpenOptions};
+use std::io::{BufWriter, Read, Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::{
+    Frame, Frames, Recorder, Series, Summary, csv_line, frame_of, plots, series_columns,
+    series_row, write_atomic,
+};
+use crate::scenario::{Observer, RunStatus, Simulation, SimulationState};
+
+/// File names inside a run directory.
+pub mod names {
+    /// Run summary.
+    pub const SUMMARY: &str = "summary.json";
+    /// Resumable state.
+    pub const CHECKPOINT: &str = "checkpoint.json";
+    /// Time series (final).
+    pub const SERIES: &str = "series.csv";
+    /// Frames (final).
+    pub const FRAMES: &str = "frames.npz";
+    /// Time series being written.
+    pub const SERIES_PARTIAL: &str = "series.partial.csv";
+    /// Frames being written.
+    pub const FRAMES_PARTIAL: &str = "frames.partial.bin";
+}
+
+/// How much of the partial files a checkpoint covers.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct OutputMark {
+    /// Bytes of `series.partial.csv`.
+    pub series_bytes: u64,
+    /// Bytes of `frames.partial.bin`.
+    pub frames_bytes: u64,
+}
+
+/// `checkpoint.json`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Checkpoint {
+    /// The simulation state.
+    pub simulation: SimulationState,
+    /// The outputs written up to this state.
+    pub outputs: OutputMark,
+}
+
+impl Checkpoint {
+    /// Reads `dir/checkpoint.json`.
+    pub fn read(dir: &Path) -> Result<Self, String> {
+        let path = dir.join(names::CHECKPOINT);
+        let text =
+            std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+    }
+}
+
+/// The streaming writer of a run directory (an [`Observer`]).
+#[derive(Debug)]
+pub struct RunFiles {
+    dir: PathBuf,
+    series: BufWriter<File>,
+    frames: Option<BufWriter<File>>,
+    mark: OutputMark,
+}
+
+impl RunFiles {
+    /// Starts the files of a new run in an existing, empty directory.
+    pub fn create(dir: &Path, sim: &Simulation) -> std::io::Result<Self> {
+        let mut header = series_columns(sim.model.rod.polyline().is_closed()).join(",");
+        header.push('\n');
+        let mut series = BufWriter::new(File::create(dir.join(names::SERIES_PARTIAL))?);
+        series.write_all(header.as_bytes())?;
+        let frames = if sim.scenario.output.frames {
+            Some(BufWriter::new(File::create(
+                dir.join(names::FRAMES_PARTIAL),
+            )?))
+        } else {
+            None
+        };
+        let mark = OutputMark {
+            series_bytes: header.len() as u64,
+            frames_bytes: 0,
+        };
+        let files = Self {
+            dir: dir.to_path_buf(),
+            series,
+            frames,
+            mark,
+        };
+        Summary::of(sim, None).write(&dir.join(names::SUMMARY))?;
+        Ok(files)
+    }
+
+    /// Reopens the files of an interrupted run at a checkpoint's mark, discarding
+    /// anything written after it.
+    pub fn reopen(dir: &Path, sim: &Simulation, mark: OutputMark) -> std::io::Result<Self> {
+        let open = |name: &str, length: u64| -> std::io::Result<BufWriter<File>> {
+            let mut f = OpenOptions::new().write(true).open(dir.join(name))?;
+            if f.metadata()?.len() < length {
+                return Err(std::io::Error::other(format!(
+                    "{name} is shorter than its checkpoint says"
+                )));
+            }
+            f.set_len(length)?;
+            f.seek(SeekFrom::End(0))?;
+            Ok(BufWriter::new(f))
+        };
+        let series = open(names::SERIES_PARTIAL, mark.series_bytes)?;
+        let frames = if sim.scenario.output.frames {
+            Some(open(names::FRAMES_PARTIAL, mark.frames_bytes)?)
+        } else {
+            None
+        };
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            series,
+            frames,
+            mark,
+        })
+    }
+
+    /// Ends the run: the final series, frames, plots, and a summary with `status`.
+    pub fn finish(mut self, sim: &Simulation, status: &RunStatus) -> std::io::Result<Summary> {
+        self.sync()?;
+        let series_path = self.dir.join(names::SERIES_PARTIAL);
+        let text = std::fs::read_to_string(&series_path)?;
+        let series = Series::from_csv(&text).map_err(std::io::Error::other)?;
+        write_atomic(&self.dir.join(names::SERIES), text.as_bytes())?;
+        let mut recorder = Recorder {
+            series,
+            frames: Frames::default(),
+            keep_frames: self.frames.is_some(),
+        };
+        if self.frames.is_some() {
+            recorder.frames = read_frames(
+                &self.dir.join(names::FRAMES_PARTIAL),
+                sim.model.rod.positions.len(),
+            )?;
+            recorder.frames.write_npz(&self.dir.join(names::FRAMES))?;
+        }
+        let output = &sim.scenario.output;
+        if output.plots {
+            plots::write_run_plots(&self.dir, &recorder, sim.model.rod.polyline().is_closed())?;
+        }
+        if output.animation && !recorder.frames.t.is_empty() {
+            plots::write_animation(
+                &self.dir.join("shape.gif"),
+                &recorder.frames,
+                sim.model.rod.polyline().is_closed(),
+            )?;
+        }
+        let summary = Summary::of(sim, Some(status)).with_limit_cycle(&recorder.series);
+        summary.write(&self.dir.join(names::SUMMARY))?;
+        drop(self.frames.take());
+        let _ = std::fs::remove_file(&series_path);
+        let _ = std::fs::remove_file(self.dir.join(names::FRAMES_PARTIAL));
+        Ok(summary)
+    }
+
+    fn sync(&mut self) -> std::io::Result<()> {
+        self.series.flush()?;
+        self.series.get_ref().sync_data()?;
+        if let Some(f) = &mut self.frames {
+            f.flush()?;
+            f.get_ref().sync_data()?;
+        }
+        Ok(())
+    }
+}
+
+impl Observer for RunFiles {
+    fn observe(&mut self, sim: &Simulation) -> std::io::Result<()> {
+        let mut line = csv_line(&series_row(sim));
+        line.push('\n');
+        self.series.write_all(line.as_bytes())?;
+        self.mark.series_bytes += line.len() as u64;
+        if let Some(f) = &mut self.frames {
+            let frame = frame_of(sim);
+            let values = std::iter::once(frame.t)
+                .chain(frame.x)
+                .chain(frame.y)
+                .chain(frame.kappa);
+            let mut bytes = 0;
+            for v in values {
+                f.write_all(&v.to_le_bytes())?;
+                bytes += 8;
+            }
+            self.mark.frames_bytes += bytes;
+        }
+        Ok(())
+    }
+
+    fn checkpoint(&mut self, sim: &Simulation) -> std::io::Result<()> {
+        self.sync()?;
+        let checkpoint = Checkpoint {
+            simulation: sim.state(),
+            outputs: self.mark,
+        };
+        let text = serde_json::to_string(&checkpoint).map_err(std::io::Error::other)?;
+        write_atomic(&self.dir.join(names::CHECKPOINT), text.as_bytes())?;
+        Summary::of(sim, None).write(&self.dir.join(names::SUMMARY))
+    }
+}
+
+/// Reads `frames.partial.bin` for `n` vertices.
+fn read_frames(path: &Path, n: usize) -> std::io::Result<Frames> {
+    let mut bytes = Vec::new();
+    File::open(path)?.read_to_end(&mut bytes)?;
+    let per_frame = 8 * (1 + 3 * n);
+    if bytes.len() % per_frame != 0 {
+        return Err(std::io::Error::other(
+            "frames.partial.bin ends inside a frame",
+        ));
+    }
+    let value = |k: usize| f64::from_le_bytes(bytes[8 * k..8 * k + 8].try_into().expect("8 bytes"));
+    let mut frames = Frames::default();
+    for f in 0..bytes.len() / per_frame {
+        let base = f * (1 + 3 * n);
+        let column = |c: usize| (0..n).map(|i| value(base + 1 + c * n + i)).collect();
+        frames.push(&Frame {
+            t: value(base),
+            x: column(0),
+            y: column(1),
+            kappa: column(2),
+        });
+    }
+    Ok(frames)
+}

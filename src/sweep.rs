@@ -1,0 +1,342 @@
+//! Parameter sweeps: the Cartesian product of parameter grids over a base scenario, one
+//! run directory per point, run in parallel (rayon), resumable, splittable into shards
+//! for cluster job arrays, and merged into one table.
+//!
+//! A sweep directory holds `sweep.json` (the definition), `point-00000/ …` (one run
+//! directory each) and `sweep.csv` (one row per point: the parameter values, the run's
+//! status and its results — no timings, so that the table of a sharded sweep equals that
+//! of an unsharded one).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::linear::Grid;
+use crate::output::run_files::names;
+use crate::output::{Checkpoint, RunFiles, Summary};
+use crate::scenario::{RunStatus, Scenario, ScenarioError, Simulation};
+
+/// Short names for the most swept parameters; any other parameter is given by its
+/// dotted scenario key (e.g. `environment.pressure.chi`).
+pub const ALIASES: &[(&str, &str)] = &[
+    ("zeta", "material.zeta"),
+    ("bending", "material.bending"),
+    ("viscosity", "material.viscosity"),
+    ("density", "material.density"),
+    ("kappa0", "material.kappa0"),
+    ("friction", "environment.friction"),
+    ("beta", "environment.friction"),
+    ("radius", "filament.radius"),
+    ("length", "filament.length"),
+    ("vertices", "filament.vertices"),
+    ("dt", "time.dt"),
+];
+
+/// One swept parameter: a scenario key and its values.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SweptParameter {
+    /// Dotted scenario key.
+    pub key: String,
+    /// The values.
+    pub values: Vec<f64>,
+}
+
+impl std::str::FromStr for SweptParameter {
+    type Err = String;
+
+    /// Parses `key=LO:HI:N` (`key` a dotted scenario key or an alias such as `zeta`).
+    fn from_str(s: &str) -> Result<Self, String> {
+        let (key, range) = s
+            .split_once('=')
+            .ok_or_else(|| format!("expected key=LO:HI:N, got `{s}`"))?;
+        let key = key.trim();
+        let key = match ALIASES.iter().find(|(a, _)| *a == key) {
+            Some((_, full)) => full.to_string(),
+            None if key.contains('.') => key.to_string(),
+            None => {
+                let names: Vec<&str> = ALIASES.iter().map(|a| a.0).collect();
+                return Err(format!(
+                    "unknown parameter `{key}`: use a dotted scenario key or one of {}",
+                    names.join(", ")
+                ));
+            }
+        };
+        let grid: Grid = range.parse()?;
+        Ok(Self {
+            key,
+            values: grid.values(),
+        })
+    }
+}
+
+/// A sweep: base scenario text and overrides, and the swept parameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Sweep {
+    /// The base scenario file's text.
+    pub scenario: String,
+    /// `--set` overrides applied to every point.
+    pub overrides: Vec<String>,
+    /// The swept parameters (the last varies fastest).
+    pub parameters: Vec<SweptParameter>,
+}
+
+/// A point of a sweep: its index and parameter values.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Point {
+    /// Index in the sweep (row order of the table).
+    pub index: usize,
+    /// One value per swept parameter.
+    pub values: Vec<f64>,
+}
+
+/// A shard `i/n` of a sweep: the points with `index mod n == i`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    /// This shard, `0 ≤ i < n`.
+    pub index: usize,
+    /// Number of shards.
+    pub count: usize,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+
+    /// Parses `i/n` with `0 ≤ i < n`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || format!("expected i/n with 0 ≤ i < n, got `{s}`");
+        let (i, n) = s.split_once('/').ok_or_else(bad)?;
+        let (index, count): (usize, usize) = (
+            i.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
+        if count == 0 || index >= count {
+            return Err(bad());
+        }
+        Ok(Self { index, count })
+    }
+}
+
+/// What happened to one point in a call to [`Sweep::run`].
+#[derive(Clone, Debug, PartialEq)]
+pub enum PointOutcome {
+    /// Already complete; skipped.
+    Skipped,
+    /// Ran (or resumed) to completion.
+    Completed,
+    /// The run failed; the message says why.
+    Failed(String),
+}
+
+impl Sweep {
+    /// All points, the last parameter varying fastest.
+    pub fn points(&self) -> Vec<Point> {
+        let mut points = vec![Vec::new()];
+        for p in &self.parameters {
+            points = points
+                .into_iter()
+                .flat_map(|prefix| {
+                    p.values
+                        .iter()
+                        .map(move |&v| [prefix.clone(), vec![v]].concat())
+                })
+                .collect();
+        }
+        points
+            .into_iter()
+            .enumerate()
+            .map(|(index, values)| Point { index, values })
+            .collect()
+    }
+
+    /// The scenario of a point (base, overrides, then the point's values).
+    pub fn scenario(&self, point: &Point) -> Result<Scenario, ScenarioError> {
+        let mut overrides = self.overrides.clone();
+        for (p, v) in self.parameters.iter().zip(&point.values) {
+            // Whole numbers (vertex counts) must stay integers in TOML.
+            let value = if v.fract() == 0.0 && v.abs() < 1e15 {
+                format!("{}", *v as i64)
+            } else {
+                format!("{v:?}")
+            };
+            overrides.push(format!("{}={value}", p.key));
+        }
+        let described =
+            |e: ScenarioError| ScenarioError(format!("sweep point {}: {}", point.index, e.0));
+        Scenario::parse(&self.scenario, &overrides).map_err(described)
+    }
+
+    /// The directory of a point.
+    pub fn point_dir(dir: &Path, point: &Point) -> PathBuf {
+        dir.join(format!("point-{:05}", point.index))
+    }
+
+    /// Prepares a sweep directory: writes `sweep.json`, or checks that the one there
+    /// describes the same sweep. Every point's scenario is validated first.
+    pub fn prepare(&self, dir: &Path) -> Result<(), String> {
+        if self.parameters.is_empty() {
+            return Err("a sweep needs at least one --param".into());
+        }
+        for p in self.points() {
+            self.scenario(&p).map_err(|e| e.0)?;
+        }
+        let path = dir.join("sweep.json");
+        if path.exists() {
+            let text =
+                std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+            let existing: Sweep =
+                serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+            if &existing != self {
+                return Err(format!(
+                    "{} holds a different sweep; use another --out",
+                    dir.display()
+                ));
+            }
+            return Ok(());
+        }
+        std::fs::create_dir_all(dir)
+            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+        let text = serde_json::to_string_pretty(self).expect("serialisable");
+        crate::output::write_atomic(&path, text.as_bytes())
+            .map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    /// Reads the definition of a sweep directory.
+    pub fn read(dir: &Path) -> Result<Self, String> {
+        let path = dir.join("sweep.json");
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| format!("{}: not a sweep directory ({e})", dir.display()))?;
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    /// Runs the points of `shard` (all if `None`) in parallel on `jobs` threads: points
+    /// already completed are skipped, interrupted ones resumed from their checkpoint.
+    /// `done(point, outcome)` is called as each point finishes.
+    pub fn run(
+        &self,
+        dir: &Path,
+        shard: Option<Shard>,
+        jobs: usize,
+        done: impl Fn(&Point, &PointOutcome) + Sync,
+    ) -> Result<Vec<(Point, PointOutcome)>, String> {
+        let points: Vec<Point> = self
+            .points()
+            .into_iter()
+            .filter(|p| shard.is_none_or(|s| p.index % s.count == s.index))
+            .collect();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(jobs.max(1))
+            .build()
+            .map_err(|e| e.to_string())?;
+        let outcomes = pool.install(|| {
+            points
+                .par_iter()
+                .map(|p| {
+                    let outcome = self.run_point(dir, p);
+                    done(p, &outcome);
+                    (p.clone(), outcome)
+                })
+                .collect()
+        });
+        Ok(outcomes)
+    }
+
+    fn run_point(&self, dir: &Path, point: &Point) -> PointOutcome {
+        let pdir = Self::point_dir(dir, point);
+        let failed = |e: String| PointOutcome::Failed(e);
+        match point_status(&pdir).as_deref() {
+            Some("completed") => return PointOutcome::Skipped,
+            Some(_) if pdir.join(names::CHECKPOINT).exists() => {
+                let resumed = Checkpoint::read(&pdir).and_then(|c| {
+                    let sim = Simulation::restore(c.simulation).map_err(|e| e.0)?;
+                    let files =
+                        RunFiles::reopen(&pdir, &sim, c.outputs).map_err(|e| e.to_string())?;
+                    Ok((sim, files))
+                });
+                return match resumed {
+                    Ok((sim, files)) => finish(sim, files),
+                    Err(e) => failed(e),
+                };
+            }
+            _ => {}
+        }
+        let started = self.scenario(point).map_err(|e| e.0).and_then(|s| {
+            let sim = Simulation::new(s).map_err(|e| e.0)?;
+            if pdir.exists() {
+                std::fs::remove_dir_all(&pdir).map_err(|e| e.to_string())?;
+            }
+            std::fs::create_dir_all(&pdir).map_err(|e| e.to_string())?;
+            let files = RunFiles::create(&pdir, &sim).map_err(|e| e.to_string())?;
+            Ok((sim, files))
+        });
+        match started {
+            Ok((sim, files)) => finish(sim, files),
+            Err(e) => failed(e),
+        }
+    }
+
+    /// `sweep.csv` text from the point directories present: the parameter values, the
+    /// status, and each run's results (points not run yet are `pending`).
+    pub fn table(&self, dir: &Path) -> String {
+        let names: Vec<&str> = self.parameters.iter().map(|p| p.key.as_str()).collect();
+        let mut csv = format!(
+            "point,{},status,steps,time,max_edge_error,relative_length_change,final_energy,amplitude,amplitude_spread,mode,angular_frequency\n",
+            names.join(",")
+        );
+        for p in self.points() {
+            let values: Vec<String> = p.values.iter().map(|v| format!("{v}")).collect();
+            let summary = std::fs::read_to_string(Self::point_dir(dir, &p).join(names::SUMMARY))
+                .ok()
+                .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok());
+            let _ = write!(csv, "{},{},", p.index, values.join(","));
+            match summary {
+                None => csv.push_str("pending,,,,,,,,,\n"),
+                Some(s) => {
+                    let num = |k: &str| s[k].as_f64().map_or(String::new(), |v| format!("{v:e}"));
+                    let lc = &s["limit_cycle"];
+                    let cycle =
+                        |k: &str| lc[k].as_f64().map_or(String::new(), |v| format!("{v:e}"));
+                    let mode = lc["mode"].as_u64().map_or(String::new(), |m| m.to_string());
+                    let _ = writeln!(
+                        csv,
+                        "{},{},{},{},{},{},{},{},{},{}",
+                        s["status"].as_str().unwrap_or("unknown"),
+                        s["steps"].as_u64().unwrap_or(0),
+                        num("time"),
+                        num("max_edge_error"),
+                        num("relative_length_change"),
+                        num("final_energy"),
+                        cycle("amplitude"),
+                        cycle("amplitude_spread"),
+                        mode,
+                        cycle("angular_frequency"),
+                    );
+                }
+            }
+        }
+        csv
+    }
+
+    /// Writes `sweep.csv` atomically.
+    pub fn write_table(&self, dir: &Path) -> std::io::Result<()> {
+        crate::output::write_atomic(&dir.join("sweep.csv"), self.table(dir).as_bytes())
+    }
+}
+
+/// The `status` of a run directory's summary, if it has one.
+fn point_status(dir: &Path) -> Option<String> {
+    let text = std::fs::read_to_string(dir.join(names::SUMMARY)).ok()?;
+    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+    v["status"].as_str().map(String::from)
+}
+
+fn finish(mut sim: Simulation, mut files: RunFiles) -> PointOutcome {
+    let status = sim.run(&mut files, |_| {});
+    let summary: Result<Summary, _> = files.finish(&sim, &status);
+    match (status, summary) {
+        (_, Err(e)) => PointOutcome::Failed(format!("writing outputs: {e}")),
+        (RunStatus::Completed, Ok(_)) => PointOutcome::Completed,
+        (RunStatus::Failed(e), Ok(_)) => PointOutcome::Failed(e),
+    }
+}

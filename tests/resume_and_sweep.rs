@@ -1,0 +1,210 @@
+//! Checkpoints and sweeps.
+//!
+//! * A run killed with SIGKILL and resumed writes outputs identical, bit for bit, to an
+//!   uninterrupted run's (frames included), with a ramp protocol in flight.
+//! * An interrupted sweep, run again, skips the points already finished.
+//! * A sweep split into shards and merged gives the same table as one unsharded sweep.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+const SCENARIO: &str = "[filament]\nshape = \"ring\"\nradius = 1.0\nvertices = 64\n\
+    perturbation = [{ mode = 2, amplitude = 1e-2 }, { mode = 3, amplitude = 5e-3 }]\n\
+    [material]\nzeta = 2.0\n[environment]\nfriction = 0.2\n\
+    [time]\ndt = 1e-3\nduration = 40.0\noutput_interval = 0.05\n\
+    [output]\ncheckpoint_every = 40\nplots = false\n\
+    [[protocol]]\nat = 2.0\nuntil = 30.0\nramp = { zeta = 3.0, friction = 0.0 }\n";
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("oddrod-resume-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn oddrod() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_oddrod"))
+}
+
+fn checkpoint_step(dir: &Path) -> u64 {
+    std::fs::read_to_string(dir.join("checkpoint.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .and_then(|v| v["simulation"]["steps_taken"].as_u64())
+        .unwrap_or(0)
+}
+
+#[test]
+fn a_killed_run_resumes_bit_for_bit() {
+    let base = scratch("kill");
+    let file = base.join("s.toml");
+    std::fs::write(&file, SCENARIO).unwrap();
+    let (whole, cut) = (base.join("whole"), base.join("cut"));
+    let status = oddrod()
+        .args([
+            "run",
+            file.to_str().unwrap(),
+            "--out",
+            whole.to_str().unwrap(),
+            "--quiet",
+        ])
+        .status()
+        .unwrap();
+    assert!(status.success());
+
+    let mut child = oddrod()
+        .args([
+            "run",
+            file.to_str().unwrap(),
+            "--out",
+            cut.to_str().unwrap(),
+            "--quiet",
+        ])
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    // Kill it once a checkpoint beyond the ramp's start exists, between two checkpoints.
+    while checkpoint_step(&cut) < 8000 && start.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(Duration::from_millis(150));
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    let killed_at = checkpoint_step(&cut);
+    assert!(
+        killed_at > 0 && killed_at < 40_000,
+        "killed at step {killed_at}"
+    );
+    let summary = std::fs::read_to_string(cut.join("summary.json")).unwrap();
+    assert!(
+        summary.contains("\"running\""),
+        "an interrupted run must not look finished"
+    );
+
+    let status = oddrod()
+        .args(["resume", cut.to_str().unwrap(), "--quiet"])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    for f in ["series.csv", "frames.npz"] {
+        let (a, b) = (
+            std::fs::read(whole.join(f)).unwrap(),
+            std::fs::read(cut.join(f)).unwrap(),
+        );
+        assert!(a == b, "{f} differs after resuming from step {killed_at}");
+    }
+    assert!(!cut.join("series.partial.csv").exists());
+    let summary = std::fs::read_to_string(cut.join("summary.json")).unwrap();
+    assert!(summary.contains("\"completed\""));
+}
+
+const SWEEP: &str = "[filament]\nshape = \"ring\"\nradius = 1.0\nvertices = 32\n\
+    perturbation = [{ mode = 2, amplitude = 0.05 }]\n\
+    [time]\ndt = 0.01\nduration = 3.0\noutput_interval = 0.1\n[output]\nframes = false\nplots = false\n";
+
+fn sweep(file: &Path, out: &Path, extra: &[&str]) -> String {
+    let o = oddrod()
+        .args([
+            "sweep",
+            file.to_str().unwrap(),
+            "--param",
+            "zeta=1:3:3",
+            "--param",
+            "beta=0:1:2",
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::read_to_string(out.join("sweep.csv")).unwrap_or_default()
+}
+
+#[test]
+fn sharded_sweeps_merge_to_the_unsharded_table() {
+    let base = scratch("shard");
+    let file = base.join("s.toml");
+    std::fs::write(&file, SWEEP).unwrap();
+    let whole = sweep(&file, &base.join("whole"), &[]);
+    assert_eq!(whole.lines().count(), 1 + 6);
+    assert!(
+        whole.lines().skip(1).all(|l| l.contains(",completed,")),
+        "{whole}"
+    );
+    let sharded = base.join("sharded");
+    let first = sweep(&file, &sharded, &["--shard", "0/2"]);
+    assert!(
+        first.contains("pending"),
+        "half the points are still pending after one shard"
+    );
+    sweep(&file, &sharded, &["--shard", "1/2"]);
+    let o = oddrod()
+        .args(["merge", sharded.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    assert_eq!(
+        std::fs::read_to_string(sharded.join("sweep.csv")).unwrap(),
+        whole
+    );
+}
+
+#[test]
+fn an_interrupted_sweep_skips_finished_points() {
+    let base = scratch("skip");
+    let file = base.join("s.toml");
+    std::fs::write(&file, SWEEP).unwrap();
+    let out = base.join("sweep");
+    let table = sweep(&file, &out, &[]);
+    // Pretend point 3 was interrupted: drop its outputs; note the others' summaries.
+    std::fs::remove_dir_all(out.join("point-00003")).unwrap();
+    let before: Vec<Vec<u8>> = (0..6)
+        .filter(|&k| k != 3)
+        .map(|k| std::fs::read(out.join(format!("point-{k:05}/summary.json"))).unwrap())
+        .collect();
+    let o = oddrod()
+        .args([
+            "sweep",
+            file.to_str().unwrap(),
+            "--param",
+            "zeta=1:3:3",
+            "--param",
+            "beta=0:1:2",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("1 ran, 5 already complete"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let after: Vec<Vec<u8>> = (0..6)
+        .filter(|&k| k != 3)
+        .map(|k| std::fs::read(out.join(format!("point-{k:05}/summary.json"))).unwrap())
+        .collect();
+    assert_eq!(before, after, "finished points were run again");
+    assert_eq!(
+        std::fs::read_to_string(out.join("sweep.csv")).unwrap(),
+        table
+    );
+    // A different sweep in the same directory is refused.
+    let o = oddrod()
+        .args([
+            "sweep",
+            file.to_str().unwrap(),
+            "--param",
+            "zeta=1:2:3",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+}
