@@ -13,11 +13,13 @@
 
 mod area;
 mod geometry;
+mod intersection;
 mod polyline;
 mod turning;
 
 pub use area::{area, area_gradient, area_hessian_block, centroid};
 pub use geometry::CurveGeometry;
+pub use intersection::{segments_intersect, self_intersects};
 pub use polyline::{Closure, Polyline};
 pub use turning::{
     angle_gradient, angle_hessian, turning_angle, turning_angle_gradient, turning_angle_hessian,

@@ -11,14 +11,21 @@ use plotters::prelude::*;
 use super::{Frames, MODES, Recorder, write_atomic_with};
 
 /// Writes `snapshots.png`, `kymograph.png` and (rings) `modes.png` into `dir`.
-pub fn write_run_plots(dir: &Path, recorder: &Recorder, closed: bool) -> std::io::Result<()> {
+///
+/// The kymograph covers `kymograph_window` (simulation times), or the whole run.
+pub fn write_run_plots(
+    dir: &Path,
+    recorder: &Recorder,
+    closed: bool,
+    kymograph_window: Option<[f64; 2]>,
+) -> std::io::Result<()> {
     register_font();
     if !recorder.frames.t.is_empty() {
         write_atomic_with(&dir.join("snapshots.png"), |p| {
             snapshots(p, recorder).map_err(other)
         })?;
         write_atomic_with(&dir.join("kymograph.png"), |p| {
-            kymograph(p, recorder, closed).map_err(other)
+            kymograph(p, recorder, closed, kymograph_window).map_err(other)
         })?;
     }
     if recorder.series.rows.len() > 1 {
@@ -138,10 +145,24 @@ fn polar_angles(x: &[f64], y: &[f64]) -> Vec<f64> {
 /// Curvature deviation `κ − ⟨κ⟩` against time. Rings: over the lab-frame polar angle,
 /// with the material point of vertex 0 marked, which moves against the waves; lines:
 /// over material arclength.
-fn kymograph(path: &Path, r: &Recorder, closed: bool) -> Result<()> {
+fn kymograph(path: &Path, r: &Recorder, closed: bool, window: Option<[f64; 2]>) -> Result<()> {
     let f = &r.frames;
     let n = f.kappa[0].len();
-    let rows = spread(f.t.len(), 600);
+    let inside: Vec<usize> = match window {
+        Some([a, b]) => (0..f.t.len())
+            .filter(|&k| f.t[k] >= a && f.t[k] <= b)
+            .collect(),
+        None => (0..f.t.len()).collect(),
+    };
+    let inside = if inside.is_empty() {
+        (0..f.t.len()).collect()
+    } else {
+        inside
+    };
+    let rows: Vec<usize> = spread(inside.len(), 600)
+        .into_iter()
+        .map(|k| inside[k])
+        .collect();
     let cols = spread(n, 400);
     let mean = f.kappa[0].iter().sum::<f64>() / n as f64;
     let range = rows
@@ -149,7 +170,7 @@ fn kymograph(path: &Path, r: &Recorder, closed: bool) -> Result<()> {
         .flat_map(|&k| f.kappa[k].iter())
         .fold(0.0f64, |m, k| m.max((k - mean).abs()))
         .max(1e-300);
-    let (t0, t1) = (f.t[0], *f.t.last().unwrap());
+    let (t0, t1) = (f.t[rows[0]], f.t[*rows.last().unwrap()]);
     let t1 = if t1 > t0 { t1 } else { t0 + 1.0 };
     let width = if closed { std::f64::consts::TAU } else { 1.0 };
     let root = BitMapBackend::new(path, (800, 650)).into_drawing_area();
@@ -180,17 +201,33 @@ fn kymograph(path: &Path, r: &Recorder, closed: bool) -> Result<()> {
     let mut material = Vec::with_capacity(rows.len());
     for &k in &rows {
         let t = f.t[k];
-        let centres: Vec<f64> = if closed {
+        // Each column's cell spans from midway to the previous column to midway to the
+        // next, so that unevenly spread (or folded) shapes leave no gaps.
+        let (centres, halves): (Vec<f64>, Vec<(f64, f64)>) = if closed {
             let theta = polar_angles(&f.x[k], &f.y[k]);
             material.push((theta[0], t));
-            cols.iter().map(|&i| theta[i]).collect()
+            let m = cols.len();
+            let turn = |a: f64, b: f64| {
+                (b - a + std::f64::consts::PI).rem_euclid(width) - std::f64::consts::PI
+            };
+            let c: Vec<f64> = cols.iter().map(|&i| theta[i]).collect();
+            let h = (0..m)
+                .map(|j| {
+                    let before = turn(c[j], c[(j + m - 1) % m]).abs();
+                    let after = turn(c[j], c[(j + 1) % m]).abs();
+                    (0.5 * before.min(0.5), 0.5 * after.min(0.5))
+                })
+                .collect();
+            (c, h)
         } else {
-            (0..cols.len()).map(|j| (j as f64 + 0.5) * ds).collect()
+            (
+                (0..cols.len()).map(|j| (j as f64 + 0.5) * ds).collect(),
+                vec![(0.5 * ds, 0.5 * ds); cols.len()],
+            )
         };
-        for (&i, c) in cols.iter().zip(centres) {
+        for ((&i, c), (h0, h1)) in cols.iter().zip(centres).zip(halves) {
             let colour = diverging((f.kappa[k][i] - mean) / range).filled();
-            // Cells overlap a little: vertices are not evenly spread in angle.
-            let (a, b) = (c - 0.75 * ds, c + 0.75 * ds);
+            let (a, b) = (c - h0.max(h1), c + h0.max(h1));
             // A ring's cell may straddle θ = 0: draw both pieces.
             for (lo, hi) in [(a, b), (a + width, b + width), (a - width, b - width)] {
                 if hi > 0.0 && lo < width {
@@ -380,6 +417,13 @@ pub struct Curve {
     pub fit: bool,
 }
 
+/// A tick label: at most six significant decimals, without trailing zeros.
+fn tick(x: f64) -> String {
+    let s = format!("{x:.6}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".into() } else { s.into() }
+}
+
 /// One panel of a [`line_plot`]: a y-axis label and its curves.
 #[derive(Clone, Debug)]
 pub struct Panel {
@@ -464,7 +508,7 @@ fn draw_panels(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> Res
                 if integer_x {
                     format!("{x:.0}")
                 } else {
-                    format!("{x}")
+                    tick(*x)
                 }
             })
             .draw()?;

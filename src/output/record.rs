@@ -189,6 +189,10 @@ pub fn series_row(sim: &Simulation) -> Vec<f64> {
         p.x,
         p.y,
         rod.angular_momentum(),
+        f64::from(u8::from(ddg::self_intersects(
+            rod.polyline(),
+            &rod.positions,
+        ))),
     ];
     if rod.polyline().is_closed() {
         row.push(ddg::area(&rod.positions));
@@ -225,6 +229,7 @@ pub fn series_columns(closed: bool) -> Vec<String> {
         "momentum_x",
         "momentum_y",
         "angular_momentum",
+        "self_intersecting",
     ]
     .map(String::from)
     .to_vec();

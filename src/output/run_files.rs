@@ -152,7 +152,8 @@ impl RunFiles {
         }
         let output = &sim.scenario.output;
         if output.plots {
-            plots::write_run_plots(&self.dir, &recorder, sim.model.rod.polyline().is_closed())?;
+            let closed = sim.model.rod.polyline().is_closed();
+            plots::write_run_plots(&self.dir, &recorder, closed, output.kymograph_window)?;
         }
         if output.animation && !recorder.frames.t.is_empty() {
             plots::write_animation(

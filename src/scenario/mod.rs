@@ -177,6 +177,8 @@ pub struct Output {
     /// Write a checkpoint every this many outputs (default 10); `oddrod resume` continues
     /// from the last one.
     pub checkpoint_every: u64,
+    /// Times `[from, to]` the kymograph covers (default: the whole run).
+    pub kymograph_window: Option<[f64; 2]>,
 }
 
 impl Default for Output {
@@ -186,6 +188,7 @@ impl Default for Output {
             plots: true,
             animation: false,
             checkpoint_every: 10,
+            kymograph_window: None,
         }
     }
 }
@@ -342,6 +345,13 @@ impl Scenario {
         }
         if t.duration / t.dt > 1e12 {
             return Err(bad("time.duration / time.dt is more than 10¹² steps"));
+        }
+        if let Some([a, b]) = self.output.kymograph_window
+            && !(a.is_finite() && b.is_finite() && a < b)
+        {
+            return Err(bad(format!(
+                "output.kymograph_window must be [from, to] with from < to, got [{a}, {b}]"
+            )));
         }
         if self.output.checkpoint_every == 0 {
             return Err(bad("output.checkpoint_every must be ≥ 1"));

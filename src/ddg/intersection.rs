@@ -1,0 +1,92 @@
+//! Self-intersection of a polyline (a diagnostic: without self-contact, strong activity
+//! can drive a filament through itself).
+
+use super::{Polyline, cross};
+use crate::Vec2;
+
+/// Whether two closed segments `[a, b]` and `[c, d]` intersect (touching counts).
+pub fn segments_intersect(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
+    let side = |p: Vec2, q: Vec2, r: Vec2| cross(q - p, r - p);
+    let (d1, d2) = (side(c, d, a), side(c, d, b));
+    let (d3, d4) = (side(a, b, c), side(a, b, d));
+    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
+        && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
+    {
+        return true;
+    }
+    let on = |p: Vec2, q: Vec2, r: Vec2, s: f64| {
+        s == 0.0
+            && r.x >= p.x.min(q.x)
+            && r.x <= p.x.max(q.x)
+            && r.y >= p.y.min(q.y)
+            && r.y <= p.y.max(q.y)
+    };
+    on(c, d, a, d1) || on(c, d, b, d2) || on(a, b, c, d3) || on(a, b, d, d4)
+}
+
+/// Whether any two edges that do not share a vertex intersect. Edges are sorted by
+/// their lowest x so that each is compared only with edges whose x-ranges overlap.
+pub fn self_intersects(polyline: Polyline, points: &[Vec2]) -> bool {
+    let m = polyline.edge_count();
+    let mut edges: Vec<(f64, f64, usize)> = (0..m)
+        .map(|k| {
+            let (a, b) = polyline.edge_vertices(k);
+            (
+                points[a].x.min(points[b].x),
+                points[a].x.max(points[b].x),
+                k,
+            )
+        })
+        .collect();
+    edges.sort_by(|p, q| p.0.total_cmp(&q.0));
+    for (i, &(_, hi, k)) in edges.iter().enumerate() {
+        let (a, b) = polyline.edge_vertices(k);
+        for &(lo2, _, l) in &edges[i + 1..] {
+            if lo2 > hi {
+                break;
+            }
+            let (c, d) = polyline.edge_vertices(l);
+            let neighbours = a == c || a == d || b == c || b == d;
+            if !neighbours && segments_intersect(points[a], points[b], points[c], points[d]) {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn figure_eight_intersects_and_circle_does_not() {
+        let n = 64;
+        let circle: Vec<Vec2> = (0..n)
+            .map(|i| {
+                let t = std::f64::consts::TAU * i as f64 / n as f64;
+                Vec2::new(t.cos(), t.sin())
+            })
+            .collect();
+        assert!(!self_intersects(Polyline::ring(n), &circle));
+        let eight: Vec<Vec2> = (0..n)
+            .map(|i| {
+                let t = std::f64::consts::TAU * i as f64 / n as f64;
+                Vec2::new(t.sin(), (2.0 * t).sin() * 0.5)
+            })
+            .collect();
+        assert!(self_intersects(Polyline::ring(n), &eight));
+        assert!(segments_intersect(
+            Vec2::new(0.0, 0.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(0.0, 1.0),
+            Vec2::new(1.0, 0.0)
+        ));
+        assert!(!segments_intersect(
+            Vec2::new(0.0, 0.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(0.0, 1.0),
+            Vec2::new(1.0, 1.0)
+        ));
+    }
+}
