@@ -22,7 +22,20 @@ fn models(closed: bool) -> Vec<Box<dyn Force>> {
         }),
         Box::new(NonreciprocalMoment { zeta: 2.1 }),
         Box::new(BendingViscosity { eta: 0.8 }),
-        Box::new(SubstrateFriction { beta: 1.7 }),
+        Box::new(SubstrateFriction::isotropic(1.7)),
+        Box::new(SubstrateFriction {
+            tangential: 0.4,
+            normal: 2.3,
+        }),
+        Box::new(EndLoad {
+            vertex: 2,
+            neighbour: 1,
+            force: oddrod::Vec2::new(0.3, -1.1),
+            torque: 0.7,
+        }),
+        Box::new(ExternalField {
+            force_density: oddrod::Vec2::new(0.2, -0.5),
+        }),
     ];
     if closed {
         m.push(Box::new(Pressure {

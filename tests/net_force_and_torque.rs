@@ -43,6 +43,8 @@ fn internal(closed: bool) -> Vec<Box<dyn Force>> {
             target_area: 0.3,
         }));
     }
+    // Thick enough that the jittered shapes have contacts.
+    v.push(Box::new(SelfContact::new(0.6, 3.0)));
     v
 }
 
@@ -62,7 +64,7 @@ proptest! {
 
     #[test]
     fn friction_exerts_a_net_force(s in sample(true)) {
-        let (total, _, _) = net(&SubstrateFriction { beta: 1.0 }, &s);
+        let (total, _, _) = net(&SubstrateFriction::isotropic(1.0), &s);
         let mean_v: Vec2 = s.velocities.iter().sum();
         prop_assume!(mean_v.norm() > 0.1);
         prop_assert!(total.norm() > 1e-3);

@@ -1,8 +1,8 @@
 //! Edge-length constraints `g_k(x) = (|e_k|² − ℓ⁰_k²) / (2 ℓ⁰_k) = 0`.
 
-use crate::Vec2;
 use crate::ddg::Polyline;
 use crate::rod::RestShape;
+use crate::{Mat2, Vec2};
 
 /// The active edge-length constraints of a rod (edges with at least one free vertex).
 #[derive(Clone, Debug)]
@@ -86,13 +86,13 @@ impl EdgeLengths {
     }
 
     /// Projects `v` onto the velocity constraints `G(x) v = 0` in the metric of the
-    /// inverse masses `w` (`w_i = 0` for fixed vertices): `v ← v + W Gᵀ ν` with
+    /// per-vertex inverse masses `w` (2×2: `I/m` for a free vertex, 0 for a fixed one,
+    /// `(I − n nᵀ)/m` for one held across `n`): `v ← v + W Gᵀ ν` with
     /// `(G W Gᵀ) ν = −G v`. `G W Gᵀ` is (cyclic) tridiagonal, so this costs O(N).
-    /// `scratch` holds five vectors of length `len()`.
     pub fn project_velocities(
         &self,
         x: &[Vec2],
-        w: &[f64],
+        w: &[Mat2],
         v: &mut [Vec2],
         scratch: &mut ProjectionScratch,
     ) {
@@ -112,7 +112,7 @@ impl EdgeLengths {
         for j in 0..m {
             let (a, b) = self.vertices(j);
             let g = self.gradient(j, x);
-            diag[j] = g.norm_squared() * (w[a] + w[b]);
+            diag[j] = g.dot(&((w[a] + w[b]) * g));
             rhs[j] = -g.dot(&(v[b] - v[a]));
             sup[j] = 0.0;
             sub[j] = 0.0;
@@ -122,7 +122,9 @@ impl EdgeLengths {
                 let next = (j + 1) % m;
                 let shared = self.vertices(j).1;
                 // Row j: g_j couples to g_next through the shared vertex (+g_j · −g_next).
-                *coupling = -w[shared] * self.gradient(j, x).dot(&self.gradient(next, x));
+                *coupling = -self
+                    .gradient(j, x)
+                    .dot(&(w[shared] * self.gradient(next, x)));
                 sub[next] = *coupling;
             }
         }
@@ -130,8 +132,8 @@ impl EdgeLengths {
         for (j, nu) in rhs.iter().enumerate() {
             let (a, b) = self.vertices(j);
             let g = self.gradient(j, x) * *nu;
-            v[b] += g * w[b];
-            v[a] -= g * w[a];
+            v[b] += w[b] * g;
+            v[a] -= w[a] * g;
         }
     }
 }

@@ -15,6 +15,6 @@ mod boundary;
 mod edges;
 mod tridiagonal;
 
-pub use boundary::{Boundary, EndCondition};
+pub use boundary::{Boundary, EndCondition, EndSupport, Support};
 pub use edges::{EdgeLengths, ProjectionScratch};
 pub use tridiagonal::solve_tridiagonal;

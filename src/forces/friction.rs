@@ -1,6 +1,10 @@
-//! Isotropic substrate friction as Rayleigh dissipation.
+//! Substrate friction as Rayleigh dissipation, isotropic or anisotropic
+//! (resistive-force style).
 //!
-//! `R = Σ_i (β/2) |v_i|² ℓ̄_i`, so `F_i = −β ℓ̄_i v_i`.
+//! `R = Σ_i (ℓ̄_i/2) [β_t (t_i·v_i)² + β_n (n_i·v_i)²]`, so
+//! `F_i = −ℓ̄_i [β_n v_i + (β_t − β_n)(t_i·v_i) t_i]`, with the vertex tangent
+//! `t_i = d_i/|d_i|`, `d_i = x_{i+1} − x_{i−1}` (one-sided at open ends). With
+//! `β_t = β_n = β` it is the isotropic `F_i = −β ℓ̄_i v_i`.
 
 use super::{Force, ForceKind, JacobianBlocks, JacobianScale, RodState};
 use crate::{Mat2, Vec2};
@@ -8,8 +12,32 @@ use crate::{Mat2, Vec2};
 /// Friction with the substrate (or ambient medium).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SubstrateFriction {
-    /// Friction coefficient `β` (force·time/length²). Default 0.
-    pub beta: f64,
+    /// Coefficient for motion along the filament `β_t` (force·time/length²). Default 0.
+    pub tangential: f64,
+    /// Coefficient for motion across the filament `β_n` (force·time/length²). Default 0.
+    pub normal: f64,
+}
+
+impl SubstrateFriction {
+    /// Isotropic friction `β`.
+    pub fn isotropic(beta: f64) -> Self {
+        Self {
+            tangential: beta,
+            normal: beta,
+        }
+    }
+
+    /// The chord `d_i` through vertex `i` and the vertices it spans, `(before, after)`.
+    fn chord(state: &RodState<'_>, i: usize) -> (Vec2, usize, usize) {
+        let p = state.rest.polyline;
+        let before = p.offset(i, -1).unwrap_or(i);
+        let after = p.offset(i, 1).unwrap_or(i);
+        (
+            state.positions[after] - state.positions[before],
+            before,
+            after,
+        )
+    }
 }
 
 impl Force for SubstrateFriction {
@@ -22,34 +50,57 @@ impl Force for SubstrateFriction {
     }
 
     fn add_force(&self, state: &RodState<'_>, out: &mut [Vec2]) {
-        for ((f, v), l) in out
-            .iter_mut()
-            .zip(state.velocities)
-            .zip(&state.rest.voronoi)
-        {
-            *f -= v * (self.beta * l);
+        let anisotropy = self.tangential - self.normal;
+        for (i, f) in out.iter_mut().enumerate() {
+            let (v, l) = (state.velocities[i], state.rest.voronoi[i]);
+            *f -= v * (self.normal * l);
+            if anisotropy != 0.0 {
+                let t = Self::chord(state, i).0.normalize();
+                *f -= t * (anisotropy * l * t.dot(&v));
+            }
         }
     }
 
     fn add_jacobian(&self, state: &RodState<'_>, scale: JacobianScale, jac: &mut JacobianBlocks) {
-        for (i, l) in state.rest.voronoi.iter().enumerate() {
-            jac.add(i, i, Mat2::identity() * (-scale.velocity * self.beta * l));
+        let anisotropy = self.tangential - self.normal;
+        for (i, &l) in state.rest.voronoi.iter().enumerate() {
+            let mut dv = Mat2::identity() * self.normal;
+            if anisotropy != 0.0 {
+                let (d, before, after) = Self::chord(state, i);
+                let t = d.normalize();
+                let v = state.velocities[i];
+                dv += t * t.transpose() * anisotropy;
+                // ∂F/∂d = −ℓ̄ Δβ [t vᵀ + (t·v) I] (I − t tᵀ)/|d|, and d = x_after − x_before.
+                let dd = (t * v.transpose() + Mat2::identity() * t.dot(&v))
+                    * (Mat2::identity() - t * t.transpose())
+                    * (-l * anisotropy / d.norm());
+                jac.add(i, after, dd * scale.position);
+                jac.add(i, before, dd * -scale.position);
+            }
+            jac.add(i, i, dv * (-scale.velocity * l));
         }
     }
 
     fn damps_rigid_motion(&self) -> bool {
-        self.beta > 0.0
+        self.tangential > 0.0 && self.normal > 0.0
     }
 
     fn parameter(&self, name: &str) -> Option<f64> {
-        (name == "friction").then_some(self.beta)
+        match name {
+            "friction" if self.tangential == self.normal => Some(self.normal),
+            "friction_tangential" => Some(self.tangential),
+            "friction_normal" => Some(self.normal),
+            _ => None,
+        }
     }
 
     fn set_parameter(&mut self, name: &str, value: f64) -> bool {
-        if name == "friction" {
-            self.beta = value;
-            return true;
+        match name {
+            "friction" => (self.tangential, self.normal) = (value, value),
+            "friction_tangential" => self.tangential = value,
+            "friction_normal" => self.normal = value,
+            _ => return false,
         }
-        false
+        true
     }
 }

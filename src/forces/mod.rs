@@ -11,15 +11,21 @@
 //! nonreciprocal moment `M = ζ D_s κ` and bending viscosity `M = η κ̇`. Because `κ_i` is
 //! invariant under rigid motions, each of them has zero net force and zero net torque.
 
+mod contact;
 mod elastic;
+mod field;
 mod friction;
+mod load;
 pub mod moment;
 mod nonreciprocal;
 mod pressure;
 mod viscous;
 
+pub use contact::{SelfContact, VertexContact};
 pub use elastic::ElasticBending;
+pub use field::ExternalField;
 pub use friction::SubstrateFriction;
+pub use load::EndLoad;
 pub use nonreciprocal::NonreciprocalMoment;
 pub use pressure::Pressure;
 pub use viscous::BendingViscosity;
@@ -150,6 +156,12 @@ pub trait Force: std::fmt::Debug + Send + Sync {
     /// The energy `E(x)` of a conservative force.
     fn energy(&self, _state: &RodState<'_>) -> Option<f64> {
         None
+    }
+
+    /// Whether this is an external load with a net force or torque (fields, end loads);
+    /// internal forces never are. An overdamped rod needs friction or a fixed end to carry one.
+    fn exerts_net_load(&self) -> bool {
+        false
     }
 
     /// Whether this force resists rigid translations and rotations (friction with a

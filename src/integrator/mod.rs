@@ -7,7 +7,7 @@ mod step;
 pub use step::{Integrator, IntegratorState};
 
 use crate::Vec2;
-use crate::constraints::Boundary;
+use crate::constraints::Support;
 use crate::ddg::CurveGeometry;
 use crate::forces::{Force, ForceKind, RodState, power};
 use crate::rod::Rod;
@@ -19,8 +19,8 @@ pub struct Model {
     pub rod: Rod,
     /// The force models (elastic, nonreciprocal, viscous, friction, pressure, …).
     pub forces: Vec<Box<dyn Force>>,
-    /// End conditions of an open filament (ignored for rings).
-    pub boundary: Boundary,
+    /// How each vertex is held (all free for a ring); see [`crate::constraints::Boundary::supports`].
+    pub supports: Vec<Support>,
 }
 
 /// The energy budget of a state: stored energies and the power flowing in and out.

@@ -18,7 +18,7 @@
 //!    iterations and steps (in co-rotating vertex frames) and refreshed only when
 //!    convergence slows; the iteration converges to the exact residual, to round-off.
 //!
-//!    2b. (Inertial, no fixed vertices.) The residual's net force and torque are removed
+//!    2b. (Inertial, no held vertices.) The residual's net force and torque are removed
 //!    by a rigid motion of `V`, so momentum and angular momentum are exact.
 //! 3. **Move**: `x_{n+1} = x_n + h V`.
 //! 4. **Velocity** (inertial): `v_{n+1} = V + (h/2) M⁻¹ F(x_*, V) + M⁻¹ G(x_{n+1})ᵀ ν` with
@@ -38,7 +38,7 @@
 
 use super::kkt::KktSolver;
 use super::{IntegratorParams, Model, StepError, StepInfo};
-use crate::constraints::{EdgeLengths, ProjectionScratch};
+use crate::constraints::{EdgeLengths, ProjectionScratch, Support};
 use crate::ddg::{CurveGeometry, Polyline, perp};
 use crate::forces::{JacobianBlocks, JacobianScale, RodState};
 use crate::{Mat2, Vec2};
@@ -83,11 +83,16 @@ pub struct Integrator {
     params: IntegratorParams,
     scheme: Scheme,
     constraints: EdgeLengths,
-    fixed: Vec<bool>,
-    inverse_mass: Vec<f64>,
+    /// How each vertex is held.
+    supports: Vec<Support>,
+    /// Projector onto each vertex's free directions (`I`, `0`, or `I − n nᵀ`).
+    free: Vec<Mat2>,
+    /// Free projector over mass (`0` when overdamped).
+    inverse_mass: Vec<Mat2>,
     /// Rigid motions pinned in the overdamped limit without friction (gauge modes).
     gauge: Vec<Vec<Vec2>>,
-    gauge_kind: Gauge,
+    /// Whether friction damped rigid motion when this integrator was built.
+    damped: bool,
     ws: Workspace,
     kkt: KktSolver,
     /// Time step of the predictor history and of the current factorisation.
@@ -110,26 +115,45 @@ pub struct IntegratorState {
     pub history: Vec<(Vec<[f64; 2]>, Vec<f64>)>,
 }
 
-/// The rigid motions the overdamped stepper must pin for `model`: those that neither
-/// friction nor the fixed vertices determine.
-fn gauge_kind(model: &Model, scheme: Scheme, fixed: &[usize]) -> Gauge {
-    let damped = model.forces.iter().any(|f| f.damps_rigid_motion());
-    match (scheme, damped, fixed) {
-        (Scheme::Overdamped, false, []) => Gauge::Rigid,
-        (Scheme::Overdamped, false, [one]) => Gauge::RotationAbout(*one),
-        _ => Gauge::None,
+/// The rigid motions `(a, b, ω)` — velocity `(a, b) + ω J (x − c)` — that the supports
+/// leave free, as an orthonormal basis of the null space of their constraints.
+fn free_rigid_motions(supports: &[Support], x: &[Vec2], c: Vec2) -> Vec<[f64; 3]> {
+    let mut rows: Vec<[f64; 3]> = Vec::new();
+    for (s, p) in supports.iter().zip(x) {
+        let r = perp(p - c);
+        match s {
+            Support::Free => {}
+            Support::Fixed { .. } => rows.extend([[1.0, 0.0, r.x], [0.0, 1.0, r.y]]),
+            Support::Across { normal } => rows.push([normal.x, normal.y, normal.dot(&r)]),
+        }
     }
-}
-
-/// Which rigid motions the overdamped stepper pins.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Gauge {
-    /// None (friction, inertia or the boundary fixes rigid motions).
-    None,
-    /// Translations and rotation about the centre of mass.
-    Rigid,
-    /// Rotation about the one fixed vertex.
-    RotationAbout(usize),
+    let dot = |a: &[f64; 3], b: &[f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let mut basis: Vec<[f64; 3]> = Vec::new();
+    let orthonormalise = |v: [f64; 3], basis: &mut Vec<[f64; 3]>| {
+        let mut w = v;
+        for b in basis.iter() {
+            let d = dot(&w, b);
+            for k in 0..3 {
+                w[k] -= d * b[k];
+            }
+        }
+        let norm = dot(&w, &w).sqrt();
+        let scale = dot(&v, &v).sqrt();
+        if norm > 1e-9 * scale.max(f64::MIN_POSITIVE) {
+            basis.push(w.map(|x| x / norm));
+            true
+        } else {
+            false
+        }
+    };
+    for r in rows {
+        orthonormalise(r, &mut basis);
+    }
+    let rank = basis.len();
+    for e in [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]] {
+        orthonormalise(e, &mut basis);
+    }
+    basis.split_off(rank)
 }
 
 #[derive(Debug)]
@@ -164,12 +188,18 @@ impl Integrator {
         let rod = &model.rod;
         let n = rod.positions.len();
         let polyline = rod.polyline();
-        let fixed_list = model.boundary.fixed_vertices(polyline);
-        let mut fixed = vec![false; n];
-        for &i in &fixed_list {
-            fixed[i] = true;
+        if model.supports.len() != n {
+            return Err(StepError::IllPosed(format!(
+                "{} supports for {n} vertices",
+                model.supports.len()
+            )));
         }
+        let supports = model.supports.clone();
+        let fixed_list: Vec<usize> = (0..n)
+            .filter(|&i| matches!(supports[i], Support::Fixed { .. }))
+            .collect();
         let constraints = EdgeLengths::new(&rod.rest, &fixed_list);
+        let free: Vec<Mat2> = supports.iter().map(Support::free_projector).collect();
         let scheme = if rod.density > 0.0 {
             Scheme::Inertial
         } else {
@@ -183,19 +213,25 @@ impl Integrator {
         }
         let inverse_mass = (0..n)
             .map(|i| {
-                if fixed[i] || scheme == Scheme::Overdamped {
-                    0.0
+                if scheme == Scheme::Overdamped {
+                    Mat2::zeros()
                 } else {
-                    1.0 / rod.mass(i)
+                    free[i] / rod.mass(i)
                 }
             })
             .collect();
-        let gauge_kind = gauge_kind(model, scheme, &fixed_list);
-        let gauge_count = match gauge_kind {
-            Gauge::None => 0,
-            Gauge::Rigid => 3,
-            Gauge::RotationAbout(_) => 1,
+        let damped = model.forces.iter().any(|f| f.damps_rigid_motion());
+        let gauge_count = if scheme == Scheme::Overdamped && !damped {
+            free_rigid_motions(&supports, &rod.positions, rod.centroid()).len()
+        } else {
+            0
         };
+        if gauge_count > 0 && model.forces.iter().any(|f| f.exerts_net_load()) {
+            return Err(StepError::IllPosed(
+                "an overdamped filament (density 0) under an external load needs friction or a held end"
+                    .into(),
+            ));
+        }
         let m = constraints.len();
         let ws = Workspace {
             x0: vec![Vec2::zeros(); n],
@@ -216,10 +252,11 @@ impl Integrator {
             params,
             scheme,
             constraints,
-            fixed,
+            supports,
+            free,
             inverse_mass,
             gauge: vec![vec![Vec2::zeros(); n]; gauge_count],
-            gauge_kind,
+            damped,
             ws,
             kkt: KktSolver::default(),
             factorized_dt: f64::NAN,
@@ -242,8 +279,7 @@ impl Integrator {
     /// Whether this integrator still fits `model` after a parameter change (switching
     /// friction on or off changes the rigid-motion gauge of the overdamped stepper).
     pub fn fits(&self, model: &Model) -> bool {
-        let fixed: Vec<usize> = (0..self.fixed.len()).filter(|&i| self.fixed[i]).collect();
-        gauge_kind(model, self.scheme, &fixed) == self.gauge_kind
+        self.damped == model.forces.iter().any(|f| f.damps_rigid_motion())
     }
 
     /// The predictor's history, from which [`restore`](Self::restore) continues. Together
@@ -346,9 +382,10 @@ impl Integrator {
                     .sum();
             }
         }
-        for (v, &fixed) in ws.big_v.iter_mut().zip(&self.fixed) {
-            if fixed {
-                *v = Vec2::zeros();
+        let (t0, t1) = (model.rod.time, model.rod.time + self.factorized_dt);
+        for ((v, support), free) in ws.big_v.iter_mut().zip(&self.supports).zip(&self.free) {
+            if *support != Support::Free {
+                *v = free * *v + support.mean_velocity(t0, t1);
             }
         }
         ws.mu.fill(0.0);
@@ -356,29 +393,23 @@ impl Integrator {
     }
 
     /// The rigid-motion generators pinned by the overdamped stepper, at `x_n`, weighted
-    /// by the Voronoi lengths (so `P V = 0` means zero mean velocity / angular velocity).
+    /// by the Voronoi lengths (so `P V = 0` means zero mean velocity / angular velocity of
+    /// whatever rigid motions the supports leave free).
     fn update_gauge(&mut self, model: &Model) {
+        if self.gauge.is_empty() {
+            return;
+        }
         let voronoi = &model.rod.rest.voronoi;
         let x = &self.ws.x0;
-        let rotation_centre = match self.gauge_kind {
-            Gauge::None => return,
-            Gauge::Rigid => {
-                let c = crate::ddg::centroid(x, voronoi);
-                for (i, &l) in voronoi.iter().enumerate() {
-                    self.gauge[0][i] = Vec2::new(l, 0.0);
-                    self.gauge[1][i] = Vec2::new(0.0, l);
-                }
-                c
+        let c = crate::ddg::centroid(x, voronoi);
+        for (mode, [a, b, w]) in self
+            .gauge
+            .iter_mut()
+            .zip(free_rigid_motions(&self.supports, x, c))
+        {
+            for (i, g) in mode.iter_mut().enumerate() {
+                *g = self.free[i] * (Vec2::new(a, b) + perp(x[i] - c) * w) * voronoi[i];
             }
-            Gauge::RotationAbout(pivot) => x[pivot],
-        };
-        let rotation = self.gauge.last_mut().expect("a rotation mode");
-        for (i, &l) in voronoi.iter().enumerate() {
-            rotation[i] = if self.fixed[i] {
-                Vec2::zeros()
-            } else {
-                perp(x[i] - rotation_centre) * l
-            };
         }
     }
 
@@ -449,6 +480,7 @@ impl Integrator {
             update_frames(
                 model.rod.polyline(),
                 &self.ws.geometry.edges,
+                &self.supports,
                 &mut self.ws.frames,
             );
             rotate_vertices(r, &self.ws.frames, true);
@@ -466,7 +498,7 @@ impl Integrator {
         }
     }
 
-    /// Step 2b (inertial, no fixed vertices): removes the net force and torque of the
+    /// Step 2b (inertial, no held vertices): removes the net force and torque of the
     /// Newton residual.
     ///
     /// Every force is force- and torque-free about the configuration it acts at, so a
@@ -478,7 +510,7 @@ impl Integrator {
     /// iteration left. The change is of the size of the residual; it keeps the edge
     /// lengths (a rigid motion).
     fn remove_residual_impulse(&mut self, model: &Model, h: f64) {
-        if self.scheme != Scheme::Inertial || self.fixed.iter().any(|&f| f) {
+        if self.scheme != Scheme::Inertial || self.supports.iter().any(|s| *s != Support::Free) {
             return;
         }
         let rod = &model.rod;
@@ -511,7 +543,8 @@ impl Integrator {
             return;
         }
         for (i, v) in ws.big_v.iter_mut().enumerate() {
-            *v += Vec2::new(delta[2 * i], delta[2 * i + 1]);
+            // Held directions keep their prescribed values exactly.
+            *v += self.free[i] * Vec2::new(delta[2 * i], delta[2 * i + 1]);
         }
         for (l, d) in ws.lambda.iter_mut().zip(&delta[2 * n..2 * n + m]) {
             *l += d;
@@ -551,7 +584,7 @@ impl Integrator {
                 f.add_force(&state, &mut ws.force);
             }
         }
-        // R_v = M (V − v_n) − (h/2) F − G(x_a)ᵀ λ − Pᵀ μ, zero on fixed vertices.
+        // R_v = M (V − v_n) − (h/2) F − G(x_a)ᵀ λ − Pᵀ μ, zero in held directions.
         let mut scale: f64 = 0.0;
         let ws = &mut self.ws;
         let anchor = match self.scheme {
@@ -562,7 +595,7 @@ impl Integrator {
         for i in 0..n {
             let inertia = (ws.big_v[i] - ws.v0[i]) * rod.mass(i);
             let drive = ws.force[i] * (0.5 * h);
-            if !self.fixed[i] {
+            if !matches!(self.supports[i], Support::Fixed { .. }) {
                 scale = scale.max(inertia.amax()).max(drive.amax());
             }
             set_vertex(r, i, inertia - drive);
@@ -579,9 +612,10 @@ impl Integrator {
                 add_vertex(r, i, -p * *mu);
             }
         }
-        for (i, &fixed) in self.fixed.iter().enumerate() {
-            if fixed {
-                set_vertex(r, i, Vec2::zeros());
+        for (i, support) in self.supports.iter().enumerate() {
+            if *support != Support::Free {
+                let held = Vec2::new(r[2 * i], r[2 * i + 1]);
+                set_vertex(r, i, self.free[i] * held);
             }
         }
         let force_norm = r[..2 * n].iter().fold(0.0, |acc: f64, x| acc.max(x.abs()));
@@ -623,12 +657,19 @@ impl Integrator {
         let rod = &model.rod;
         let n = rod.positions.len();
         let m = self.constraints.len();
-        update_frames(rod.polyline(), &self.ws.geometry.edges, &mut self.ws.frames);
+        update_frames(
+            rod.polyline(),
+            &self.ws.geometry.edges,
+            &self.supports,
+            &mut self.ws.frames,
+        );
         let ws = &mut self.ws;
         self.kkt.begin(2 * n + m + self.gauge.len());
+        let held: Vec<[bool; 2]> = self.supports.iter().map(held_local_dofs).collect();
         let mut kkt = FramedAssembly {
             kkt: &mut self.kkt,
             frames: &ws.frames,
+            held: &held,
         };
         ws.blocks.clear();
         let state = RodState {
@@ -645,13 +686,12 @@ impl Integrator {
         for f in &model.forces {
             f.add_jacobian(&state, scale, &mut ws.blocks);
         }
-        let fixed = &self.fixed;
         if self.scheme == Scheme::Inertial {
-            for i in (0..n).filter(|&i| !fixed[i]) {
+            for i in 0..n {
                 kkt.block(i, i, Mat2::identity() * rod.mass(i));
             }
         }
-        for (a, b, block) in ws.blocks.iter().filter(|(a, _, _)| !fixed[*a]) {
+        for (a, b, block) in ws.blocks.iter() {
             kkt.block(a, b, block);
         }
         let anchor = anchor(self.scheme, ws);
@@ -662,30 +702,29 @@ impl Integrator {
                 // −∂(G(x_*)ᵀ λ)/∂V = −(h/2) λ_j ∇²g_j, ∇²g_j = (1/ℓ⁰) [[I, −I], [−I, I]].
                 let c = 0.5 * h * ws.lambda[j] / self.constraints.rest_length(j);
                 for (row, other) in [(a, b), (b, a)] {
-                    if !fixed[row] {
-                        kkt.block(row, row, Mat2::identity() * -c);
-                        kkt.block(row, other, Mat2::identity() * c);
-                    }
+                    kkt.block(row, row, Mat2::identity() * -c);
+                    kkt.block(row, other, Mat2::identity() * c);
                 }
             }
             let ga = self.constraints.gradient(j, anchor);
             let ge = self.constraints.gradient(j, &ws.x_end);
             for (vertex, sign) in [(b, 1.0), (a, -1.0)] {
-                if !fixed[vertex] {
-                    kkt.column(vertex, col, ga * -sign);
-                }
+                kkt.column(vertex, col, ga * -sign);
                 kkt.row(col, vertex, ge * sign);
             }
         }
         for (k, mode) in self.gauge.iter().enumerate() {
             let col = 2 * n + m + k;
-            for (i, p) in mode.iter().enumerate().filter(|(i, _)| !fixed[*i]) {
+            for (i, p) in mode.iter().enumerate() {
                 kkt.column(i, col, -p);
                 kkt.row(col, i, *p);
             }
         }
-        for i in (0..n).filter(|&i| fixed[i]) {
-            kkt.block(i, i, Mat2::identity());
+        // Held local directions: identity rows (their corrections vanish).
+        for (i, h) in held.iter().enumerate() {
+            for d in (0..2).filter(|&d| h[d]) {
+                kkt.kkt.push(2 * i + d, 2 * i + d, 1.0);
+            }
         }
     }
 
@@ -695,12 +734,12 @@ impl Integrator {
         let rod = &mut model.rod;
         match self.scheme {
             Scheme::Inertial => {
+                let t1 = rod.time + h;
                 for i in 0..ws.v0.len() {
-                    ws.v0[i] = if self.fixed[i] {
-                        Vec2::zeros()
-                    } else {
-                        ws.big_v[i] + ws.force[i] * (0.5 * h * self.inverse_mass[i])
-                    };
+                    let support = &self.supports[i];
+                    ws.v0[i] = self.free[i] * ws.big_v[i]
+                        + self.inverse_mass[i] * ws.force[i] * (0.5 * h)
+                        + support.velocity_at(t1);
                 }
                 self.constraints.project_velocities(
                     &ws.x_end,
@@ -744,8 +783,20 @@ fn anchor(scheme: Scheme, ws: &Workspace) -> &[Vec2] {
 /// motions and barely changed by local rotations of the filament: a factorisation stays
 /// a good approximate inverse while the rod translates, spins or carries travelling
 /// waves, and is refreshed far less often than a matrix kept in the lab frame.
-fn update_frames(polyline: Polyline, edges: &[Vec2], frames: &mut [Mat2]) {
+fn update_frames(polyline: Polyline, edges: &[Vec2], supports: &[Support], frames: &mut [Mat2]) {
     for (i, frame) in frames.iter_mut().enumerate() {
+        // Held vertices keep lab-fixed frames whose second axis is the held direction.
+        match supports[i] {
+            Support::Free => {}
+            Support::Fixed { .. } => {
+                *frame = Mat2::identity();
+                continue;
+            }
+            Support::Across { normal } => {
+                *frame = Mat2::new(normal.y, normal.x, -normal.x, normal.y);
+                continue;
+            }
+        }
         let before = polyline.edge_before(i).map(|k| edges[k]);
         let after = polyline.edge_after(i).map(|k| edges[k]);
         let mut t = before.unwrap_or_default() + after.unwrap_or_default();
@@ -771,10 +822,22 @@ fn rotate_vertices(r: &mut [f64], frames: &[Mat2], into: bool) {
     }
 }
 
-/// Pushes Newton-matrix entries transformed into the vertex frames (`Dᵀ J D`).
+/// The local DOFs a support holds (in its vertex frame): both for a fixed vertex, the
+/// second (the held direction) for one held across a direction.
+fn held_local_dofs(s: &Support) -> [bool; 2] {
+    match s {
+        Support::Free => [false, false],
+        Support::Fixed { .. } => [true, true],
+        Support::Across { .. } => [false, true],
+    }
+}
+
+/// Pushes Newton-matrix entries transformed into the vertex frames (`Dᵀ J D`), leaving
+/// out the rows of held local DOFs (which get identity rows instead).
 struct FramedAssembly<'a> {
     kkt: &'a mut KktSolver,
     frames: &'a [Mat2],
+    held: &'a [[bool; 2]],
 }
 
 impl FramedAssembly<'_> {
@@ -782,15 +845,20 @@ impl FramedAssembly<'_> {
     fn block(&mut self, a: usize, b: usize, block: Mat2) {
         let local = self.frames[a].transpose() * block * self.frames[b];
         for (r, c) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
-            self.kkt.push(2 * a + r, 2 * b + c, local[(r, c)]);
+            if !self.held[a][r] {
+                self.kkt.push(2 * a + r, 2 * b + c, local[(r, c)]);
+            }
         }
     }
 
     /// A column `v` of vertex rows `a` in a multiplier column: `R_aᵀ v`.
     fn column(&mut self, a: usize, col: usize, v: Vec2) {
         let local = self.frames[a].transpose() * v;
-        self.kkt.push(2 * a, col, local.x);
-        self.kkt.push(2 * a + 1, col, local.y);
+        for (r, value) in [local.x, local.y].into_iter().enumerate() {
+            if !self.held[a][r] {
+                self.kkt.push(2 * a + r, col, value);
+            }
+        }
     }
 
     /// A row `w` of a multiplier row over vertex columns `b`: `(R_bᵀ w)ᵀ`.

@@ -11,7 +11,8 @@ pub mod run_files;
 pub use limit_cycle::{LimitCycle, limit_cycle};
 pub use modes::{MODES, RingModes, ring_modes};
 pub use record::{
-    Frame, Frames, Recorder, Series, Summary, csv_line, frame_of, series_columns, series_row,
+    Frame, Frames, Locomotion, Recorder, Series, Summary, csv_line, frame_of, series_columns,
+    series_row,
 };
 pub use run_files::{Checkpoint, OutputMark, RunFiles};
 

@@ -281,6 +281,38 @@ pub struct Summary {
     pub factorizations: u64,
     /// Steady amplitude and frequency over the last quarter of a ring run.
     pub limit_cycle: Option<LimitCycle>,
+    /// Centre-of-mass displacement and velocity.
+    pub locomotion: Option<Locomotion>,
+}
+
+/// How far and how fast the centre of mass moved.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Locomotion {
+    /// Displacement of the centre of mass from the first to the last output.
+    pub displacement: [f64; 2],
+    /// Mean velocity of the centre of mass over the last quarter of the run.
+    pub mean_velocity: [f64; 2],
+}
+
+impl Locomotion {
+    /// From the `t`, `centroid_x`, `centroid_y` columns of a series.
+    pub fn of(series: &Series) -> Option<Self> {
+        let (t, x, y) = (
+            series.column("t")?,
+            series.column("centroid_x")?,
+            series.column("centroid_y")?,
+        );
+        let last = t.len().checked_sub(1).filter(|&l| l > 0)?;
+        let from = t
+            .iter()
+            .position(|&s| s >= t[last] - 0.25 * (t[last] - t[0]))
+            .filter(|&k| k < last)?;
+        let span = t[last] - t[from];
+        Some(Self {
+            displacement: [x[last] - x[0], y[last] - y[0]],
+            mean_velocity: [(x[last] - x[from]) / span, (y[last] - y[from]) / span],
+        })
+    }
 }
 
 impl Summary {
@@ -319,12 +351,15 @@ impl Summary {
             },
             factorizations: sim.stats.factorizations,
             limit_cycle: None,
+            locomotion: None,
         }
     }
 
-    /// Adds the limit-cycle analysis of a ring's series (last quarter of the run).
+    /// Adds the analyses of a series: the limit cycle of a ring (last quarter of the run)
+    /// and the locomotion of the centre of mass.
     pub fn with_limit_cycle(mut self, series: &Series) -> Self {
         self.limit_cycle = limit_cycle(series, 0.25);
+        self.locomotion = Locomotion::of(series);
         self
     }
 

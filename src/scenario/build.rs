@@ -1,10 +1,12 @@
 //! From a validated scenario to a model.
 
-use super::{Scenario, ScenarioError, Shape};
-use crate::constraints::Boundary;
+use super::{EndSpec, Scenario, ScenarioError, Shape};
+use crate::Vec2;
+use crate::constraints::{Boundary, EndSupport};
 use crate::ddg::Polyline;
 use crate::forces::{
-    BendingViscosity, ElasticBending, Force, NonreciprocalMoment, Pressure, SubstrateFriction,
+    BendingViscosity, ElasticBending, EndLoad, ExternalField, Force, NonreciprocalMoment, Pressure,
+    SelfContact, SubstrateFriction,
 };
 use crate::integrator::Model;
 use crate::rod::Rod;
@@ -47,23 +49,52 @@ pub fn build(s: &Scenario) -> Result<Model, ScenarioError> {
         }),
         Box::new(NonreciprocalMoment { zeta: m.zeta }),
         Box::new(BendingViscosity { eta: m.viscosity }),
-        Box::new(SubstrateFriction {
-            beta: s.environment.friction,
-        }),
     ];
-    if let Some(p) = &s.environment.pressure {
+    let e = &s.environment;
+    let (tangential, normal) = e.friction.coefficients();
+    forces.push(Box::new(SubstrateFriction { tangential, normal }));
+    if let Some(p) = &e.pressure {
         forces.push(Box::new(Pressure {
             chi: p.chi,
             target_area: p.target_area,
         }));
     }
-    let boundary = match f.ends {
-        Some([start, end]) => Boundary { start, end },
-        None => Boundary::default(),
+    if let Some([fx, fy]) = e.field {
+        forces.push(Box::new(ExternalField {
+            force_density: Vec2::new(fx, fy),
+        }));
+    }
+    if let Some(c) = &e.contact {
+        let stiffness = c.stiffness.unwrap_or(m.bending / c.thickness.powi(3));
+        forces.push(Box::new(SelfContact::new(c.thickness, stiffness)));
+    }
+    let support = |e: &EndSpec| EndSupport {
+        condition: e.condition,
+        velocity: Vec2::new(e.velocity[0], e.velocity[1]),
+        until: e.until.unwrap_or(f64::INFINITY),
     };
+    let b = &s.boundary;
+    let boundary = Boundary {
+        start: support(&b.start),
+        end: support(&b.end),
+    };
+    if !polyline.is_closed() {
+        for (end, vertex, neighbour) in [(&b.start, 0, 1), (&b.end, n - 1, n - 2)] {
+            if end.force != [0.0, 0.0] || end.torque != 0.0 {
+                let force = Vec2::new(end.force[0], end.force[1]);
+                forces.push(Box::new(EndLoad {
+                    vertex,
+                    neighbour,
+                    force,
+                    torque: end.torque,
+                }));
+            }
+        }
+    }
+    let supports = boundary.supports(polyline, &rod.positions);
     Ok(Model {
         rod,
         forces,
-        boundary,
+        supports,
     })
 }

@@ -26,7 +26,10 @@ pub struct Scenario {
     /// Material parameters.
     #[serde(default)]
     pub material: Material,
-    /// Friction and pressure.
+    /// Supports and loads at the ends of a line.
+    #[serde(default)]
+    pub boundary: BoundarySpec,
+    /// Friction, pressure, external field, self-contact.
     #[serde(default)]
     pub environment: Environment,
     /// Time step, duration, output interval.
@@ -67,8 +70,6 @@ pub struct Filament {
     /// Initial perturbation modes.
     #[serde(default)]
     pub perturbation: Vec<Perturbation>,
-    /// End conditions `[start, end]` of a line; default `["free", "free"]`.
-    pub ends: Option<[EndCondition; 2]>,
 }
 
 /// One initial perturbation mode.
@@ -116,10 +117,89 @@ impl Default for Material {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Environment {
-    /// Substrate friction `β` (default 0).
-    pub friction: f64,
+    /// Substrate friction: `β` (isotropic), or `{ tangential, normal }` (default 0).
+    pub friction: FrictionSpec,
     /// Pressure on a ring, `{ chi = …, target_area = … }`.
     pub pressure: Option<PressureSpec>,
+    /// Uniform external force per unit length `[fx, fy]` (e.g. gravity `ρ g`).
+    pub field: Option<[f64; 2]>,
+    /// Self-contact, `{ thickness = …, stiffness = … }`.
+    pub contact: Option<ContactSpec>,
+}
+
+/// `friction = β` or `friction = { tangential = …, normal = … }`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(
+    untagged,
+    expecting = "a number β, or a table { tangential = …, normal = … }"
+)]
+pub enum FrictionSpec {
+    /// The same coefficient along and across the filament.
+    Isotropic(f64),
+    /// Resistive-force friction.
+    Anisotropic(AnisotropicFriction),
+}
+
+impl Default for FrictionSpec {
+    fn default() -> Self {
+        Self::Isotropic(0.0)
+    }
+}
+
+impl FrictionSpec {
+    /// `(β_t, β_n)`.
+    pub fn coefficients(&self) -> (f64, f64) {
+        match *self {
+            Self::Isotropic(b) => (b, b),
+            Self::Anisotropic(AnisotropicFriction { tangential, normal }) => (tangential, normal),
+        }
+    }
+}
+
+/// `{ tangential, normal }` friction coefficients.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnisotropicFriction {
+    /// Along the filament, `β_t`.
+    pub tangential: f64,
+    /// Across the filament, `β_n`.
+    pub normal: f64,
+}
+
+/// `contact = { thickness, stiffness }`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactSpec {
+    /// Filament thickness `h`: segments closer than this repel.
+    pub thickness: f64,
+    /// Barrier stiffness `k` (energy/length²); default `A / h³`.
+    pub stiffness: Option<f64>,
+}
+
+/// `[boundary]`: the two ends of a line.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BoundarySpec {
+    /// The end at `s = 0` (vertex 0).
+    pub start: EndSpec,
+    /// The end at `s = L` (vertex N − 1).
+    pub end: EndSpec,
+}
+
+/// One end: `{ condition, force, torque, velocity, until }`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EndSpec {
+    /// `"free"` (default), `"pinned"`, `"clamped"`, `"roller"` or `"sliding"`.
+    pub condition: EndCondition,
+    /// Applied force `[fx, fy]`.
+    pub force: [f64; 2],
+    /// Applied torque (counter-clockwise positive).
+    pub torque: f64,
+    /// Prescribed velocity `[vx, vy]` of a pinned or clamped end.
+    pub velocity: [f64; 2],
+    /// Time at which the prescribed motion stops (default: never).
+    pub until: Option<f64>,
 }
 
 /// `pressure = { chi, target_area }`
@@ -280,9 +360,6 @@ impl Scenario {
                         "filament.length is for lines; a ring takes filament.radius",
                     ));
                 }
-                if f.ends.is_some() {
-                    return Err(bad("filament.ends is for lines; a ring has no ends"));
-                }
             }
             Shape::Line => {
                 let l = f
@@ -320,7 +397,44 @@ impl Scenario {
         finite("material.zeta", m.zeta)?;
         finite("material.kappa0", m.kappa0)?;
         let e = &self.environment;
-        non_negative("environment.friction", e.friction)?;
+        match e.friction {
+            FrictionSpec::Isotropic(b) => non_negative("environment.friction", b)?,
+            FrictionSpec::Anisotropic(a) => {
+                non_negative("environment.friction.tangential", a.tangential)?;
+                non_negative("environment.friction.normal", a.normal)?;
+            }
+        }
+        if let Some([fx, fy]) = e.field {
+            finite("environment.field[0]", fx)?;
+            finite("environment.field[1]", fy)?;
+        }
+        if let Some(c) = &e.contact {
+            positive("environment.contact.thickness", c.thickness)?;
+            if let Some(k) = c.stiffness {
+                positive("environment.contact.stiffness", k)?;
+            }
+        }
+        for (name, end) in [("start", &self.boundary.start), ("end", &self.boundary.end)] {
+            let key = |field: &str| format!("boundary.{name}.{field}");
+            if f.shape == Shape::Ring && *end != EndSpec::default() {
+                return Err(bad(format!("boundary.{name}: a ring has no ends")));
+            }
+            finite(&key("force[0]"), end.force[0])?;
+            finite(&key("force[1]"), end.force[1])?;
+            finite(&key("torque"), end.torque)?;
+            finite(&key("velocity[0]"), end.velocity[0])?;
+            finite(&key("velocity[1]"), end.velocity[1])?;
+            let moving = end.velocity != [0.0, 0.0];
+            if moving && !matches!(end.condition, EndCondition::Pinned | EndCondition::Clamped) {
+                return Err(bad(format!(
+                    "{}: only a pinned or clamped end can be moved",
+                    key("velocity")
+                )));
+            }
+            if let Some(u) = end.until {
+                non_negative(&key("until"), u)?;
+            }
+        }
         if let Some(p) = &e.pressure {
             if f.shape != Shape::Ring {
                 return Err(bad("environment.pressure needs a ring"));
@@ -328,7 +442,8 @@ impl Scenario {
             non_negative("environment.pressure.chi", p.chi)?;
             positive("environment.pressure.target_area", p.target_area)?;
         }
-        if m.density == 0.0 && m.viscosity == 0.0 && e.friction == 0.0 {
+        let (bt, bn) = e.friction.coefficients();
+        if m.density == 0.0 && m.viscosity == 0.0 && bt == 0.0 && bn == 0.0 {
             return Err(bad(
                 "material.density = 0 (overdamped) needs material.viscosity > 0 or environment.friction > 0",
             ));
@@ -393,14 +508,18 @@ impl Scenario {
                 }
                 let key = format!("protocol[{k}].{name}");
                 match name.as_str() {
-                    "zeta" | "kappa0" => finite(&key, *value)?,
+                    "zeta" | "kappa0" | "field_x" | "field_y" => finite(&key, *value)?,
                     "target_area" => positive(&key, *value)?,
                     _ => non_negative(&key, *value)?,
                 }
-                if matches!(name.as_str(), "chi" | "target_area") && e.pressure.is_none() {
-                    return Err(bad(format!(
-                        "protocol[{k}].{name} needs environment.pressure"
-                    )));
+                let needs = match name.as_str() {
+                    "chi" | "target_area" if e.pressure.is_none() => Some("environment.pressure"),
+                    "field_x" | "field_y" if e.field.is_none() => Some("environment.field"),
+                    "contact_stiffness" if e.contact.is_none() => Some("environment.contact"),
+                    _ => None,
+                };
+                if let Some(table) = needs {
+                    return Err(bad(format!("protocol[{k}].{name} needs {table}")));
                 }
             }
         }

@@ -11,8 +11,13 @@ pub const PROTOCOL_PARAMETERS: &[&str] = &[
     "kappa0",
     "viscosity",
     "friction",
+    "friction_tangential",
+    "friction_normal",
     "chi",
     "target_area",
+    "field_x",
+    "field_y",
+    "contact_stiffness",
 ];
 
 /// A ramp in progress: `name` goes linearly from `from` at `start` to `to` at `end`.
