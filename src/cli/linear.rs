@@ -15,12 +15,9 @@ use serde_json::json;
 
 use super::Failure;
 
-/// Material parameters shared by the linear-theory commands (the paper's defaults).
+/// The passive material parameters (the paper's defaults).
 #[derive(clap::Args, Debug, Clone, Copy)]
-pub struct MaterialArgs {
-    /// Nonreciprocity ζ.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
-    zeta: f64,
+pub struct PassiveArgs {
     /// Line density ρ (0: overdamped, one root).
     #[arg(long, default_value_t = 1.0)]
     density: f64,
@@ -32,8 +29,23 @@ pub struct MaterialArgs {
     viscosity: f64,
 }
 
+/// Material parameters shared by the linear-theory commands.
+#[derive(clap::Args, Debug, Clone, Copy)]
+pub struct MaterialArgs {
+    /// Nonreciprocity ζ.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    zeta: f64,
+    #[command(flatten)]
+    passive: PassiveArgs,
+}
+
 impl MaterialArgs {
     fn parameters(&self, friction: f64) -> Result<Parameters, Failure> {
+        let PassiveArgs {
+            density,
+            bending,
+            viscosity,
+        } = self.passive;
         let finite = |name: &str, v: f64| {
             if v.is_finite() {
                 Ok(())
@@ -44,22 +56,22 @@ impl MaterialArgs {
             }
         };
         finite("zeta", self.zeta)?;
-        for (name, v) in [("density", self.density), ("friction/--beta", friction)] {
+        for (name, v) in [("density", density), ("friction/--beta", friction)] {
             finite(name, v)?;
             if v < 0.0 {
                 return Err(Failure::bad_input(format!("--{name} must be ≥ 0, got {v}")));
             }
         }
-        for (name, v) in [("bending", self.bending), ("viscosity", self.viscosity)] {
+        for (name, v) in [("bending", bending), ("viscosity", viscosity)] {
             finite(name, v)?;
             if v <= 0.0 {
                 return Err(Failure::bad_input(format!("--{name} must be > 0, got {v}")));
             }
         }
         Ok(Parameters {
-            density: self.density,
-            bending: self.bending,
-            viscosity: self.viscosity,
+            density,
+            bending,
+            viscosity,
             zeta: self.zeta,
             friction,
         })
@@ -146,15 +158,8 @@ pub struct PhaseArgs {
     /// Output directory for phase.csv and phase.png.
     #[arg(long)]
     out: PathBuf,
-    /// Line density ρ.
-    #[arg(long, default_value_t = 1.0)]
-    density: f64,
-    /// Bending rigidity A.
-    #[arg(long, default_value_t = 1.0)]
-    bending: f64,
-    /// Bending viscosity η.
-    #[arg(long, default_value_t = 1.0)]
-    viscosity: f64,
+    #[command(flatten)]
+    passive: PassiveArgs,
 }
 
 fn roots_json(roots: &Roots) -> serde_json::Value {
@@ -562,9 +567,7 @@ pub fn phase(args: PhaseArgs) -> Result<(), Failure> {
     }
     let p = MaterialArgs {
         zeta: 0.0,
-        density: args.density,
-        bending: args.bending,
-        viscosity: args.viscosity,
+        passive: args.passive,
     }
     .parameters(0.0)?;
     if p.density == 0.0 {

@@ -61,23 +61,28 @@ fn spread(frames: usize, count: usize) -> Vec<usize> {
     (0..count).map(|k| k * (frames - 1) / (count - 1)).collect()
 }
 
-/// Shapes at eight times, earlier ones fainter; vertex 0 (a material point) marked.
-fn snapshots(path: &Path, r: &Recorder) -> Result<()> {
-    let f = &r.frames;
-    let picks = spread(f.t.len(), 8);
+/// A square window (equal aspect ratio) around the shapes of the picked frames.
+fn square_window(f: &Frames, picks: &[usize]) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
     let (mut lo, mut hi) = (
         (f64::INFINITY, f64::INFINITY),
         (f64::NEG_INFINITY, f64::NEG_INFINITY),
     );
-    for &k in &picks {
+    for &k in picks {
         for (x, y) in f.x[k].iter().zip(&f.y[k]) {
             lo = (lo.0.min(*x), lo.1.min(*y));
             hi = (hi.0.max(*x), hi.1.max(*y));
         }
     }
-    // Equal aspect ratio: a square window around the shapes.
     let half = 0.55 * (hi.0 - lo.0).max(hi.1 - lo.1).max(1e-12);
     let c = (0.5 * (lo.0 + hi.0), 0.5 * (lo.1 + hi.1));
+    (c.0 - half..c.0 + half, c.1 - half..c.1 + half)
+}
+
+/// Shapes at eight times, earlier ones fainter; vertex 0 (a material point) marked.
+fn snapshots(path: &Path, r: &Recorder) -> Result<()> {
+    let f = &r.frames;
+    let picks = spread(f.t.len(), 8);
+    let (xs, ys) = square_window(f, &picks);
     let root = BitMapBackend::new(path, (700, 700)).into_drawing_area();
     root.fill(&WHITE)?;
     let mut chart = ChartBuilder::on(&root)
@@ -92,7 +97,7 @@ fn snapshots(path: &Path, r: &Recorder) -> Result<()> {
         .margin(15)
         .x_label_area_size(40)
         .y_label_area_size(55)
-        .build_cartesian_2d(c.0 - half..c.0 + half, c.1 - half..c.1 + half)?;
+        .build_cartesian_2d(xs.clone(), ys.clone())?;
     chart.configure_mesh().x_desc("x").y_desc("y").draw()?;
     let closed = r.series.columns.iter().any(|c| c == "amp_rms");
     for (j, &k) in picks.iter().enumerate() {
@@ -288,25 +293,14 @@ pub fn write_animation(path: &Path, frames: &Frames, closed: bool) -> std::io::R
 
 fn animation(path: &Path, f: &Frames, closed: bool) -> Result<()> {
     let picks = spread(f.t.len(), 300);
-    let (mut lo, mut hi) = (
-        (f64::INFINITY, f64::INFINITY),
-        (f64::NEG_INFINITY, f64::NEG_INFINITY),
-    );
-    for &k in &picks {
-        for (x, y) in f.x[k].iter().zip(&f.y[k]) {
-            lo = (lo.0.min(*x), lo.1.min(*y));
-            hi = (hi.0.max(*x), hi.1.max(*y));
-        }
-    }
-    let half = 0.55 * (hi.0 - lo.0).max(hi.1 - lo.1).max(1e-12);
-    let c = (0.5 * (lo.0 + hi.0), 0.5 * (lo.1 + hi.1));
+    let (xs, ys) = square_window(f, &picks);
     let root = BitMapBackend::gif(path, (500, 500), 50)?.into_drawing_area();
     for &k in &picks {
         root.fill(&WHITE)?;
         let mut chart = ChartBuilder::on(&root)
             .caption(format!("t = {:.3}", f.t[k]), ("sans-serif", 18))
             .margin(10)
-            .build_cartesian_2d(c.0 - half..c.0 + half, c.1 - half..c.1 + half)?;
+            .build_cartesian_2d(xs.clone(), ys.clone())?;
         let mut pts: Vec<(f64, f64)> = f.x[k].iter().copied().zip(f.y[k].iter().copied()).collect();
         if closed {
             pts.push(pts[0]);
