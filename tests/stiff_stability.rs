@@ -51,3 +51,103 @@ fn five_hundred_vertices_at_large_dt_reach_a_limit_cycle() {
         "mode phase must turn steadily: {turns:?}"
     );
 }
+
+const LARGE_WAVE: &str = "[filament]\nshape = \"ring\"\nradius = 1.0\nvertices = 64\n\
+    perturbation = [{ mode = 2, amplitude = 0.3 }]\n[material]\nzeta = 2.0\n\
+    [time]\ndt = 0.2\nduration = 2\noutput_interval = 0.2\n";
+
+/// A step too large for the Newton iteration (a large wave released from rest, at
+/// dt = 0.25) is taken as two half steps — the same steps, to round-off, as a fresh
+/// integrator stepping dt/2 twice from the same state — and the run continues at dt.
+#[test]
+fn a_step_newton_cannot_take_is_split_into_halves() {
+    let dt = 0.25;
+    let mut model = model_from(LARGE_WAVE);
+    let mut integrator = integrator_for(&model);
+    let (before, info) = loop {
+        let before = model.rod.clone();
+        let info = integrator.step(&mut model, dt).expect("step");
+        if info.substeps > 1 {
+            break (before, info);
+        }
+        assert!(model.rod.time < 2.0, "no step needed splitting");
+    };
+    assert_eq!(info.substeps, 2, "{info:?}");
+    assert_eq!(model.rod.time, before.time + dt);
+
+    let mut halves = model_from(LARGE_WAVE);
+    let before_positions = before.positions.clone();
+    halves.rod = before;
+    let mut fresh = integrator_for(&halves);
+    let first = fresh.step(&mut halves, 0.5 * dt).expect("half step");
+    let second = fresh.step(&mut halves, 0.5 * dt).expect("half step");
+    // Both Newton iterations converge to round-off, from different starting multipliers.
+    let gap = |a: &[oddrod::Vec2], b: &[oddrod::Vec2]| {
+        a.iter()
+            .zip(b)
+            .fold(0.0f64, |m, (p, q)| m.max((p - q).amax()))
+    };
+    let moved = gap(&model.rod.positions, &before_positions);
+    assert!(moved > 0.05, "the step moved the rod by {moved}");
+    assert!(gap(&model.rod.positions, &halves.rod.positions) < 1e-13 * moved.max(1.0));
+    // End velocities carry the stiff midpoint forces, (h/2) K Δx / m with K ~ Δs⁻⁴,
+    // which amplify round-off in positions (measured gap 8e-12).
+    assert!(gap(&model.rod.velocities, &halves.rod.velocities) < 1e-10);
+    assert!(
+        info.iterations > first.iterations + second.iterations,
+        "the failed try counts"
+    );
+
+    let mut substeps = 0;
+    for _ in 0..10 {
+        let info = integrator.step(&mut model, dt).expect("step");
+        assert!(info.edge_error <= 1e-12, "{info:?}");
+        substeps += info.substeps;
+    }
+    assert!(
+        substeps < 20,
+        "later steps should mostly be whole: {substeps} sub-steps for 10"
+    );
+}
+
+/// A step that fails at every halving reports it and leaves the rod where it was.
+#[test]
+fn a_failed_step_leaves_the_rod_untouched() {
+    let mut model = model_from(LARGE_WAVE);
+    let params = oddrod::integrator::IntegratorParams {
+        max_iterations: 1,
+        ..Default::default()
+    };
+    let mut integrator = oddrod::integrator::Integrator::new(&model, params).expect("integrator");
+    let before = model.rod.clone();
+    let error = integrator
+        .step(&mut model, 0.2)
+        .expect_err("one iteration cannot converge");
+    let oddrod::integrator::StepError::NotConverged { time_step, .. } = error else {
+        panic!("expected NotConverged, got {error:?}");
+    };
+    assert_eq!(time_step, 0.2 / 32.0);
+    assert_eq!(model.rod.positions, before.positions);
+    assert_eq!(model.rod.velocities, before.velocities);
+    assert_eq!(model.rod.time, before.time);
+    // The integrator is still usable.
+    let mut integrator = integrator_for(&model);
+    integrator
+        .step(&mut model, 0.05)
+        .expect("a modest step converges");
+}
+
+/// Fine rods: at 8192 vertices the bending operator (∝ Δs⁻⁴ ~ 10¹³) amplifies round-off
+/// in the residual; the iteration must recognise that floor and stop there rather than
+/// polish forever (it used to fail every step of this run).
+#[test]
+fn fine_rings_converge_to_their_noise_floor() {
+    let mut model = model_from(&LARGE_WAVE.replace("vertices = 64", "vertices = 8192"));
+    let mut integrator = integrator_for(&model);
+    for _ in 0..3 {
+        let info = integrator.step(&mut model, 0.01).expect("step");
+        assert_eq!(info.substeps, 1, "{info:?}");
+        assert!(info.iterations <= 15, "{info:?}");
+        assert!(info.edge_error <= 1e-12, "{info:?}");
+    }
+}

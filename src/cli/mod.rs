@@ -1,5 +1,6 @@
 //! Command-line interface (clap).
 
+mod bench;
 mod linear;
 mod run;
 mod sweep;
@@ -30,6 +31,8 @@ enum Command {
     Sweep(sweep::SweepArgs),
     /// Rebuild the table of a (sharded) sweep from its point directories.
     Merge(sweep::MergeArgs),
+    /// Measure step costs, the reference problem and parallel sweeps.
+    Bench(bench::BenchArgs),
 }
 
 /// Exit code for input the tool refuses (bad scenario, bad flags).
@@ -61,6 +64,7 @@ pub fn main() -> ExitCode {
         Command::Phase(args) => linear::phase(args),
         Command::Sweep(args) => sweep::sweep(args),
         Command::Merge(args) => sweep::merge(args),
+        Command::Bench(args) => bench::bench(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

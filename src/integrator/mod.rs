@@ -103,10 +103,11 @@ impl Model {
 pub struct IntegratorParams {
     /// Relative tolerance on every edge length (`|ℓ − ℓ⁰|/ℓ⁰`) after each step. Default
     /// `1e−12`. Newton corrections are iterated further, until they reach round-off (or
-    /// fall below this tolerance and stop shrinking), so that momentum and energy are not
-    /// biased by a lagging solve.
+    /// stop shrinking at the noise floor of the stiff bending operator), so that momentum
+    /// and energy are not biased by a lagging solve.
     pub tolerance: f64,
-    /// Newton iterations allowed per step before giving up. Default 30.
+    /// Newton iterations allowed per step before it is halved (up to five times, then the
+    /// step fails). Default 30.
     pub max_iterations: usize,
     /// The Newton matrix is refactorised when one iteration shrinks the residual by less
     /// than this factor (a reused factorisation is otherwise kept across steps). Default 0.1;
@@ -127,7 +128,10 @@ impl Default for IntegratorParams {
 /// Statistics of one step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StepInfo {
-    /// Newton iterations (linear solves) taken.
+    /// Sub-steps the step was split into (1 unless the Newton iteration failed at the
+    /// full step and it was halved).
+    pub substeps: usize,
+    /// Newton iterations (linear solves) taken, failed tries included.
     pub iterations: usize,
     /// Numeric factorisations of the Newton matrix performed.
     pub factorizations: usize,
@@ -137,15 +141,31 @@ pub struct StepInfo {
     pub force_residual: f64,
 }
 
+impl StepInfo {
+    /// The statistics of `self` followed by `next` (two sub-steps as one step).
+    pub fn then(self, next: StepInfo) -> StepInfo {
+        StepInfo {
+            substeps: self.substeps + next.substeps,
+            iterations: self.iterations + next.iterations,
+            factorizations: self.factorizations + next.factorizations,
+            edge_error: self.edge_error.max(next.edge_error),
+            force_residual: self.force_residual.max(next.force_residual),
+        }
+    }
+}
+
 /// Why a step failed. The rod is left at the start of the failed step.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum StepError {
     /// The Newton iteration did not reach the tolerance.
     #[error(
-        "the implicit step did not converge in {iterations} Newton iterations \
-         (edge-length error {edge_error:.3e}, force residual {force_residual:.3e}); try a smaller dt"
+        "the implicit step did not converge, even halved to {time_step:.3e}, in {iterations} Newton \
+         iterations (edge-length error {edge_error:.3e}, force residual {force_residual:.3e}); \
+         try a smaller dt"
     )]
     NotConverged {
+        /// The (smallest) time step tried.
+        time_step: f64,
         /// Iterations taken.
         iterations: usize,
         /// Relative edge-length error reached.

@@ -47,6 +47,20 @@ use crate::{Mat2, Vec2};
 /// coordinate are at round-off: the iteration has converged as far as it can.
 const ROUNDOFF_ULPS: f64 = 8.0;
 
+/// Corrections from a fresh factorisation that stop shrinking (by at least half) below
+/// this many times the round-off level are noise: the stiff bending operator (∝ Δs⁻⁴)
+/// amplifies round-off in the residual, so fine rods polish to a floor above the
+/// position round-off (at N = 8192, corrections of ~1e−11 of an edge).
+const NOISE_FLOOR: f64 = 1e3;
+
+/// A factorisation made during the current step is refreshed again only if a correction
+/// shrinks by less than this factor.
+const FRESH_CONTRACTION: f64 = 0.5;
+
+/// How many times a step that fails to converge is halved before the failure is reported
+/// (down to `dt / 32`).
+const MAX_SPLITS: u32 = 5;
+
 /// Number of past midpoint velocities the predictor extrapolates from.
 const PREDICTOR_HISTORY: usize = 4;
 
@@ -102,6 +116,9 @@ pub struct Integrator {
     history: Vec<Snapshot>,
     /// Whether the current Newton solve started from a factorisation of an earlier step.
     started_stale: bool,
+    /// Newton iterations and factorisations spent on the current step, failed tries and
+    /// sub-steps included.
+    spent: (usize, usize),
 }
 
 /// The resumable state of an [`Integrator`] (serialisable; see [`Integrator::state`]):
@@ -262,6 +279,7 @@ impl Integrator {
             factorized_dt: f64::NAN,
             history: Vec::with_capacity(PREDICTOR_HISTORY),
             started_stale: false,
+            spent: (0, 0),
         })
     }
 
@@ -329,6 +347,54 @@ impl Integrator {
                 "time step must be > 0, got {dt}"
             )));
         }
+        self.spent = (0, 0);
+        let mut info = self.split_step(model, dt, 0)?;
+        (info.iterations, info.factorizations) = self.spent;
+        Ok(info)
+    }
+
+    /// One step of `dt`, halved recursively (at most [`MAX_SPLITS`] times) while the
+    /// Newton iteration fails to converge. A failure leaves the rod and the predictor
+    /// as they were before the step.
+    fn split_step(
+        &mut self,
+        model: &mut Model,
+        dt: f64,
+        depth: u32,
+    ) -> Result<StepInfo, StepError> {
+        match self.single_step(model, dt) {
+            Err(StepError::NotConverged { .. }) if depth < MAX_SPLITS => {
+                let rod = &model.rod;
+                let saved = (rod.positions.clone(), rod.velocities.clone(), rod.time);
+                let (history, factorized_dt) = (self.history.clone(), self.factorized_dt);
+                // The halves start afresh (no predictor history at dt/2), from the last
+                // converged multipliers rather than the failed iterate's.
+                if let Some(last) = history.first() {
+                    self.ws.lambda.copy_from_slice(&last.multipliers);
+                }
+                let halves = self
+                    .split_step(model, 0.5 * dt, depth + 1)
+                    .and_then(|first| {
+                        let second = self.split_step(model, 0.5 * dt, depth + 1)?;
+                        Ok(first.then(second))
+                    });
+                if halves.is_err() {
+                    let rod = &mut model.rod;
+                    (rod.positions, rod.velocities, rod.time) = saved;
+                    (self.history, self.factorized_dt) = (history, factorized_dt);
+                    self.invalidate();
+                } else {
+                    // Two halves need not add up to `dt` in floating point.
+                    model.rod.time = saved.2 + dt;
+                }
+                halves
+            }
+            result => result,
+        }
+    }
+
+    /// One unsplit step of `dt`.
+    fn single_step(&mut self, model: &mut Model, dt: f64) -> Result<StepInfo, StepError> {
         if dt != self.factorized_dt {
             self.invalidate();
             self.history.clear();
@@ -436,6 +502,7 @@ impl Integrator {
             .fold(f64::INFINITY, f64::min);
         let extent = self.ws.x0.iter().fold(0.0f64, |m, x| m.max(x.amax()));
         let roundoff = ROUNDOFF_ULPS * f64::EPSILON * extent.max(shortest_edge) / shortest_edge;
+        let polished = tol.max(NOISE_FLOOR * roundoff);
         self.started_stale = self.kkt.is_factorized();
         let mut refresh = !self.kkt.is_factorized();
         let (mut iterations, mut factorizations) = (0, 0);
@@ -443,10 +510,16 @@ impl Integrator {
         let mut first = f64::NAN;
         loop {
             let residual = self.evaluate(model, h)?;
-            let at_roundoff = last <= roundoff || (last <= tol && last > 0.5 * before_last);
+            // A correction that stops shrinking is noise if it is within the tolerance, or
+            // within the noise floor under a matrix factorised in this step (with a
+            // current Jacobian Newton converges quadratically down to round-off).
+            let stalled = last > 0.5 * before_last
+                && (last <= tol || (factorizations > 0 && last <= polished));
+            let at_roundoff = last <= roundoff || stalled;
             if iterations > 0 && residual.edge <= tol && at_roundoff {
                 self.remove_residual_impulse(model, h);
                 return Ok(StepInfo {
+                    substeps: 1,
                     iterations,
                     factorizations,
                     edge_error: residual.edge,
@@ -456,20 +529,29 @@ impl Integrator {
             let diverging = !first.is_nan() && last > 1e8 * first.max(1.0);
             if iterations >= self.params.max_iterations || diverging {
                 return Err(StepError::NotConverged {
+                    time_step: h,
                     iterations,
                     edge_error: residual.edge,
                     force_residual: residual.force,
                 });
             }
             // Refresh when a lagged matrix converges too slowly — but not while polishing
-            // within the tolerance, where the ratio of tiny corrections is mostly noise.
-            if last > tol && last > self.params.refresh_contraction * before_last {
+            // within the tolerance, where the ratio of tiny corrections is mostly noise. A
+            // matrix already refreshed in this step is kept unless it nearly fails: its
+            // slow start is the nonlinearity, which a newer matrix barely improves.
+            let limit = if factorizations > 0 {
+                FRESH_CONTRACTION
+            } else {
+                self.params.refresh_contraction
+            };
+            if last > tol && last > limit * before_last {
                 refresh = true;
             }
             if refresh {
                 self.assemble(model, h);
                 self.kkt.factorize()?;
                 factorizations += 1;
+                self.spent.1 += 1;
                 refresh = false;
             }
             let r = &mut self.ws.residual;
@@ -495,6 +577,7 @@ impl Integrator {
                 first = last;
             }
             iterations += 1;
+            self.spent.0 += 1;
         }
     }
 

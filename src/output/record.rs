@@ -279,6 +279,8 @@ pub struct Summary {
     pub newton_iterations_per_step: f64,
     /// Factorisations of the Newton matrix.
     pub factorizations: u64,
+    /// Steps that had to be split into smaller sub-steps to converge.
+    pub split_steps: u64,
     /// Steady amplitude and frequency over the last quarter of a ring run.
     pub limit_cycle: Option<LimitCycle>,
     /// Centre-of-mass displacement and velocity.
@@ -350,6 +352,7 @@ impl Summary {
                 0.0
             },
             factorizations: sim.stats.factorizations,
+            split_steps: sim.stats.split_steps,
             limit_cycle: None,
             locomotion: None,
         }

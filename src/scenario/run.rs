@@ -58,6 +58,9 @@ pub struct RunStats {
     pub newton_iterations: u64,
     /// Factorisations of the Newton matrix, summed over steps.
     pub factorizations: u64,
+    /// Steps that did not converge at `dt` and were split into smaller sub-steps.
+    #[serde(default)]
+    pub split_steps: u64,
     /// Wall-clock seconds spent in steps (output excluded).
     pub wall_seconds: f64,
 }
@@ -227,6 +230,7 @@ impl Simulation {
                     self.stats.max_edge_error = self.stats.max_edge_error.max(info.edge_error);
                     self.stats.newton_iterations += info.iterations as u64;
                     self.stats.factorizations += info.factorizations as u64;
+                    self.stats.split_steps += u64::from(info.substeps > 1);
                 }
                 Err(e) => {
                     status = self.failure(e);

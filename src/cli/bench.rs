@@ -1,0 +1,159 @@
+//! `oddrod bench`: step cost against vertex count, time to solution of the reference
+//! problem, and the speed-up of parallel sweeps, printed as tables.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use oddrod::output::{Recorder, limit_cycle};
+use oddrod::scenario::{RunStatus, Scenario, Simulation};
+use oddrod::sweep::{Sweep, SweptParameter};
+
+use super::Failure;
+
+#[derive(clap::Args, Debug)]
+pub struct BenchArgs {
+    /// Vertex counts for the step-cost table.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "64,128,256,512,1024,2048,4096,8192,16384"
+    )]
+    sizes: Vec<usize>,
+    /// Skip the reference problem.
+    #[arg(long)]
+    no_reference: bool,
+    /// Skip the parallel-sweep measurement.
+    #[arg(long)]
+    no_sweep: bool,
+    /// The reference scenario.
+    #[arg(long, default_value = "examples/bench_reference.toml")]
+    reference: PathBuf,
+}
+
+/// The step-cost workload: a ring (r = 1, ζ = 2, β = 0) carrying a large m = 2 wave.
+const WORKLOAD: &str = "[filament]\nshape = \"ring\"\nradius = 1.0\nvertices = 128\n\
+    perturbation = [{ mode = 2, amplitude = 0.3 }]\n[material]\nzeta = 2.0\n\
+    [time]\ndt = 0.01\nduration = 1.0\noutput_interval = 1.0\n[output]\nframes = false\nplots = false\n";
+
+fn run(scenario: Scenario) -> Result<Simulation, Failure> {
+    let mut sim = Simulation::new(scenario).map_err(Failure::bad_input)?;
+    let mut recorder = Recorder::new(false);
+    match sim.run(&mut recorder, |_| {}) {
+        RunStatus::Completed => Ok(sim),
+        RunStatus::Failed(e) => Err(Failure::run_failed(e)),
+    }
+}
+
+pub fn bench(args: BenchArgs) -> Result<(), Failure> {
+    println!(
+        "oddrod {} bench — one core per run, release build",
+        env!("CARGO_PKG_VERSION")
+    );
+    println!();
+    println!("Step cost: ring r = 1, ζ = 2, β = 0, dt = 0.01, large m = 2 wave (amplitude 0.3)");
+    println!(
+        "{:>7} {:>7} {:>11} {:>13} {:>10} {:>14}",
+        "N", "steps", "µs/step", "ns/step/N", "Newton/it", "factor./step"
+    );
+    let mut costs = Vec::new();
+    for &n in &args.sizes {
+        if n < 8 {
+            return Err(Failure::bad_input(format!(
+                "--sizes: {n} vertices is too few to measure"
+            )));
+        }
+        let steps = (200_000 / n).clamp(20, 2000);
+        let overrides = [
+            format!("filament.vertices={n}"),
+            format!("time.duration={}", steps as f64 * 0.01),
+        ];
+        let sim = run(Scenario::parse(WORKLOAD, &overrides).map_err(Failure::bad_input)?)?;
+        let per_step = sim.stats.wall_seconds / sim.steps_taken as f64;
+        costs.push((n, per_step));
+        println!(
+            "{n:>7} {:>7} {:>11.1} {:>13.1} {:>10.2} {:>14.3}",
+            sim.steps_taken,
+            per_step * 1e6,
+            per_step * 1e9 / n as f64,
+            sim.stats.newton_iterations as f64 / sim.steps_taken as f64,
+            sim.stats.factorizations as f64 / sim.steps_taken as f64
+        );
+    }
+    let cost = |n: usize| costs.iter().find(|c| c.0 == n).map(|c| c.1);
+    if let (Some(a), Some(b)) = (cost(1024), cost(16384)) {
+        println!("cost(16384)/cost(1024) = {:.1} (linear scaling: 16)", b / a);
+    }
+
+    if !args.no_reference {
+        println!();
+        let text = std::fs::read_to_string(&args.reference)
+            .map_err(|e| Failure::bad_input(format!("{}: {e}", args.reference.display())))?;
+        let base = Scenario::parse(&text, &[]).map_err(Failure::bad_input)?;
+        let dt = base.time.dt;
+        println!(
+            "Reference problem ({}): ring r = 1, ζ = 2, β = 0, m = 2 seed, to t = {}",
+            args.reference.display(),
+            base.time.duration
+        );
+        let measure = |overrides: &[String]| -> Result<(f64, f64, u64), Failure> {
+            let scenario = Scenario::parse(&text, overrides).map_err(Failure::bad_input)?;
+            let clock = Instant::now();
+            let mut sim = Simulation::new(scenario).map_err(Failure::bad_input)?;
+            let mut recorder = Recorder::new(false);
+            if let RunStatus::Failed(e) = sim.run(&mut recorder, |_| {}) {
+                return Err(Failure::run_failed(e));
+            }
+            let amplitude = limit_cycle(&recorder.series, 0.25).map_or(f64::NAN, |c| c.amplitude);
+            Ok((amplitude, clock.elapsed().as_secs_f64(), sim.steps_taken))
+        };
+        let fine = dt / 8.0;
+        let (converged, _, _) = measure(&[format!("time.dt={fine}")])?;
+        println!("converged saturated amplitude (dt = {fine}): {converged:.6}");
+        println!(
+            "{:>7} {:>8} {:>7} {:>12} {:>12}",
+            "N", "dt", "steps", "wall s", "amp. error"
+        );
+        for n in [base.filament.vertices, 1024] {
+            let (amp, wall, steps) = measure(&[format!("filament.vertices={n}")])?;
+            let error = if n == base.filament.vertices {
+                format!("{:.2}%", 100.0 * (amp / converged - 1.0).abs())
+            } else {
+                "—".into()
+            };
+            println!("{n:>7} {dt:>8} {steps:>7} {wall:>12.2} {error:>12}");
+        }
+    }
+
+    if !args.no_sweep {
+        println!();
+        let sweep = Sweep {
+            scenario: WORKLOAD.replace("vertices = 128", "vertices = 64"),
+            overrides: vec!["time.duration=10".into()],
+            parameters: vec![
+                "zeta=1.5:3:16"
+                    .parse::<SweptParameter>()
+                    .map_err(Failure::bad_input)?,
+            ],
+        };
+        let mut times = Vec::new();
+        for jobs in [1, 2] {
+            let dir = std::env::temp_dir()
+                .join(format!("oddrod-bench-sweep-{}-{jobs}", std::process::id()));
+            let _ = std::fs::remove_dir_all(&dir);
+            sweep.prepare(&dir).map_err(Failure::run_failed)?;
+            let clock = Instant::now();
+            sweep
+                .run(&dir, None, jobs, |_, _| {})
+                .map_err(Failure::run_failed)?;
+            times.push(clock.elapsed().as_secs_f64());
+            let _ = std::fs::remove_dir_all(&dir);
+        }
+        println!(
+            "Sweep of 16 points (N = 64, 1000 steps each): 1 thread {:.2} s, 2 threads {:.2} s, speed-up {:.2}×",
+            times[0],
+            times[1],
+            times[0] / times[1]
+        );
+    }
+    Ok(())
+}
