@@ -25,6 +25,7 @@
 
 #![warn(missing_docs)]
 
+pub mod bench;
 pub mod constraints;
 pub mod ddg;
 pub mod forces;

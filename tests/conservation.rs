@@ -29,7 +29,11 @@ fn ring_keeps_edge_lengths_and_momenta_for_a_hundred_thousand_steps() {
     for _ in 0..100_000 {
         let info = integrator.step(&mut model, 1e-3).expect("step");
         max_edge_error = max_edge_error.max(model.rod.max_edge_error());
-        assert!(info.edge_error <= 1e-12, "{info:?} at t = {}", model.rod.time);
+        assert!(
+            info.edge_error <= 1e-12,
+            "{info:?} at t = {}",
+            model.rod.time
+        );
     }
     let rod = &model.rod;
     let amplitude =

@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
+use oddrod::bench::{STEP_COST_DT, step_cost_scenario, step_cost_text};
 use oddrod::output::{Recorder, limit_cycle};
 use oddrod::scenario::{RunStatus, Scenario, Simulation};
 use oddrod::sweep::{Sweep, SweptParameter};
@@ -30,11 +31,6 @@ pub struct BenchArgs {
     reference: PathBuf,
 }
 
-/// The step-cost workload: a ring (r = 1, ζ = 2, β = 0) carrying a large m = 2 wave.
-const WORKLOAD: &str = "[filament]\nshape = \"ring\"\nradius = 1.0\nvertices = 128\n\
-    perturbation = [{ mode = 2, amplitude = 0.3 }]\n[material]\nzeta = 2.0\n\
-    [time]\ndt = 0.01\nduration = 1.0\noutput_interval = 1.0\n[output]\nframes = false\nplots = false\n";
-
 fn run(scenario: Scenario) -> Result<Simulation, Failure> {
     let mut sim = Simulation::new(scenario).map_err(Failure::bad_input)?;
     let mut recorder = Recorder::new(false);
@@ -50,7 +46,9 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
         env!("CARGO_PKG_VERSION")
     );
     println!();
-    println!("Step cost: ring r = 1, ζ = 2, β = 0, dt = 0.01, large m = 2 wave (amplitude 0.3)");
+    println!(
+        "Step cost: ring r = 1, ζ = 2, β = 0, dt = {STEP_COST_DT}, large m = 2 wave (amplitude 0.3)"
+    );
     println!(
         "{:>7} {:>7} {:>11} {:>13} {:>10} {:>14}",
         "N", "steps", "µs/step", "ns/step/N", "Newton/it", "factor./step"
@@ -63,11 +61,7 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
             )));
         }
         let steps = (200_000 / n).clamp(20, 2000);
-        let overrides = [
-            format!("filament.vertices={n}"),
-            format!("time.duration={}", steps as f64 * 0.01),
-        ];
-        let sim = run(Scenario::parse(WORKLOAD, &overrides).map_err(Failure::bad_input)?)?;
+        let sim = run(step_cost_scenario(n, steps).map_err(Failure::bad_input)?)?;
         let per_step = sim.stats.wall_seconds / sim.steps_taken as f64;
         costs.push((n, per_step));
         println!(
@@ -127,8 +121,8 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
     if !args.no_sweep {
         println!();
         let sweep = Sweep {
-            scenario: WORKLOAD.replace("vertices = 128", "vertices = 64"),
-            overrides: vec!["time.duration=10".into()],
+            scenario: step_cost_text(64, 1000),
+            overrides: Vec::new(),
             parameters: vec![
                 "zeta=1.5:3:16"
                     .parse::<SweptParameter>()

@@ -40,21 +40,23 @@ impl Force for NonreciprocalMoment {
 
     fn add_jacobian(&self, state: &RodState<'_>, scale: JacobianScale, jac: &mut JacobianBlocks) {
         let polyline = state.rest.polyline;
-        let mut dm: Vec<(usize, Vec2)> = Vec::with_capacity(6);
+        // ∂M_i/∂x has at most six vertex entries (two hinges of three vertices).
+        let mut dm = [(0, Vec2::zeros()); 6];
         for i in polyline.hinges() {
             let [p, _, n] = hinge_vertices(state, i);
             let c = self.zeta / (2.0 * state.rest.voronoi[i]);
-            dm.clear();
+            let mut len = 0;
             // ∂M_i/∂x = c (∇κ_{i+1} − ∇κ_{i−1}); end vertices of an open filament carry no κ.
             for (j, sign) in [(n, 1.0), (p, -1.0)] {
                 if polyline.neighbours(j).is_some() {
                     let g = &state.geometry.curvature_gradient[j];
                     for (v, gv) in hinge_vertices(state, j).into_iter().zip(g) {
-                        dm.push((v, gv * (sign * c)));
+                        dm[len] = (v, gv * (sign * c));
+                        len += 1;
                     }
                 }
             }
-            add_moment_gradient(state, i, scale.position, &dm, jac);
+            add_moment_gradient(state, i, scale.position, &dm[..len], jac);
             add_moment_curvature(state, i, scale.position * self.moment(state, i), jac);
         }
     }

@@ -47,11 +47,17 @@ use crate::{Mat2, Vec2};
 /// coordinate are at round-off: the iteration has converged as far as it can.
 const ROUNDOFF_ULPS: f64 = 8.0;
 
-/// Corrections from a fresh factorisation that stop shrinking (by at least half) below
-/// this many times the round-off level are noise: the stiff bending operator (∝ Δs⁻⁴)
-/// amplifies round-off in the residual, so fine rods polish to a floor above the
-/// position round-off (at N = 8192, corrections of ~1e−11 of an edge).
-const NOISE_FLOOR: f64 = 1e3;
+/// Corrections that stop shrinking (by at least half) below `N / NOISE_VERTICES_PER_ULP`
+/// ulps (N vertices) are noise: the stiff bending operator (∝ Δs⁻⁴) amplifies round-off
+/// in the residual, so fine rods polish to a floor above [`ROUNDOFF_ULPS`] that grows
+/// with N (measured: 10–110 ulps at N = 4096, 13–35 at 8192, 50–150 at 16384). Below
+/// N ≈ 4000 the edge tolerance is the larger bound.
+const NOISE_VERTICES_PER_ULP: f64 = 32.0;
+
+/// The same for corrections from a matrix factorised in this step, with which Newton
+/// converges quadratically down to the floor: a generous bound, so that still finer rods
+/// converge (with a fresh factorisation) rather than fail.
+const FRESH_NOISE_ULPS: f64 = 1e4;
 
 /// A factorisation made during the current step is refreshed again only if a correction
 /// shrinks by less than this factor.
@@ -101,6 +107,8 @@ pub struct Integrator {
     supports: Vec<Support>,
     /// Projector onto each vertex's free directions (`I`, `0`, or `I − n nᵀ`).
     free: Vec<Mat2>,
+    /// Which local (vertex-frame) directions each vertex has held.
+    held: Vec<[bool; 2]>,
     /// Free projector over mass (`0` when overdamped).
     inverse_mass: Vec<Mat2>,
     /// Rigid motions pinned in the overdamped limit without friction (gauge modes).
@@ -134,43 +142,63 @@ pub struct IntegratorState {
 
 /// The rigid motions `(a, b, ω)` — velocity `(a, b) + ω J (x − c)` — that the supports
 /// leave free, as an orthonormal basis of the null space of their constraints.
-fn free_rigid_motions(supports: &[Support], x: &[Vec2], c: Vec2) -> Vec<[f64; 3]> {
-    let mut rows: Vec<[f64; 3]> = Vec::new();
+fn free_rigid_motions(supports: &[Support], x: &[Vec2], c: Vec2) -> Basis3 {
+    let mut constrained = Basis3::default();
     for (s, p) in supports.iter().zip(x) {
         let r = perp(p - c);
         match s {
             Support::Free => {}
-            Support::Fixed { .. } => rows.extend([[1.0, 0.0, r.x], [0.0, 1.0, r.y]]),
-            Support::Across { normal } => rows.push([normal.x, normal.y, normal.dot(&r)]),
+            Support::Fixed { .. } => {
+                constrained.add([1.0, 0.0, r.x]);
+                constrained.add([0.0, 1.0, r.y]);
+            }
+            Support::Across { normal } => constrained.add([normal.x, normal.y, normal.dot(&r)]),
         }
     }
-    let dot = |a: &[f64; 3], b: &[f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    let mut basis: Vec<[f64; 3]> = Vec::new();
-    let orthonormalise = |v: [f64; 3], basis: &mut Vec<[f64; 3]>| {
+    let rank = constrained.len;
+    for e in [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]] {
+        constrained.add(e);
+    }
+    // The vectors completing the constrained directions to R³ span the null space.
+    let mut free = Basis3::default();
+    for v in &constrained.vectors[rank..] {
+        free.add(*v);
+    }
+    free
+}
+
+/// An orthonormal set of at most three vectors of R³, grown by Gram–Schmidt (no
+/// allocation: it runs every overdamped step).
+#[derive(Clone, Copy, Debug, Default)]
+struct Basis3 {
+    vectors: [[f64; 3]; 3],
+    len: usize,
+}
+
+impl Basis3 {
+    /// Adds the part of `v` orthogonal to the set, if it is not (nearly) dependent.
+    fn add(&mut self, v: [f64; 3]) {
+        let dot = |a: &[f64; 3], b: &[f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        if self.len == 3 {
+            return;
+        }
         let mut w = v;
-        for b in basis.iter() {
+        for b in &self.vectors[..self.len] {
             let d = dot(&w, b);
             for k in 0..3 {
                 w[k] -= d * b[k];
             }
         }
         let norm = dot(&w, &w).sqrt();
-        let scale = dot(&v, &v).sqrt();
-        if norm > 1e-9 * scale.max(f64::MIN_POSITIVE) {
-            basis.push(w.map(|x| x / norm));
-            true
-        } else {
-            false
+        if norm > 1e-9 * dot(&v, &v).sqrt().max(f64::MIN_POSITIVE) {
+            self.vectors[self.len] = w.map(|x| x / norm);
+            self.len += 1;
         }
-    };
-    for r in rows {
-        orthonormalise(r, &mut basis);
     }
-    let rank = basis.len();
-    for e in [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]] {
-        orthonormalise(e, &mut basis);
+
+    fn as_slice(&self) -> &[[f64; 3]] {
+        &self.vectors[..self.len]
     }
-    basis.split_off(rank)
 }
 
 #[derive(Debug)]
@@ -239,7 +267,7 @@ impl Integrator {
             .collect();
         let damped = model.forces.iter().any(|f| f.damps_rigid_motion());
         let gauge_count = if scheme == Scheme::Overdamped && !damped {
-            free_rigid_motions(&supports, &rod.positions, rod.centroid()).len()
+            free_rigid_motions(&supports, &rod.positions, rod.centroid()).len
         } else {
             0
         };
@@ -269,6 +297,7 @@ impl Integrator {
             params,
             scheme,
             constraints,
+            held: supports.iter().map(held_local_dofs).collect(),
             supports,
             free,
             inverse_mass,
@@ -468,10 +497,10 @@ impl Integrator {
         let voronoi = &model.rod.rest.voronoi;
         let x = &self.ws.x0;
         let c = crate::ddg::centroid(x, voronoi);
-        for (mode, [a, b, w]) in self
+        for (mode, &[a, b, w]) in self
             .gauge
             .iter_mut()
-            .zip(free_rigid_motions(&self.supports, x, c))
+            .zip(free_rigid_motions(&self.supports, x, c).as_slice())
         {
             for (i, g) in mode.iter_mut().enumerate() {
                 *g = self.free[i] * (Vec2::new(a, b) + perp(x[i] - c) * w) * voronoi[i];
@@ -501,8 +530,12 @@ impl Integrator {
             .copied()
             .fold(f64::INFINITY, f64::min);
         let extent = self.ws.x0.iter().fold(0.0f64, |m, x| m.max(x.amax()));
-        let roundoff = ROUNDOFF_ULPS * f64::EPSILON * extent.max(shortest_edge) / shortest_edge;
-        let polished = tol.max(NOISE_FLOOR * roundoff);
+        // One ulp of the largest coordinate, in units of the shortest edge (the unit of
+        // the corrections below).
+        let ulp = f64::EPSILON * extent.max(shortest_edge) / shortest_edge;
+        let vertices = model.rod.positions.len() as f64;
+        let roundoff = ROUNDOFF_ULPS * ulp;
+        let noise = tol.max(vertices / NOISE_VERTICES_PER_ULP * ulp);
         self.started_stale = self.kkt.is_factorized();
         let mut refresh = !self.kkt.is_factorized();
         let (mut iterations, mut factorizations) = (0, 0);
@@ -510,11 +543,10 @@ impl Integrator {
         let mut first = f64::NAN;
         loop {
             let residual = self.evaluate(model, h)?;
-            // A correction that stops shrinking is noise if it is within the tolerance, or
-            // within the noise floor under a matrix factorised in this step (with a
-            // current Jacobian Newton converges quadratically down to round-off).
+            // A correction that stops shrinking is noise below the noise floor, or below
+            // a generous bound under a matrix factorised in this step.
             let stalled = last > 0.5 * before_last
-                && (last <= tol || (factorizations > 0 && last <= polished));
+                && (last <= noise || (factorizations > 0 && last <= FRESH_NOISE_ULPS * ulp));
             let at_roundoff = last <= roundoff || stalled;
             if iterations > 0 && residual.edge <= tol && at_roundoff {
                 self.remove_residual_impulse(model, h);
@@ -544,7 +576,7 @@ impl Integrator {
             } else {
                 self.params.refresh_contraction
             };
-            if last > tol && last > limit * before_last {
+            if last > noise && last > limit * before_last {
                 refresh = true;
             }
             if refresh {
@@ -748,11 +780,11 @@ impl Integrator {
         );
         let ws = &mut self.ws;
         self.kkt.begin(2 * n + m + self.gauge.len());
-        let held: Vec<[bool; 2]> = self.supports.iter().map(held_local_dofs).collect();
+        let held = &self.held;
         let mut kkt = FramedAssembly {
             kkt: &mut self.kkt,
             frames: &ws.frames,
-            held: &held,
+            held,
         };
         ws.blocks.clear();
         let state = RodState {
