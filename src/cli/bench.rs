@@ -60,7 +60,7 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
                 "--sizes: {n} vertices is too few to measure"
             )));
         }
-        let steps = (200_000 / n).clamp(20, 2000);
+        let steps = (200_000 / n).clamp(200, 2000);
         let sim = run(step_cost_scenario(n, steps).map_err(Failure::bad_input)?)?;
         let per_step = sim.stats.wall_seconds / sim.steps_taken as f64;
         costs.push((n, per_step));

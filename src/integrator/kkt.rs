@@ -1,9 +1,17 @@
 //! The sparse Newton (KKT) matrix of a step: assembly from triplets into a fixed
-//! sparsity pattern, and LU factorisation and solves with faer.
+//! sparsity pattern, and LU factorisation and solves.
 //!
-//! The pattern (and its symbolic factorisation and fill-reducing ordering) is built once
-//! and reused for as long as the triplets arrive with the same indices in the same
-//! order; refilling values and refactorising then allocates nothing.
+//! Two factorisations, chosen from the pattern:
+//! - **bordered band** ([`BorderedBandLu`]): with the unknowns ordered vertex by vertex
+//!   (a [`BandLayout`]) a rod's matrix is banded, up to a small border (a ring's
+//!   periodic wrap). Linear in N, allocation-free, and the faster of the two;
+//! - **general sparse LU** (faer, supernodal): whenever the pattern is not banded
+//!   (self-contact couples distant vertices), no layout is given, or the band's
+//!   block elimination meets a zero pivot.
+//!
+//! The pattern is analysed once and reused for as long as the triplets arrive with the
+//! same indices in the same order; refilling values and refactorising then costs no
+//! symbolic work.
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::sparse::linalg::SupernodalThreshold;
@@ -14,6 +22,20 @@ use faer::sparse::{SparseColMat, Triplet};
 use faer::{Conj, MatMut, Par};
 
 use super::StepError;
+use super::banded::{BorderedBandLu, Slot};
+
+/// Widest band (sub- or super-diagonals) factorised by the banded solver; a rod's
+/// matrix has about `3 (JACOBIAN_BAND + 1)` (see `forces::JACOBIAN_BAND`).
+const MAX_BANDWIDTH: usize = 16;
+
+/// An ordering of the unknowns under which the matrix is banded with a border.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(crate) struct BandLayout {
+    /// `order[i]` is the position of unknown `i` in the banded ordering.
+    pub order: Vec<usize>,
+    /// The last `border` positions form the dense border.
+    pub border: usize,
+}
 
 /// A square sparse matrix assembled from triplets, with its LU factorisation.
 #[derive(Debug, Default)]
@@ -22,9 +44,43 @@ pub(crate) struct KktSolver {
     rows: Vec<usize>,
     cols: Vec<usize>,
     vals: Vec<f64>,
-    pattern: Option<Pattern>,
-    numeric: NumericLu<usize, f64>,
+    layout: Option<BandLayout>,
+    backend: Option<Backend>,
     factorized: bool,
+    /// Right-hand side in the banded ordering.
+    permuted: Vec<f64>,
+}
+
+/// The factorisation of the current pattern.
+#[derive(Debug)]
+enum Backend {
+    Band {
+        rows: Vec<usize>,
+        cols: Vec<usize>,
+        /// Storage of each triplet.
+        slots: Vec<Slot>,
+        lu: BorderedBandLu,
+    },
+    Sparse {
+        pattern: Pattern,
+        numeric: Box<NumericLu<usize, f64>>,
+    },
+}
+
+impl Backend {
+    fn fits(&self, size: usize, rows: &[usize], cols: &[usize]) -> bool {
+        match self {
+            Backend::Band {
+                rows: r,
+                cols: c,
+                lu,
+                ..
+            } => lu.size() == size && r == rows && c == cols,
+            Backend::Sparse { pattern, .. } => {
+                pattern.size == size && pattern.rows == rows && pattern.cols == cols
+            }
+        }
+    }
 }
 
 struct Pattern {
@@ -48,6 +104,15 @@ impl std::fmt::Debug for Pattern {
 }
 
 impl KktSolver {
+    /// A solver that factorises with the banded solver under `layout` when the pattern
+    /// allows it (and with faer otherwise).
+    pub fn with_layout(layout: BandLayout) -> Self {
+        Self {
+            layout: Some(layout),
+            ..Self::default()
+        }
+    }
+
     /// Starts a new assembly of a `size × size` matrix.
     pub fn begin(&mut self, size: usize) {
         self.size = size;
@@ -70,6 +135,12 @@ impl KktSolver {
         self.factorized
     }
 
+    /// Whether the current pattern is factorised by the banded solver.
+    #[cfg(test)]
+    pub fn is_banded(&self) -> bool {
+        matches!(self.backend, Some(Backend::Band { .. }))
+    }
+
     /// Discards the factorisation (the next solve needs a new assembly).
     pub fn invalidate(&mut self) {
         self.factorized = false;
@@ -77,52 +148,119 @@ impl KktSolver {
 
     /// Factorises the assembled matrix.
     pub fn factorize(&mut self) -> Result<(), StepError> {
-        let reusable = self
-            .pattern
-            .as_ref()
-            .is_some_and(|p| p.size == self.size && p.rows == self.rows && p.cols == self.cols);
-        if !reusable {
-            self.pattern = Some(self.build_pattern()?);
-        }
-        let pattern = self.pattern.as_mut().expect("pattern was just built");
-        let values = pattern.matrix.val_mut();
-        values.fill(0.0);
-        for (&slot, &v) in pattern.slots.iter().zip(&self.vals) {
-            values[slot] += v;
-        }
-        if !values.iter().all(|v| v.is_finite()) {
+        if !self.vals.iter().all(|v| v.is_finite()) {
             return Err(StepError::NonFinite {
                 quantity: "Newton matrix",
             });
         }
-        pattern
-            .symbolic
-            .factorize_numeric_lu(
-                &mut self.numeric,
-                pattern.matrix.as_ref(),
-                Par::Seq,
-                MemStack::new(&mut pattern.scratch),
-                Default::default(),
-            )
-            .map_err(|e| StepError::SingularMatrix {
-                detail: format!("{e:?}"),
-            })?;
+        let fits = self
+            .backend
+            .as_ref()
+            .is_some_and(|b| b.fits(self.size, &self.rows, &self.cols));
+        if !fits {
+            self.backend = Some(match self.band_backend() {
+                Some(band) => band,
+                None => self.sparse_backend()?,
+            });
+        }
+        let banded = match self.backend.as_mut().expect("backend was just built") {
+            Backend::Band { slots, lu, .. } => {
+                lu.clear();
+                for (&slot, &v) in slots.iter().zip(&self.vals) {
+                    lu.add(slot, v);
+                }
+                lu.factorize().is_ok()
+            }
+            Backend::Sparse { pattern, numeric } => {
+                factorize_sparse(pattern, numeric, &self.vals)?;
+                true
+            }
+        };
+        if !banded {
+            // The block elimination met a zero pivot (a singular banded block): fall
+            // back to the general LU for this pattern.
+            let mut sparse = self.sparse_backend()?;
+            if let Backend::Sparse { pattern, numeric } = &mut sparse {
+                factorize_sparse(pattern, numeric, &self.vals)?;
+            }
+            self.backend = Some(sparse);
+        }
         self.factorized = true;
         Ok(())
     }
 
     /// Solves `A x = rhs` in place with the current factorisation.
     pub fn solve_in_place(&mut self, rhs: &mut [f64]) {
-        let pattern = self.pattern.as_mut().expect("factorize before solving");
         debug_assert!(self.factorized);
-        let lu = LuRef::new_unchecked(&pattern.symbolic, &self.numeric);
-        let n = rhs.len();
-        lu.solve_in_place_with_conj(
-            Conj::No,
-            MatMut::from_column_major_slice_mut(rhs, n, 1),
-            Par::Seq,
-            MemStack::new(&mut pattern.scratch),
-        );
+        match self.backend.as_mut().expect("factorize before solving") {
+            Backend::Band { lu, .. } => {
+                let order = &self
+                    .layout
+                    .as_ref()
+                    .expect("banded backend has a layout")
+                    .order;
+                self.permuted.resize(rhs.len(), 0.0);
+                for (&position, &r) in order.iter().zip(rhs.iter()) {
+                    self.permuted[position] = r;
+                }
+                lu.solve_in_place(&mut self.permuted);
+                for (&position, r) in order.iter().zip(rhs.iter_mut()) {
+                    *r = self.permuted[position];
+                }
+            }
+            Backend::Sparse { pattern, numeric } => {
+                let lu = LuRef::new_unchecked(&pattern.symbolic, numeric);
+                let n = rhs.len();
+                lu.solve_in_place_with_conj(
+                    Conj::No,
+                    MatMut::from_column_major_slice_mut(rhs, n, 1),
+                    Par::Seq,
+                    MemStack::new(&mut pattern.scratch),
+                );
+            }
+        }
+    }
+
+    /// The banded backend for the current pattern, if there is a layout and the pattern
+    /// is banded under it.
+    fn band_backend(&self) -> Option<Backend> {
+        let layout = self.layout.as_ref()?;
+        if layout.order.len() != self.size || layout.border > self.size {
+            return None;
+        }
+        let n1 = self.size - layout.border;
+        let (mut kl, mut ku) = (0, 0);
+        for (&row, &col) in self.rows.iter().zip(&self.cols) {
+            let (r, c) = (layout.order[row], layout.order[col]);
+            if r < n1 && c < n1 {
+                kl = kl.max(r.saturating_sub(c));
+                ku = ku.max(c.saturating_sub(r));
+            }
+        }
+        if kl > MAX_BANDWIDTH || ku > MAX_BANDWIDTH {
+            return None;
+        }
+        let lu = BorderedBandLu::new(n1, layout.border, kl, ku);
+        let slots = self
+            .rows
+            .iter()
+            .zip(&self.cols)
+            .map(|(&row, &col)| lu.slot(layout.order[row], layout.order[col]))
+            .collect::<Option<Vec<_>>>()
+            .expect("every entry lies within the measured band");
+        Some(Backend::Band {
+            rows: self.rows.clone(),
+            cols: self.cols.clone(),
+            slots,
+            lu,
+        })
+    }
+
+    fn sparse_backend(&self) -> Result<Backend, StepError> {
+        Ok(Backend::Sparse {
+            pattern: self.build_pattern()?,
+            numeric: Box::default(),
+        })
     }
 
     fn build_pattern(&self) -> Result<Pattern, StepError> {
@@ -174,5 +312,120 @@ impl KktSolver {
             symbolic,
             scratch,
         })
+    }
+}
+
+/// Refills the sparse matrix's values from the triplets and factorises it.
+fn factorize_sparse(
+    pattern: &mut Pattern,
+    numeric: &mut NumericLu<usize, f64>,
+    vals: &[f64],
+) -> Result<(), StepError> {
+    let values = pattern.matrix.val_mut();
+    values.fill(0.0);
+    for (&slot, &v) in pattern.slots.iter().zip(vals) {
+        values[slot] += v;
+    }
+    pattern
+        .symbolic
+        .factorize_numeric_lu(
+            numeric,
+            pattern.matrix.as_ref(),
+            Par::Seq,
+            MemStack::new(&mut pattern.scratch),
+            Default::default(),
+        )
+        .map_err(|e| StepError::SingularMatrix {
+            detail: format!("{e:?}"),
+        })?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A periodic pentadiagonal test matrix on `n` unknowns, stored in a shuffled
+    /// numbering: unknown `shuffle(k)` sits at position `k` of the banded ordering.
+    /// With `hidden_first` the first unknown couples only to the last (a border
+    /// unknown): the banded block is then singular although the matrix is not.
+    fn periodic(n: usize, hidden_first: bool) -> (Vec<(usize, usize, f64)>, Vec<usize>) {
+        let shuffle = |k: usize| (k * 7 + 3) % n;
+        let mut entries = Vec::new();
+        for k in 0..n {
+            entries.push((k, k, 4.0 + k as f64 * 0.01));
+            for (offset, value) in [(1, -1.0), (2, 0.5)] {
+                let other = (k + offset) % n;
+                entries.push((k, other, value));
+                entries.push((other, k, value * 0.9));
+            }
+        }
+        if hidden_first {
+            entries.retain(|&(r, c, _)| r != 0 && c != 0);
+            entries.extend([(0, n - 1, 1.0), (n - 1, 0, 1.0)]);
+        }
+        let triplets = entries
+            .into_iter()
+            .map(|(r, c, v)| (shuffle(r), shuffle(c), v))
+            .collect();
+        // order[unknown] = its position in the banded ordering.
+        let mut order = vec![0; n];
+        for k in 0..n {
+            order[shuffle(k)] = k;
+        }
+        (triplets, order)
+    }
+
+    fn solve(kkt: &mut KktSolver, n: usize, triplets: &[(usize, usize, f64)]) -> Vec<f64> {
+        kkt.begin(n);
+        for &(r, c, v) in triplets {
+            kkt.push(r, c, v);
+        }
+        kkt.factorize().expect("nonsingular");
+        let mut x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
+        kkt.solve_in_place(&mut x);
+        x
+    }
+
+    fn agree(a: &[f64], b: &[f64]) {
+        for (x, y) in a.iter().zip(b) {
+            assert!((x - y).abs() < 1e-12 * (1.0 + y.abs()), "{x} vs {y}");
+        }
+    }
+
+    #[test]
+    fn the_banded_path_solves_what_the_general_one_does() {
+        let n = 40;
+        for hidden_first in [false, true] {
+            let (triplets, order) = periodic(n, hidden_first);
+            let mut general = KktSolver::default();
+            let reference = solve(&mut general, n, &triplets);
+            assert!(!general.is_banded());
+            let mut banded = KktSolver::with_layout(BandLayout { order, border: 2 });
+            let x = solve(&mut banded, n, &triplets);
+            // A singular banded block sends the factorisation to the general solver.
+            assert_eq!(banded.is_banded(), !hidden_first);
+            agree(&x, &reference);
+        }
+    }
+
+    #[test]
+    fn a_pattern_outside_the_band_falls_back_to_the_general_solver() {
+        let n = 60;
+        let (mut triplets, order) = periodic(n, false);
+        let far = order
+            .iter()
+            .position(|&k| k == n / 2)
+            .expect("a middle unknown");
+        let first = order
+            .iter()
+            .position(|&k| k == 0)
+            .expect("the first unknown");
+        triplets.push((first, far, 0.1));
+        let reference = solve(&mut KktSolver::default(), n, &triplets);
+        let mut kkt = KktSolver::with_layout(BandLayout { order, border: 2 });
+        let x = solve(&mut kkt, n, &triplets);
+        assert!(!kkt.is_banded());
+        agree(&x, &reference);
     }
 }

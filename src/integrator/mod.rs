@@ -1,6 +1,7 @@
 //! Time integration: a RATTLE scheme for inertial rods and an overdamped stepper for
 //! `ρ = 0`, sharing one implicit-midpoint Newton solve (see [`Integrator`]).
 
+mod banded;
 mod kkt;
 mod step;
 

@@ -36,11 +36,11 @@
 //! about the configuration it is evaluated at, the scheme conserves linear and angular
 //! momentum exactly when `β = 0`.
 
-use super::kkt::KktSolver;
+use super::kkt::{BandLayout, KktSolver};
 use super::{IntegratorParams, Model, StepError, StepInfo};
 use crate::constraints::{EdgeLengths, ProjectionScratch, Support};
 use crate::ddg::{CurveGeometry, Polyline, perp};
-use crate::forces::{JacobianBlocks, JacobianScale, RodState};
+use crate::forces::{JACOBIAN_BAND, JacobianBlocks, JacobianScale, RodState};
 use crate::{Mat2, Vec2};
 
 /// Newton corrections that move positions by less than this many ulps of the largest
@@ -138,6 +138,43 @@ pub struct IntegratorState {
     pub time_step: f64,
     /// Midpoint velocities and multipliers of the last steps, most recent first.
     pub history: Vec<(Vec<[f64; 2]>, Vec<f64>)>,
+}
+
+/// The ordering of the Newton unknowns `(V, λ, μ)` that makes the matrix banded: vertex
+/// by vertex, `V_i` followed by the multiplier of the edge leaving vertex `i`. Forces
+/// couple vertices at most [`JACOBIAN_BAND`] apart, so the band is about
+/// `3 (JACOBIAN_BAND + 1)` wide; on a ring the last `JACOBIAN_BAND` vertices, which
+/// couple to the first ones, form the border. `None` with gauge rows: their block would
+/// leave the banded part singular (its rigid motions are undamped).
+fn band_layout(polyline: Polyline, constraints: &EdgeLengths, gauge: usize) -> Option<BandLayout> {
+    let n = polyline.vertices;
+    if gauge > 0 || n < 4 * JACOBIAN_BAND {
+        return None;
+    }
+    let m = constraints.len();
+    let mut leaving = vec![Vec::new(); n];
+    for j in 0..m {
+        leaving[constraints.vertices(j).0].push(j);
+    }
+    let mut order = vec![0; 2 * n + m];
+    let mut next = 0;
+    let mut border_start = 2 * n + m;
+    for (i, edges) in leaving.iter().enumerate() {
+        if polyline.is_closed() && i == n - JACOBIAN_BAND {
+            border_start = next;
+        }
+        for unknown in [2 * i, 2 * i + 1]
+            .into_iter()
+            .chain(edges.iter().map(|j| 2 * n + j))
+        {
+            order[unknown] = next;
+            next += 1;
+        }
+    }
+    Some(BandLayout {
+        order,
+        border: 2 * n + m - border_start,
+    })
 }
 
 /// The rigid motions `(a, b, ω)` — velocity `(a, b) + ω J (x − c)` — that the supports
@@ -293,6 +330,10 @@ impl Integrator {
             blocks: JacobianBlocks::new(polyline),
             projection: ProjectionScratch::default(),
         };
+        let kkt = match band_layout(polyline, &constraints, gauge_count) {
+            Some(layout) => KktSolver::with_layout(layout),
+            None => KktSolver::default(),
+        };
         Ok(Self {
             params,
             scheme,
@@ -304,7 +345,7 @@ impl Integrator {
             gauge: vec![vec![Vec2::zeros(); n]; gauge_count],
             damped,
             ws,
-            kkt: KktSolver::default(),
+            kkt,
             factorized_dt: f64::NAN,
             history: Vec::with_capacity(PREDICTOR_HISTORY),
             started_stale: false,
