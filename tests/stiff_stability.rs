@@ -151,3 +151,19 @@ fn fine_rings_converge_to_their_noise_floor() {
         assert!(info.edge_error <= 1e-12, "{info:?}");
     }
 }
+
+/// The linear solves stay accurate on the finest rings: through 40 steps of a large wave
+/// on 16384 vertices (condition numbers ~10¹³), Newton converges in few iterations at
+/// the full step. (Eliminating a ring's periodic wrap through a Schur complement lost
+/// about nine digits here, so that Newton crawled and step 33 failed even when halved.)
+#[test]
+fn the_finest_rings_keep_newton_fast() {
+    let mut model = model_from(&LARGE_WAVE.replace("vertices = 64", "vertices = 16384"));
+    let mut integrator = integrator_for(&model);
+    for _ in 0..40 {
+        let info = integrator.step(&mut model, 0.01).expect("step");
+        assert_eq!(info.substeps, 1, "{info:?}");
+        assert!(info.iterations <= 15, "{info:?}");
+        assert!(info.edge_error <= 1e-12, "{info:?}");
+    }
+}

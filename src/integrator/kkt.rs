@@ -2,12 +2,11 @@
 //! sparsity pattern, and LU factorisation and solves.
 //!
 //! Two factorisations, chosen from the pattern:
-//! - **bordered band** ([`BorderedBandLu`]): with the unknowns ordered vertex by vertex
-//!   (a [`BandLayout`]) a rod's matrix is banded, up to a small border (a ring's
-//!   periodic wrap). Linear in N, allocation-free, and the faster of the two;
+//! - **band LU** ([`BandLu`]): with the unknowns ordered along the rod (a
+//!   [`BandLayout`]) a rod's matrix is banded. Linear in N, allocation-free, and the
+//!   faster of the two;
 //! - **general sparse LU** (faer, supernodal): whenever the pattern is not banded
-//!   (self-contact couples distant vertices), no layout is given, or the band's
-//!   block elimination meets a zero pivot.
+//!   (self-contact couples distant vertices) or no layout is given (gauge rows).
 //!
 //! The pattern is analysed once and reused for as long as the triplets arrive with the
 //! same indices in the same order; refilling values and refactorising then costs no
@@ -22,19 +21,18 @@ use faer::sparse::{SparseColMat, Triplet};
 use faer::{Conj, MatMut, Par};
 
 use super::StepError;
-use super::banded::{BorderedBandLu, Slot};
+use super::banded::BandLu;
 
-/// Widest band (sub- or super-diagonals) factorised by the banded solver; a rod's
-/// matrix has about `3 (JACOBIAN_BAND + 1)` (see `forces::JACOBIAN_BAND`).
-const MAX_BANDWIDTH: usize = 16;
+/// Widest band (sub- or super-diagonals) factorised by the band LU: a ring's matrix
+/// has about `6 (JACOBIAN_BAND + 1)` (see `forces::JACOBIAN_BAND` and the ring's
+/// zig-zag ordering in `integrator::step`).
+const MAX_BANDWIDTH: usize = 32;
 
-/// An ordering of the unknowns under which the matrix is banded with a border.
+/// An ordering of the unknowns under which the matrix is banded: `order[i]` is the
+/// position of unknown `i`.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub(crate) struct BandLayout {
-    /// `order[i]` is the position of unknown `i` in the banded ordering.
     pub order: Vec<usize>,
-    /// The last `border` positions form the dense border.
-    pub border: usize,
 }
 
 /// A square sparse matrix assembled from triplets, with its LU factorisation.
@@ -57,9 +55,9 @@ enum Backend {
     Band {
         rows: Vec<usize>,
         cols: Vec<usize>,
-        /// Storage of each triplet.
-        slots: Vec<Slot>,
-        lu: BorderedBandLu,
+        /// Storage index of each triplet.
+        slots: Vec<usize>,
+        lu: BandLu,
     },
     Sparse {
         pattern: Pattern,
@@ -163,27 +161,19 @@ impl KktSolver {
                 None => self.sparse_backend()?,
             });
         }
-        let banded = match self.backend.as_mut().expect("backend was just built") {
+        match self.backend.as_mut().expect("backend was just built") {
             Backend::Band { slots, lu, .. } => {
                 lu.clear();
                 for (&slot, &v) in slots.iter().zip(&self.vals) {
                     lu.add(slot, v);
                 }
-                lu.factorize().is_ok()
+                // Partial pivoting meets an exactly zero pivot only if the matrix is
+                // singular.
+                lu.factorize().map_err(|k| StepError::SingularMatrix {
+                    detail: format!("zero pivot in column {k} of the band LU"),
+                })?;
             }
-            Backend::Sparse { pattern, numeric } => {
-                factorize_sparse(pattern, numeric, &self.vals)?;
-                true
-            }
-        };
-        if !banded {
-            // The block elimination met a zero pivot (a singular banded block): fall
-            // back to the general LU for this pattern.
-            let mut sparse = self.sparse_backend()?;
-            if let Backend::Sparse { pattern, numeric } = &mut sparse {
-                factorize_sparse(pattern, numeric, &self.vals)?;
-            }
-            self.backend = Some(sparse);
+            Backend::Sparse { pattern, numeric } => factorize_sparse(pattern, numeric, &self.vals)?,
         }
         self.factorized = true;
         Ok(())
@@ -225,22 +215,19 @@ impl KktSolver {
     /// is banded under it.
     fn band_backend(&self) -> Option<Backend> {
         let layout = self.layout.as_ref()?;
-        if layout.order.len() != self.size || layout.border > self.size {
+        if layout.order.len() != self.size {
             return None;
         }
-        let n1 = self.size - layout.border;
         let (mut kl, mut ku) = (0, 0);
         for (&row, &col) in self.rows.iter().zip(&self.cols) {
             let (r, c) = (layout.order[row], layout.order[col]);
-            if r < n1 && c < n1 {
-                kl = kl.max(r.saturating_sub(c));
-                ku = ku.max(c.saturating_sub(r));
-            }
+            kl = kl.max(r.saturating_sub(c));
+            ku = ku.max(c.saturating_sub(r));
         }
         if kl > MAX_BANDWIDTH || ku > MAX_BANDWIDTH {
             return None;
         }
-        let lu = BorderedBandLu::new(n1, layout.border, kl, ku);
+        let lu = BandLu::new(self.size, kl, ku);
         let slots = self
             .rows
             .iter()
@@ -345,30 +332,22 @@ fn factorize_sparse(
 mod tests {
     use super::*;
 
-    /// A periodic pentadiagonal test matrix on `n` unknowns, stored in a shuffled
-    /// numbering: unknown `shuffle(k)` sits at position `k` of the banded ordering.
-    /// With `hidden_first` the first unknown couples only to the last (a border
-    /// unknown): the banded block is then singular although the matrix is not.
-    fn periodic(n: usize, hidden_first: bool) -> (Vec<(usize, usize, f64)>, Vec<usize>) {
+    /// A pentadiagonal test matrix on `n` unknowns, stored in a shuffled numbering:
+    /// unknown `shuffle(k)` sits at position `k` of the banded ordering. Its zero first
+    /// diagonal entry needs a row exchange.
+    fn pentadiagonal(n: usize) -> (Vec<(usize, usize, f64)>, Vec<usize>) {
         let shuffle = |k: usize| (k * 7 + 3) % n;
-        let mut entries = Vec::new();
+        let mut triplets = Vec::new();
         for k in 0..n {
-            entries.push((k, k, 4.0 + k as f64 * 0.01));
+            let diagonal = if k == 0 { 0.0 } else { 4.0 + k as f64 * 0.01 };
+            triplets.push((shuffle(k), shuffle(k), diagonal));
             for (offset, value) in [(1, -1.0), (2, 0.5)] {
-                let other = (k + offset) % n;
-                entries.push((k, other, value));
-                entries.push((other, k, value * 0.9));
+                if k + offset < n {
+                    triplets.push((shuffle(k), shuffle(k + offset), value));
+                    triplets.push((shuffle(k + offset), shuffle(k), value * 0.9));
+                }
             }
         }
-        if hidden_first {
-            entries.retain(|&(r, c, _)| r != 0 && c != 0);
-            entries.extend([(0, n - 1, 1.0), (n - 1, 0, 1.0)]);
-        }
-        let triplets = entries
-            .into_iter()
-            .map(|(r, c, v)| (shuffle(r), shuffle(c), v))
-            .collect();
-        // order[unknown] = its position in the banded ordering.
         let mut order = vec![0; n];
         for k in 0..n {
             order[shuffle(k)] = k;
@@ -396,34 +375,24 @@ mod tests {
     #[test]
     fn the_banded_path_solves_what_the_general_one_does() {
         let n = 40;
-        for hidden_first in [false, true] {
-            let (triplets, order) = periodic(n, hidden_first);
-            let mut general = KktSolver::default();
-            let reference = solve(&mut general, n, &triplets);
-            assert!(!general.is_banded());
-            let mut banded = KktSolver::with_layout(BandLayout { order, border: 2 });
-            let x = solve(&mut banded, n, &triplets);
-            // A singular banded block sends the factorisation to the general solver.
-            assert_eq!(banded.is_banded(), !hidden_first);
-            agree(&x, &reference);
-        }
+        let (triplets, order) = pentadiagonal(n);
+        let mut general = KktSolver::default();
+        let reference = solve(&mut general, n, &triplets);
+        assert!(!general.is_banded());
+        let mut banded = KktSolver::with_layout(BandLayout { order });
+        let x = solve(&mut banded, n, &triplets);
+        assert!(banded.is_banded());
+        agree(&x, &reference);
     }
 
     #[test]
     fn a_pattern_outside_the_band_falls_back_to_the_general_solver() {
-        let n = 60;
-        let (mut triplets, order) = periodic(n, false);
-        let far = order
-            .iter()
-            .position(|&k| k == n / 2)
-            .expect("a middle unknown");
-        let first = order
-            .iter()
-            .position(|&k| k == 0)
-            .expect("the first unknown");
-        triplets.push((first, far, 0.1));
+        let n = 100;
+        let (mut triplets, order) = pentadiagonal(n);
+        let unknown_at = |k: usize| order.iter().position(|&p| p == k).expect("a position");
+        triplets.push((unknown_at(0), unknown_at(n / 2), 0.1));
         let reference = solve(&mut KktSolver::default(), n, &triplets);
-        let mut kkt = KktSolver::with_layout(BandLayout { order, border: 2 });
+        let mut kkt = KktSolver::with_layout(BandLayout { order });
         let x = solve(&mut kkt, n, &triplets);
         assert!(!kkt.is_banded());
         agree(&x, &reference);

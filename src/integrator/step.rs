@@ -140,12 +140,13 @@ pub struct IntegratorState {
     pub history: Vec<(Vec<[f64; 2]>, Vec<f64>)>,
 }
 
-/// The ordering of the Newton unknowns `(V, λ, μ)` that makes the matrix banded: vertex
-/// by vertex, `V_i` followed by the multiplier of the edge leaving vertex `i`. Forces
-/// couple vertices at most [`JACOBIAN_BAND`] apart, so the band is about
-/// `3 (JACOBIAN_BAND + 1)` wide; on a ring the last `JACOBIAN_BAND` vertices, which
-/// couple to the first ones, form the border. `None` with gauge rows: their block would
-/// leave the banded part singular (its rigid motions are undamped).
+/// The ordering of the Newton unknowns `(V, λ)` that makes the matrix banded: vertex by
+/// vertex, `V_i` followed by the multiplier of the edge leaving vertex `i`. Forces couple
+/// vertices at most [`JACOBIAN_BAND`] apart along the rod, so an open rod's matrix has
+/// about `3 (JACOBIAN_BAND + 1)` sub- and super-diagonals. A ring is visited zig-zag,
+/// `0, n−1, 1, n−2, …`, which keeps its periodic wrap inside a band twice as wide
+/// (rather than in a dense border, whose Schur complement loses digits to the soft
+/// modes of the cut-open ring). `None` with gauge rows, which couple every vertex.
 fn band_layout(polyline: Polyline, constraints: &EdgeLengths, gauge: usize) -> Option<BandLayout> {
     let n = polyline.vertices;
     if gauge > 0 || n < 4 * JACOBIAN_BAND {
@@ -156,25 +157,23 @@ fn band_layout(polyline: Polyline, constraints: &EdgeLengths, gauge: usize) -> O
     for j in 0..m {
         leaving[constraints.vertices(j).0].push(j);
     }
+    let visit = |k: usize| match (polyline.is_closed(), k % 2) {
+        (false, _) => k,
+        (true, 0) => k / 2,
+        (true, _) => n - 1 - k / 2,
+    };
     let mut order = vec![0; 2 * n + m];
     let mut next = 0;
-    let mut border_start = 2 * n + m;
-    for (i, edges) in leaving.iter().enumerate() {
-        if polyline.is_closed() && i == n - JACOBIAN_BAND {
-            border_start = next;
-        }
+    for i in (0..n).map(visit) {
         for unknown in [2 * i, 2 * i + 1]
             .into_iter()
-            .chain(edges.iter().map(|j| 2 * n + j))
+            .chain(leaving[i].iter().map(|j| 2 * n + j))
         {
             order[unknown] = next;
             next += 1;
         }
     }
-    Some(BandLayout {
-        order,
-        border: 2 * n + m - border_start,
-    })
+    Some(BandLayout { order })
 }
 
 /// The rigid motions `(a, b, ω)` — velocity `(a, b) + ω J (x − c)` — that the supports
@@ -588,7 +587,15 @@ impl Integrator {
             // a generous bound under a matrix factorised in this step.
             let stalled = last > 0.5 * before_last
                 && (last <= noise || (factorizations > 0 && last <= FRESH_NOISE_ULPS * ulp));
-            let at_roundoff = last <= roundoff || stalled;
+            // Newton's corrections shrink at least as fast as the last two did (a chord
+            // iteration's at the same rate, Newton's faster): once the next one, so
+            // predicted, is below an ulp, it need not be computed. (Stopping on a
+            // prediction of a few ulps leaves an error of one sign every step, which
+            // shows as energy drift in the conservative limit.)
+            let next_below_roundoff = before_last.is_finite()
+                && last < 0.5 * before_last
+                && last / before_last * last <= ulp;
+            let at_roundoff = last <= roundoff || stalled || next_below_roundoff;
             if iterations > 0 && residual.edge <= tol && at_roundoff {
                 self.remove_residual_impulse(model, h);
                 return Ok(StepInfo {
