@@ -20,6 +20,8 @@ pub(crate) struct BandLu {
     /// then its LU factors.
     ab: Vec<f64>,
     pivots: Vec<usize>,
+    /// Super-diagonals of `U` that row exchanges actually filled (`ku ..= kl + ku`).
+    upper: usize,
 }
 
 impl BandLu {
@@ -33,6 +35,7 @@ impl BandLu {
             ldab,
             ab: vec![0.0; ldab * n],
             pivots: vec![0; n],
+            upper: ku,
         }
     }
 
@@ -70,10 +73,11 @@ impl BandLu {
         let kv = kl + ku;
         // Column c of the storage holds rows c − kv ..= c + kl at offsets 0 ..= kv + kl.
         let mut last_column = 0;
+        self.upper = ku;
         for j in 0..n {
             let km = kl.min(n - 1 - j);
             let diagonal = j * ldab + kv;
-            let column = &self.ab[diagonal..=diagonal + km];
+            let column = &self.ab[diagonal..diagonal + km + 1];
             let (mut p, mut best) = (0, column[0].abs());
             for (i, v) in column.iter().enumerate().skip(1) {
                 if v.abs() > best {
@@ -85,27 +89,28 @@ impl BandLu {
             }
             self.pivots[j] = j + p;
             last_column = last_column.max((j + ku + p).min(n - 1));
+            self.upper = self.upper.max(last_column - j);
             if p != 0 {
-                for c in j..=last_column {
+                for c in j..last_column + 1 {
                     let (a, b) = (self.band_index(j, c), self.band_index(j + p, c));
                     self.ab.swap(a, b);
                 }
             }
             let inverse = 1.0 / self.ab[diagonal];
-            for v in &mut self.ab[diagonal + 1..=diagonal + km] {
+            for v in &mut self.ab[diagonal + 1..diagonal + 1 + km] {
                 *v *= inverse;
             }
             if km == 0 {
                 continue;
             }
             let (head, tail) = self.ab.split_at_mut((j + 1) * ldab);
-            let multipliers = &head[diagonal + 1..=diagonal + km];
-            for c in j + 1..=last_column {
+            let multipliers = &head[diagonal + 1..diagonal + 1 + km];
+            for c in j + 1..last_column + 1 {
                 let offset = (c - j - 1) * ldab;
                 let u_index = offset + kv + j - c;
                 let u = tail[u_index];
                 if u != 0.0 {
-                    let target = &mut tail[u_index + 1..=u_index + km];
+                    let target = &mut tail[u_index + 1..u_index + 1 + km];
                     for (t, m) in target.iter_mut().zip(multipliers) {
                         *t -= m * u;
                     }
@@ -128,8 +133,8 @@ impl BandLu {
             let km = kl.min(n - 1 - j);
             if bj != 0.0 && km > 0 {
                 let diagonal = j * ldab + kv;
-                let multipliers = &self.ab[diagonal + 1..=diagonal + km];
-                for (t, m) in b[j + 1..=j + km].iter_mut().zip(multipliers) {
+                let multipliers = &self.ab[diagonal + 1..diagonal + 1 + km];
+                for (t, m) in b[j + 1..j + 1 + km].iter_mut().zip(multipliers) {
                     *t -= m * bj;
                 }
             }
@@ -138,7 +143,7 @@ impl BandLu {
             let diagonal = j * ldab + kv;
             b[j] /= self.ab[diagonal];
             let bj = b[j];
-            let top = j.saturating_sub(kv);
+            let top = j.saturating_sub(self.upper);
             if bj != 0.0 && top < j {
                 // Rows top..j of column j sit just above the diagonal.
                 let column = &self.ab[diagonal - (j - top)..diagonal];
