@@ -137,19 +137,27 @@ fn a_failed_step_leaves_the_rod_untouched() {
         .expect("a modest step converges");
 }
 
-/// Fine rods: at 8192 vertices the bending operator (∝ Δs⁻⁴ ~ 10¹³) amplifies round-off
-/// in the residual; the iteration must recognise that floor and stop there rather than
-/// polish forever (it used to fail every step of this run).
-#[test]
-fn fine_rings_converge_to_their_noise_floor() {
-    let mut model = model_from(&LARGE_WAVE.replace("vertices = 64", "vertices = 8192"));
+/// Steps a ring of `vertices` carrying a large wave `steps` times at dt = 0.01 and
+/// asserts that every step converges at the full step, in at most 15 iterations, with
+/// exact edge lengths.
+fn fine_ring_steps_converge_quickly(vertices: usize, steps: usize) {
+    let mut model =
+        model_from(&LARGE_WAVE.replace("vertices = 64", &format!("vertices = {vertices}")));
     let mut integrator = integrator_for(&model);
-    for _ in 0..3 {
+    for _ in 0..steps {
         let info = integrator.step(&mut model, 0.01).expect("step");
         assert_eq!(info.substeps, 1, "{info:?}");
         assert!(info.iterations <= 15, "{info:?}");
         assert!(info.edge_error <= 1e-12, "{info:?}");
     }
+}
+
+/// Fine rods: at 8192 vertices the bending operator (∝ Δs⁻⁴ ~ 10¹³) amplifies round-off
+/// in the residual; the iteration must recognise that floor and stop there rather than
+/// polish forever (it used to fail every step of this run).
+#[test]
+fn fine_rings_converge_to_their_noise_floor() {
+    fine_ring_steps_converge_quickly(8192, 3);
 }
 
 /// The linear solves stay accurate on the finest rings: through 40 steps of a large wave
@@ -158,12 +166,5 @@ fn fine_rings_converge_to_their_noise_floor() {
 /// about nine digits here, so that Newton crawled and step 33 failed even when halved.)
 #[test]
 fn the_finest_rings_keep_newton_fast() {
-    let mut model = model_from(&LARGE_WAVE.replace("vertices = 64", "vertices = 16384"));
-    let mut integrator = integrator_for(&model);
-    for _ in 0..40 {
-        let info = integrator.step(&mut model, 0.01).expect("step");
-        assert_eq!(info.substeps, 1, "{info:?}");
-        assert!(info.iterations <= 15, "{info:?}");
-        assert!(info.edge_error <= 1e-12, "{info:?}");
-    }
+    fine_ring_steps_converge_quickly(16384, 40);
 }
