@@ -36,25 +36,63 @@ pub fn ring(radius: f64, vertices: usize, perturbations: &[Perturbation]) -> Vec
         (point, tangent)
     };
     let full = std::f64::consts::TAU;
-    // Parameter reached after `vertices` equal chords of length `chord`.
-    let end_of_walk = |chord: f64| walk(&curve, 0.0, chord, vertices).1;
-    let mut lo = 0.0;
+    // How far `vertices` equal chords of length `chord` overshoot the full turn: smooth
+    // and increasing in the chord, −2π at zero.
+    let overshoot = |chord: f64| walk(&curve, 0.0, chord, vertices).1 - full;
     let mut hi = polygon_length(&curve, full, 16 * vertices) / vertices as f64;
-    while end_of_walk(hi) < full {
+    let mut g_hi = overshoot(hi);
+    while g_hi < 0.0 {
         hi *= 1.01;
+        g_hi = overshoot(hi);
     }
+    let chord = closing_chord((0.0, -full), (hi, g_hi), overshoot);
+    walk(&curve, 0.0, chord, vertices - 1).0
+}
+
+/// The root of an increasing function `g` bracketed by `(lo, g(lo) < 0)` and
+/// `(hi, g(hi) ≥ 0)`, to the last ulp, by the Illinois variant of false position
+/// (superlinear; each walk of the ring costs O(N), so this takes a handful of walks
+/// where bisection took about sixty).
+fn closing_chord(
+    (mut lo, mut g_lo): (f64, f64),
+    (mut hi, mut g_hi): (f64, f64),
+    g: impl Fn(f64) -> f64,
+) -> f64 {
+    let mut best = if g_hi < -g_lo { hi } else { lo };
+    let mut best_gap = g_hi.min(-g_lo);
+    let mut last_side = 0;
     for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if mid <= lo || mid >= hi {
+        let secant = hi - g_hi * (hi - lo) / (g_hi - g_lo);
+        let c = if secant > lo && secant < hi {
+            secant
+        } else {
+            0.5 * (lo + hi)
+        };
+        if c <= lo || c >= hi {
             break;
         }
-        if end_of_walk(mid) < full {
-            lo = mid;
+        let gc = g(c);
+        if gc.abs() < best_gap {
+            (best, best_gap) = (c, gc.abs());
+        }
+        if gc == 0.0 {
+            break;
+        }
+        if gc < 0.0 {
+            (lo, g_lo) = (c, gc);
+            if last_side < 0 {
+                g_hi *= 0.5;
+            }
+            last_side = -1;
         } else {
-            hi = mid;
+            (hi, g_hi) = (c, gc);
+            if last_side > 0 {
+                g_lo *= 0.5;
+            }
+            last_side = 1;
         }
     }
-    walk(&curve, 0.0, 0.5 * (lo + hi), vertices - 1).0
+    best
 }
 
 /// Points of a line along +x from the origin, `y(x) = Σ a sin(mπx/L + phase)`, with
@@ -145,4 +183,54 @@ fn next_chord_parameter(
         t = next;
     }
     t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every edge of a ring, the closing one included.
+    fn edges(points: &[Vec2]) -> Vec<f64> {
+        (0..points.len())
+            .map(|i| (points[(i + 1) % points.len()] - points[i]).norm())
+            .collect()
+    }
+
+    #[test]
+    fn rings_close_with_equal_edges() {
+        let wavy = [
+            Perturbation {
+                mode: 2,
+                amplitude: 0.3,
+                phase: 0.0,
+            },
+            Perturbation {
+                mode: 5,
+                amplitude: 0.02,
+                phase: 1.0,
+            },
+        ];
+        for (vertices, perturbations) in [(16, &wavy[..0]), (128, &wavy[..]), (4096, &wavy[..1])] {
+            let lengths = edges(&ring(1.0, vertices, perturbations));
+            let mean = lengths.iter().sum::<f64>() / vertices as f64;
+            let spread = lengths
+                .iter()
+                .fold(0.0f64, |m, l| m.max((l / mean - 1.0).abs()));
+            // Round-off accumulates along the walk: well below an ulp per vertex.
+            println!("{vertices} vertices: edges spread {spread:.1e}");
+            assert!(
+                spread < vertices as f64 * 1e-14,
+                "{vertices} vertices: edges spread {spread:e}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_unperturbed_ring_is_the_regular_polygon() {
+        let points = ring(2.0, 64, &[]);
+        for (i, p) in points.iter().enumerate() {
+            let angle = std::f64::consts::TAU * i as f64 / 64.0;
+            assert!((p - 2.0 * Vec2::new(angle.cos(), angle.sin())).norm() < 1e-13);
+        }
+    }
 }
