@@ -24,3 +24,24 @@ pub fn step_cost_text(vertices: usize, steps: usize) -> String {
 pub fn step_cost_scenario(vertices: usize, steps: usize) -> Result<Scenario, ScenarioError> {
     Scenario::parse(&step_cost_text(vertices, steps), &[])
 }
+
+/// Time step of the near-linear workload.
+pub const NEAR_LINEAR_DT: f64 = 1e-3;
+
+/// Vertices of the near-linear workload.
+pub const NEAR_LINEAR_VERTICES: usize = 128;
+
+/// The near-linear workload as scenario text: the set-up example's ring (r = 1, 128
+/// vertices, ζ = 1.5 just above the Hopf threshold 3/√5, small m = 2 seed) stepped
+/// `steps` times at [`NEAR_LINEAR_DT`]. Perturbations stay small for the first ~10⁴
+/// steps, so the Newton iteration reuses one factorisation for hundreds of steps — the
+/// cheapest steps oddrod takes.
+pub fn near_linear_text(steps: usize) -> String {
+    format!(
+        "[filament]\nshape = \"ring\"\nradius = 1.0\nvertices = {NEAR_LINEAR_VERTICES}\n\
+         perturbation = [{{ mode = 2, amplitude = 1e-3 }}]\n[material]\nzeta = 1.5\n\
+         [time]\ndt = {NEAR_LINEAR_DT}\nduration = {duration}\noutput_interval = {duration}\n\
+         [output]\nframes = false\nplots = false\n",
+        duration = steps as f64 * NEAR_LINEAR_DT,
+    )
+}

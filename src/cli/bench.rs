@@ -4,7 +4,10 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use oddrod::bench::{STEP_COST_DT, step_cost_scenario, step_cost_text};
+use oddrod::bench::{
+    NEAR_LINEAR_DT, NEAR_LINEAR_VERTICES, STEP_COST_DT, near_linear_text, step_cost_scenario,
+    step_cost_text,
+};
 use oddrod::output::{Recorder, limit_cycle};
 use oddrod::scenario::{RunStatus, Scenario, Simulation};
 use oddrod::sweep::{Sweep, SweptParameter};
@@ -41,6 +44,20 @@ fn run(scenario: Scenario) -> Result<Simulation, Failure> {
 }
 
 pub fn bench(args: BenchArgs) -> Result<(), Failure> {
+    // Refuse bad arguments before measuring anything.
+    if let Some(n) = args.sizes.iter().find(|&&n| n < 8) {
+        return Err(Failure::bad_input(format!(
+            "--sizes: {n} vertices is too few to measure"
+        )));
+    }
+    let reference = if args.no_reference {
+        None
+    } else {
+        let text = std::fs::read_to_string(&args.reference)
+            .map_err(|e| Failure::bad_input(format!("{}: {e}", args.reference.display())))?;
+        let base = Scenario::parse(&text, &[]).map_err(Failure::bad_input)?;
+        Some((text, base))
+    };
     println!(
         "oddrod {} bench — one core per run, release build",
         env!("CARGO_PKG_VERSION")
@@ -55,11 +72,6 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
     );
     let mut costs = Vec::new();
     for &n in &args.sizes {
-        if n < 8 {
-            return Err(Failure::bad_input(format!(
-                "--sizes: {n} vertices is too few to measure"
-            )));
-        }
         let steps = (200_000 / n).clamp(200, 2000);
         let sim = run(step_cost_scenario(n, steps).map_err(Failure::bad_input)?)?;
         let per_step = sim.stats.wall_seconds / sim.steps_taken as f64;
@@ -77,12 +89,19 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
     if let (Some(a), Some(b)) = (cost(1024), cost(16384)) {
         println!("cost(16384)/cost(1024) = {:.1} (linear scaling: 16)", b / a);
     }
+    let steps = 20_000;
+    let scenario = Scenario::parse(&near_linear_text(steps), &[]).map_err(Failure::bad_input)?;
+    let sim = run(scenario)?;
+    println!(
+        "Near the linear regime ({NEAR_LINEAR_VERTICES} vertices, ζ = 1.5, dt = {NEAR_LINEAR_DT}, small m = 2 seed): \
+         {:.0} steps/s over {steps} steps ({:.2} Newton iterations per step, {} factorisation(s) in all)",
+        sim.steps_taken as f64 / sim.stats.wall_seconds,
+        sim.stats.newton_iterations as f64 / sim.steps_taken as f64,
+        sim.stats.factorizations
+    );
 
-    if !args.no_reference {
+    if let Some((text, base)) = reference {
         println!();
-        let text = std::fs::read_to_string(&args.reference)
-            .map_err(|e| Failure::bad_input(format!("{}: {e}", args.reference.display())))?;
-        let base = Scenario::parse(&text, &[]).map_err(Failure::bad_input)?;
         let dt = base.time.dt;
         println!(
             "Reference problem ({}): ring r = 1, ζ = 2, β = 0, m = 2 seed, to t = {}",

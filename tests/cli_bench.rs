@@ -1,0 +1,68 @@
+//! `oddrod bench` prints its tables, and refuses bad arguments with one line and exit
+//! code 2.
+
+use std::process::{Command, Output};
+
+fn bench(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_oddrod"))
+        .arg("bench")
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn prints_the_step_cost_table_and_the_near_linear_rate() {
+    let output = bench(&["--sizes", "16,32", "--no-reference", "--no-sweep"]);
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        output.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    for n in ["16", "32"] {
+        let row = stdout
+            .lines()
+            .find(|l| l.split_whitespace().next() == Some(n))
+            .unwrap_or_else(|| panic!("no row for N = {n}:\n{stdout}"));
+        let cost: f64 = row.split_whitespace().nth(2).unwrap().parse().unwrap();
+        assert!(cost > 0.0 && cost.is_finite(), "{row}");
+    }
+    let rate = stdout
+        .lines()
+        .find(|l| l.starts_with("Near the linear regime"))
+        .unwrap_or_else(|| panic!("no near-linear line:\n{stdout}"));
+    let steps_per_second: f64 = rate
+        .split(": ")
+        .nth(1)
+        .and_then(|r| r.split_whitespace().next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("{rate}"));
+    assert!(steps_per_second > 0.0, "{rate}");
+}
+
+#[test]
+fn refuses_bad_arguments_with_one_line() {
+    for (args, mentions) in [
+        (
+            &["--sizes", "4", "--no-reference", "--no-sweep"][..],
+            "--sizes",
+        ),
+        (
+            &[
+                "--sizes",
+                "16",
+                "--no-sweep",
+                "--reference",
+                "no/such/file.toml",
+            ][..],
+            "no/such/file.toml",
+        ),
+    ] {
+        let output = bench(args);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{args:?}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{stderr:?}");
+        assert!(stderr.contains(mentions), "{stderr}");
+    }
+}
