@@ -67,17 +67,18 @@ const FRESH_CONTRACTION: f64 = 0.5;
 /// (down to `dt / 32`).
 const MAX_SPLITS: u32 = 5;
 
-/// Number of past midpoint velocities the predictor extrapolates from.
-const PREDICTOR_HISTORY: usize = 4;
+/// Number of past midpoint velocities kept for the predictor.
+const PREDICTOR_HISTORY: usize = 6;
 
 /// Weights of the polynomial extrapolation through the last k values (most recent first),
-/// for k = 0 … 4.
-const EXTRAPOLATION: [&[f64]; 5] = [
+/// for k = 0 … 5.
+const EXTRAPOLATION: [&[f64]; 6] = [
     &[],
     &[1.0],
     &[2.0, -1.0],
     &[3.0, -3.0, 1.0],
     &[4.0, -6.0, 4.0, -1.0],
+    &[5.0, -10.0, 10.0, -5.0, 1.0],
 ];
 
 /// The solution of one step, kept for the predictor.
@@ -496,7 +497,7 @@ impl Integrator {
         // Polynomial extrapolation of V and λ through the last steps' values. (Not
         // through v_n: for stiff, overdamped modes the midpoint rule makes the end-point
         // velocity ring, v_{n+1} + v_n ≈ 2V, while V itself stays smooth.)
-        let weights = EXTRAPOLATION[self.history.len()];
+        let weights = EXTRAPOLATION[predictor_order(&self.history)];
         if self.history.is_empty() {
             ws.big_v.copy_from_slice(&ws.v0);
         } else {
@@ -927,6 +928,32 @@ impl Integrator {
         latest.multipliers.extend_from_slice(&ws.lambda);
         self.history.insert(0, latest);
     }
+}
+
+/// The extrapolation order for the next step: the one (1 … 5) that would best have
+/// predicted the latest step's `V` from the steps before it, or all the history there is
+/// while it is too short to compare. High orders win on smooth motion; low ones where
+/// stiff modes ring, which the large weights of high orders amplify.
+fn predictor_order(history: &[Snapshot]) -> usize {
+    if history.len() <= 2 {
+        return history.len();
+    }
+    let (latest, earlier) = (&history[0].velocity, &history[1..]);
+    let mut best = (0, f64::INFINITY);
+    for (order, weights) in EXTRAPOLATION.iter().enumerate().take(history.len()).skip(1) {
+        let error = latest.iter().enumerate().fold(0.0f64, |max, (i, v)| {
+            let predicted: Vec2 = earlier
+                .iter()
+                .zip(*weights)
+                .map(|(s, w)| s.velocity[i] * *w)
+                .sum();
+            max.max((predicted - v).amax())
+        });
+        if error < best.1 {
+            best = (order, error);
+        }
+    }
+    best.0
 }
 
 /// Positions at which the edge multipliers act: `x_n` (RATTLE) or the midpoint (overdamped).
