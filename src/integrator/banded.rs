@@ -39,11 +39,6 @@ impl BandLu {
         }
     }
 
-    /// Size of the matrix.
-    pub fn size(&self) -> usize {
-        self.n
-    }
-
     /// The storage index of entry `(row, col)`, or `None` if it lies outside the band.
     pub fn slot(&self, row: usize, col: usize) -> Option<usize> {
         (row < self.n && col < self.n && row + self.ku >= col && row <= col + self.kl)

@@ -44,6 +44,8 @@ pub(crate) struct KktSolver {
     vals: Vec<f64>,
     layout: Option<BandLayout>,
     backend: Option<Backend>,
+    /// The size and triplet positions `backend` was built for.
+    built_for: (usize, Vec<usize>, Vec<usize>),
     factorized: bool,
     /// Right-hand side in the banded ordering.
     permuted: Vec<f64>,
@@ -53,8 +55,6 @@ pub(crate) struct KktSolver {
 #[derive(Debug)]
 enum Backend {
     Band {
-        rows: Vec<usize>,
-        cols: Vec<usize>,
         /// Storage index of each triplet.
         slots: Vec<usize>,
         lu: BandLu,
@@ -65,26 +65,7 @@ enum Backend {
     },
 }
 
-impl Backend {
-    fn fits(&self, size: usize, rows: &[usize], cols: &[usize]) -> bool {
-        match self {
-            Backend::Band {
-                rows: r,
-                cols: c,
-                lu,
-                ..
-            } => lu.size() == size && r == rows && c == cols,
-            Backend::Sparse { pattern, .. } => {
-                pattern.size == size && pattern.rows == rows && pattern.cols == cols
-            }
-        }
-    }
-}
-
 struct Pattern {
-    size: usize,
-    rows: Vec<usize>,
-    cols: Vec<usize>,
     matrix: SparseColMat<usize, f64>,
     /// Position of each triplet in the matrix's value array.
     slots: Vec<usize>,
@@ -95,7 +76,6 @@ struct Pattern {
 impl std::fmt::Debug for Pattern {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Pattern")
-            .field("size", &self.size)
             .field("nnz", &self.slots.len())
             .finish()
     }
@@ -151,15 +131,17 @@ impl KktSolver {
                 quantity: "Newton matrix",
             });
         }
-        let fits = self
-            .backend
-            .as_ref()
-            .is_some_and(|b| b.fits(self.size, &self.rows, &self.cols));
+        let (size, rows, cols) = &self.built_for;
+        let fits = self.backend.is_some()
+            && *size == self.size
+            && *rows == self.rows
+            && *cols == self.cols;
         if !fits {
             self.backend = Some(match self.band_backend() {
                 Some(band) => band,
                 None => self.sparse_backend()?,
             });
+            self.built_for = (self.size, self.rows.clone(), self.cols.clone());
         }
         match self.backend.as_mut().expect("backend was just built") {
             Backend::Band { slots, lu, .. } => {
@@ -235,12 +217,7 @@ impl KktSolver {
             .map(|(&row, &col)| lu.slot(layout.order[row], layout.order[col]))
             .collect::<Option<Vec<_>>>()
             .expect("every entry lies within the measured band");
-        Some(Backend::Band {
-            rows: self.rows.clone(),
-            cols: self.cols.clone(),
-            slots,
-            lu,
-        })
+        Some(Backend::Band { slots, lu })
     }
 
     fn sparse_backend(&self) -> Result<Backend, StepError> {
@@ -291,9 +268,6 @@ impl KktSolver {
             symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
         ]));
         Ok(Pattern {
-            size: self.size,
-            rows: self.rows.clone(),
-            cols: self.cols.clone(),
             matrix,
             slots,
             symbolic,
