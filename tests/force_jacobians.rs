@@ -1,7 +1,9 @@
 //! Analytic Jacobians of every force model against central finite differences, on random
 //! rings and open filaments (proptest). `∂F/∂x` and `∂F/∂v` are checked separately; the
 //! pressure's dense rank-one term `−U'' ∇A ∇Aᵀ`, which the model leaves out of its
-//! banded Jacobian on purpose, is added back before comparing.
+//! banded Jacobian on purpose, is added back before comparing. The total force the
+//! integrator evaluates (moment laws summed before mapping, `forces::add_forces`) is
+//! checked the same way.
 
 mod common;
 
@@ -46,13 +48,37 @@ fn models(closed: bool) -> Vec<Box<dyn Force>> {
     m
 }
 
+/// Every model but the pressure at once, through `add_forces` / `add_jacobians`.
+#[derive(Debug)]
+struct Total(Vec<Box<dyn Force>>);
+
+impl Force for Total {
+    fn name(&self) -> &'static str {
+        "total"
+    }
+
+    fn kind(&self) -> ForceKind {
+        ForceKind::Active
+    }
+
+    fn add_force(&self, state: &RodState<'_>, out: &mut [Vec2]) {
+        add_forces(&self.0, state, out);
+    }
+
+    fn add_jacobian(&self, state: &RodState<'_>, scale: JacobianScale, jac: &mut JacobianBlocks) {
+        add_jacobians(&self.0, state, scale, jac);
+    }
+}
+
 fn check(s: &Sample) -> Result<(), TestCaseError> {
     // Rest lengths differ from the jittered shape's: forces must not assume they agree.
     let mut rest = RestShape::from_points(s.polyline, &s.positions);
     for l in &mut rest.voronoi {
         *l *= 1.1;
     }
-    for force in models(s.polyline.is_closed()) {
+    let mut all = models(s.polyline.is_closed());
+    all.push(Box::new(Total(models(false))));
+    for force in all {
         let f = force.as_ref();
         let x = &s.positions;
         let v = &s.velocities;
@@ -93,6 +119,20 @@ fn check(s: &Sample) -> Result<(), TestCaseError> {
         let fv = fd_jacobian(v, EPS, |vv| force_at(f, &rest, x, vv));
         let ev = relative_difference(&jv, &fv);
         prop_assert!(ev < TOL, "{}: ∂F/∂v differs by {ev:e}", force.name());
+    }
+    // The total is the sum of its parts.
+    let x = &s.positions;
+    let v = &s.velocities;
+    let total = force_at(&Total(models(false)), &rest, x, v);
+    let mut sum = vec![Vec2::zeros(); x.len()];
+    for force in models(false) {
+        for (s, f) in sum.iter_mut().zip(force_at(force.as_ref(), &rest, x, v)) {
+            *s += f;
+        }
+    }
+    let scale = sum.iter().fold(0.0f64, |m, f| m.max(f.amax()));
+    for (t, s) in total.iter().zip(&sum) {
+        prop_assert!((t - s).amax() <= 1e-12 * scale, "total {t} vs sum {s}");
     }
     Ok(())
 }

@@ -3,10 +3,10 @@
 //! `E = Σ_i (A/2) (κ_i − κ₀)² ℓ̄_i`, moment `M_i = A (κ_i − κ₀)`, force `F = −∇E`.
 
 use super::moment::{
-    add_moment_curvature, add_moment_force, add_moment_gradient, curvature_gradient_pairs,
+    HingeMoment, MomentGradient, add_curvature_gradient, add_moment_forces, add_moment_jacobians,
 };
 use super::{Force, ForceKind, JacobianBlocks, JacobianScale, RodState};
-use crate::Vec2;
+use crate::{Mat2, Vec2};
 
 /// Kirchhoff bending elasticity.
 #[derive(Clone, Debug, PartialEq)]
@@ -18,9 +18,22 @@ pub struct ElasticBending {
     pub spontaneous_curvature: f64,
 }
 
-impl ElasticBending {
+impl HingeMoment for ElasticBending {
+    /// `M_i = A (κ_i − κ₀)`.
     fn moment(&self, state: &RodState<'_>, i: usize) -> f64 {
         self.rigidity * (state.geometry.curvature[i] - self.spontaneous_curvature)
+    }
+
+    /// `∂M_i/∂x = A ∇κ_i`.
+    fn add_moment_gradient(
+        &self,
+        state: &RodState<'_>,
+        i: usize,
+        scale: JacobianScale,
+        _hessian: &[[Mat2; 3]; 3],
+        dm: &mut MomentGradient,
+    ) {
+        add_curvature_gradient(state, i, 0, scale.position * self.rigidity, dm);
     }
 }
 
@@ -34,15 +47,15 @@ impl Force for ElasticBending {
     }
 
     fn add_force(&self, state: &RodState<'_>, out: &mut [Vec2]) {
-        add_moment_force(state, |i| self.moment(state, i), out);
+        add_moment_forces(std::iter::once(self as &dyn HingeMoment), state, out);
     }
 
     fn add_jacobian(&self, state: &RodState<'_>, scale: JacobianScale, jac: &mut JacobianBlocks) {
-        for i in state.rest.polyline.hinges() {
-            let dm = curvature_gradient_pairs(state, i).map(|(v, g)| (v, g * self.rigidity));
-            add_moment_gradient(state, i, scale.position, &dm, jac);
-            add_moment_curvature(state, i, scale.position * self.moment(state, i), jac);
-        }
+        add_moment_jacobians(std::iter::once(self as &dyn HingeMoment), state, scale, jac);
+    }
+
+    fn as_moment(&self) -> Option<&dyn HingeMoment> {
+        Some(self)
     }
 
     fn energy(&self, state: &RodState<'_>) -> Option<f64> {

@@ -10,6 +10,8 @@
 //! `F = −Σ_i M_i ℓ̄_i ∇κ_i` (see [`moment`]): elastic bending `M = A (κ − κ₀)`, the
 //! nonreciprocal moment `M = ζ D_s κ` and bending viscosity `M = η κ̇`. Because `κ_i` is
 //! invariant under rigid motions, each of them has zero net force and zero net torque.
+//! They implement [`HingeMoment`], so that [`add_forces`] and [`add_jacobians`] map their
+//! summed moment once rather than each moment on its own.
 
 mod contact;
 mod elastic;
@@ -26,6 +28,7 @@ pub use elastic::ElasticBending;
 pub use field::ExternalField;
 pub use friction::SubstrateFriction;
 pub use load::EndLoad;
+pub use moment::HingeMoment;
 pub use nonreciprocal::NonreciprocalMoment;
 pub use pressure::Pressure;
 pub use viscous::BendingViscosity;
@@ -153,6 +156,11 @@ pub trait Force: std::fmt::Debug + Send + Sync {
     /// Adds `scale.position · ∂F/∂x + scale.velocity · ∂F/∂v` as vertex blocks.
     fn add_jacobian(&self, state: &RodState<'_>, scale: JacobianScale, jac: &mut JacobianBlocks);
 
+    /// The bending-moment law of a force that acts through one (see [`moment`]).
+    fn as_moment(&self) -> Option<&dyn HingeMoment> {
+        None
+    }
+
     /// The energy `E(x)` of a conservative force.
     fn energy(&self, _state: &RodState<'_>) -> Option<f64> {
         None
@@ -181,6 +189,38 @@ pub trait Force: std::fmt::Debug + Send + Sync {
     fn parameter(&self, _name: &str) -> Option<f64> {
         None
     }
+}
+
+/// Adds the total force of `forces` into `out`: the summed moment of those with a
+/// [`HingeMoment`] law through one pass of [`moment::add_moment_forces`], the others one
+/// by one.
+pub fn add_forces(forces: &[Box<dyn Force>], state: &RodState<'_>, out: &mut [Vec2]) {
+    if moment_laws(forces).next().is_some() {
+        moment::add_moment_forces(moment_laws(forces), state, out);
+    }
+    for f in forces.iter().filter(|f| f.as_moment().is_none()) {
+        f.add_force(state, out);
+    }
+}
+
+/// Adds the Jacobians of the total force of `forces` (see [`add_forces`]).
+pub fn add_jacobians(
+    forces: &[Box<dyn Force>],
+    state: &RodState<'_>,
+    scale: JacobianScale,
+    jac: &mut JacobianBlocks,
+) {
+    if moment_laws(forces).next().is_some() {
+        moment::add_moment_jacobians(moment_laws(forces), state, scale, jac);
+    }
+    for f in forces.iter().filter(|f| f.as_moment().is_none()) {
+        f.add_jacobian(state, scale, jac);
+    }
+}
+
+/// The moment laws among `forces`.
+fn moment_laws(forces: &[Box<dyn Force>]) -> impl Iterator<Item = &dyn HingeMoment> + Clone {
+    forces.iter().filter_map(|f| f.as_moment())
 }
 
 /// `F · v` summed over vertices.

@@ -8,9 +8,40 @@
 //! tension). It equals `−∇E` when `M_i = ∂E/∂κ_i / ℓ̄_i`. Its Jacobian is
 //!
 //! `∂F/∂x = −Σ_i ℓ̄_i [∇κ_i (∂M_i/∂x)ᵀ + M_i ∇²κ_i]`, `∂F/∂v = −Σ_i ℓ̄_i ∇κ_i (∂M_i/∂v)ᵀ`.
+//!
+//! The map is linear in `M`, so the moments of several laws (elastic, nonreciprocal,
+//! viscous, …) are summed first and mapped once: [`add_moment_forces`] and
+//! [`add_moment_jacobians`] take any number of [`HingeMoment`] laws, and cost one pass
+//! over the hinges, one curvature Hessian and one outer product `∇κ_i (∂M_i)ᵀ` per hinge
+//! whatever their number.
 
-use super::{JacobianBlocks, RodState};
-use crate::Vec2;
+use super::{JacobianBlocks, JacobianScale, RodState};
+use crate::{Mat2, Vec2};
+
+/// Reach of a moment's stencil: `M_i` depends on vertices `i − MOMENT_REACH … i +
+/// MOMENT_REACH` (the nonreciprocal moment's central difference of curvatures).
+pub const MOMENT_REACH: usize = 2;
+
+/// `∂M_i` over the vertices `i − MOMENT_REACH … i + MOMENT_REACH` (entry `d` for vertex
+/// `i + d − MOMENT_REACH`).
+pub type MomentGradient = [Vec2; 2 * MOMENT_REACH + 1];
+
+/// A bending-moment law `M_i(x, v)` at the hinges, acting through `F = −Σ_i M_i ℓ̄_i ∇κ_i`.
+pub trait HingeMoment {
+    /// The moment `M_i` at hinge `i` (energy).
+    fn moment(&self, state: &RodState<'_>, i: usize) -> f64;
+
+    /// Adds `scale.position · ∂M_i/∂x + scale.velocity · ∂M_i/∂v` into `dm`, given the
+    /// curvature Hessian `∇²κ_i` over `(x_{i−1}, x_i, x_{i+1})`.
+    fn add_moment_gradient(
+        &self,
+        state: &RodState<'_>,
+        i: usize,
+        scale: JacobianScale,
+        hessian: &[[Mat2; 3]; 3],
+        dm: &mut MomentGradient,
+    );
+}
 
 /// The three vertices `(i − 1, i, i + 1)` of hinge `i`.
 #[inline]
@@ -19,10 +50,38 @@ pub fn hinge_vertices(state: &RodState<'_>, i: usize) -> [usize; 3] {
     [p, i, n]
 }
 
-/// Adds `F = −Σ_i M_i ℓ̄_i ∇κ_i` into `out`, with `moment(i) = M_i` at every hinge.
-pub fn add_moment_force(state: &RodState<'_>, moment: impl Fn(usize) -> f64, out: &mut [Vec2]) {
+/// Adds `w ∇κ_j` into `dm` for a hinge `j = i + offset` (`|offset| ≤ MOMENT_REACH − 1`);
+/// nothing if `j` is past the end of an open filament, where `κ = 0`.
+#[inline]
+pub fn add_curvature_gradient(
+    state: &RodState<'_>,
+    i: usize,
+    offset: isize,
+    w: f64,
+    dm: &mut MomentGradient,
+) {
+    let polyline = state.rest.polyline;
+    let Some(j) = polyline.offset(i, offset) else {
+        return;
+    };
+    if polyline.neighbours(j).is_none() {
+        return;
+    }
+    let centre = (MOMENT_REACH as isize + offset) as usize;
+    for (k, g) in state.geometry.curvature_gradient[j].iter().enumerate() {
+        dm[centre + k - 1] += g * w;
+    }
+}
+
+/// Adds `F = −Σ_i M_i ℓ̄_i ∇κ_i` into `out`, with `M_i` the sum of the `laws`' moments.
+pub fn add_moment_forces<'a>(
+    laws: impl Iterator<Item = &'a dyn HingeMoment> + Clone,
+    state: &RodState<'_>,
+    out: &mut [Vec2],
+) {
     for i in state.rest.polyline.hinges() {
-        let c = -moment(i) * state.rest.voronoi[i];
+        let moment: f64 = laws.clone().map(|law| law.moment(state, i)).sum();
+        let c = -moment * state.rest.voronoi[i];
         let g = &state.geometry.curvature_gradient[i];
         for (v, gv) in hinge_vertices(state, i).into_iter().zip(g) {
             out[v] += gv * c;
@@ -30,46 +89,39 @@ pub fn add_moment_force(state: &RodState<'_>, moment: impl Fn(usize) -> f64, out
     }
 }
 
-/// Adds `weight · (−ℓ̄_i ∇κ_i dMᵀ)`, where `dm` lists `(vertex, ∂M_i/∂x_vertex)` (or the
-/// velocity gradient) pairs.
-pub fn add_moment_gradient(
+/// Adds `scale.position · ∂F/∂x + scale.velocity · ∂F/∂v` of the `laws`' summed moment.
+pub fn add_moment_jacobians<'a>(
+    laws: impl Iterator<Item = &'a dyn HingeMoment> + Clone,
     state: &RodState<'_>,
-    i: usize,
-    weight: f64,
-    dm: &[(usize, Vec2)],
+    scale: JacobianScale,
     jac: &mut JacobianBlocks,
 ) {
-    let c = -weight * state.rest.voronoi[i];
-    let g = &state.geometry.curvature_gradient[i];
-    for (a, ga) in hinge_vertices(state, i).into_iter().zip(g) {
-        for &(b, gb) in dm {
-            jac.add(a, b, ga * gb.transpose() * c);
+    let polyline = state.rest.polyline;
+    let reach = MOMENT_REACH as isize;
+    for i in polyline.hinges() {
+        let voronoi = state.rest.voronoi[i];
+        let hessian = state.geometry.curvature_hessian(i, voronoi);
+        let mut dm = [Vec2::zeros(); 2 * MOMENT_REACH + 1];
+        let mut moment = 0.0;
+        for law in laws.clone() {
+            moment += law.moment(state, i);
+            law.add_moment_gradient(state, i, scale, &hessian, &mut dm);
+        }
+        let c = -voronoi;
+        let curvature = -voronoi * scale.position * moment;
+        let g = &state.geometry.curvature_gradient[i];
+        for (a, (ga, row)) in hinge_vertices(state, i)
+            .into_iter()
+            .zip(g.iter().zip(&hessian))
+        {
+            for (d, gm) in dm.iter().enumerate() {
+                if let Some(b) = polyline.offset(i, d as isize - reach) {
+                    jac.add(a, b, ga * gm.transpose() * c);
+                }
+            }
+            for (b, block) in hinge_vertices(state, i).into_iter().zip(row) {
+                jac.add(a, b, block * curvature);
+            }
         }
     }
-}
-
-/// Adds `weight · (−ℓ̄_i M_i ∇²κ_i)` (pass `weight · M_i` as `weighted_moment`).
-pub fn add_moment_curvature(
-    state: &RodState<'_>,
-    i: usize,
-    weighted_moment: f64,
-    jac: &mut JacobianBlocks,
-) {
-    let voronoi = state.rest.voronoi[i];
-    let h = state.geometry.curvature_hessian(i, voronoi);
-    let c = -weighted_moment * voronoi;
-    let vertices = hinge_vertices(state, i);
-    for (a, row) in vertices.iter().zip(&h) {
-        for (b, block) in vertices.iter().zip(row) {
-            jac.add(*a, *b, block * c);
-        }
-    }
-}
-
-/// `∇κ_i` as `(vertex, gradient)` pairs over the hinge's three vertices.
-#[inline]
-pub fn curvature_gradient_pairs(state: &RodState<'_>, i: usize) -> [(usize, Vec2); 3] {
-    let g = &state.geometry.curvature_gradient[i];
-    let v = hinge_vertices(state, i);
-    [(v[0], g[0]), (v[1], g[1]), (v[2], g[2])]
 }

@@ -6,9 +6,12 @@
 //! `P = F · v`. Its Jacobian is banded (vertices `i − 3 … i + 3`) and not symmetric.
 //! For `ζ > 0` curvature patterns travel towards increasing arclength.
 
-use super::moment::{add_moment_curvature, add_moment_force, add_moment_gradient, hinge_vertices};
+use super::moment::{
+    HingeMoment, MomentGradient, add_curvature_gradient, add_moment_forces, add_moment_jacobians,
+    hinge_vertices,
+};
 use super::{Force, ForceKind, JacobianBlocks, JacobianScale, RodState};
-use crate::Vec2;
+use crate::{Mat2, Vec2};
 
 /// The nonreciprocal (odd) bending moment.
 #[derive(Clone, Debug, PartialEq)]
@@ -17,11 +20,27 @@ pub struct NonreciprocalMoment {
     pub zeta: f64,
 }
 
-impl NonreciprocalMoment {
+impl HingeMoment for NonreciprocalMoment {
+    /// `M_i = ζ (κ_{i+1} − κ_{i−1}) / (2 ℓ̄_i)`.
     fn moment(&self, state: &RodState<'_>, i: usize) -> f64 {
         let [p, _, n] = hinge_vertices(state, i);
         let kappa = &state.geometry.curvature;
         self.zeta * (kappa[n] - kappa[p]) / (2.0 * state.rest.voronoi[i])
+    }
+
+    /// `∂M_i/∂x = ζ (∇κ_{i+1} − ∇κ_{i−1}) / (2 ℓ̄_i)`; end vertices of an open filament
+    /// carry no κ.
+    fn add_moment_gradient(
+        &self,
+        state: &RodState<'_>,
+        i: usize,
+        scale: JacobianScale,
+        _hessian: &[[Mat2; 3]; 3],
+        dm: &mut MomentGradient,
+    ) {
+        let c = scale.position * self.zeta / (2.0 * state.rest.voronoi[i]);
+        add_curvature_gradient(state, i, 1, c, dm);
+        add_curvature_gradient(state, i, -1, -c, dm);
     }
 }
 
@@ -35,30 +54,15 @@ impl Force for NonreciprocalMoment {
     }
 
     fn add_force(&self, state: &RodState<'_>, out: &mut [Vec2]) {
-        add_moment_force(state, |i| self.moment(state, i), out);
+        add_moment_forces(std::iter::once(self as &dyn HingeMoment), state, out);
     }
 
     fn add_jacobian(&self, state: &RodState<'_>, scale: JacobianScale, jac: &mut JacobianBlocks) {
-        let polyline = state.rest.polyline;
-        // ∂M_i/∂x has at most six vertex entries (two hinges of three vertices).
-        let mut dm = [(0, Vec2::zeros()); 6];
-        for i in polyline.hinges() {
-            let [p, _, n] = hinge_vertices(state, i);
-            let c = self.zeta / (2.0 * state.rest.voronoi[i]);
-            let mut len = 0;
-            // ∂M_i/∂x = c (∇κ_{i+1} − ∇κ_{i−1}); end vertices of an open filament carry no κ.
-            for (j, sign) in [(n, 1.0), (p, -1.0)] {
-                if polyline.neighbours(j).is_some() {
-                    let g = &state.geometry.curvature_gradient[j];
-                    for (v, gv) in hinge_vertices(state, j).into_iter().zip(g) {
-                        dm[len] = (v, gv * (sign * c));
-                        len += 1;
-                    }
-                }
-            }
-            add_moment_gradient(state, i, scale.position, &dm[..len], jac);
-            add_moment_curvature(state, i, scale.position * self.moment(state, i), jac);
-        }
+        add_moment_jacobians(std::iter::once(self as &dyn HingeMoment), state, scale, jac);
+    }
+
+    fn as_moment(&self) -> Option<&dyn HingeMoment> {
+        Some(self)
     }
 
     fn parameter(&self, name: &str) -> Option<f64> {

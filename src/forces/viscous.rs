@@ -5,17 +5,42 @@
 //! vanishes on rigid motions.
 
 use super::moment::{
-    add_moment_curvature, add_moment_force, add_moment_gradient, curvature_gradient_pairs,
-    hinge_vertices,
+    HingeMoment, MOMENT_REACH, MomentGradient, add_curvature_gradient, add_moment_forces,
+    add_moment_jacobians, hinge_vertices,
 };
 use super::{Force, ForceKind, JacobianBlocks, JacobianScale, RodState};
-use crate::Vec2;
+use crate::{Mat2, Vec2};
 
 /// Internal bending viscosity.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BendingViscosity {
     /// Bending viscosity `η` (energy·length·time). Default 1.
     pub eta: f64,
+}
+
+impl HingeMoment for BendingViscosity {
+    /// `M_i = η κ̇_i = η ∇κ_i · v`.
+    fn moment(&self, state: &RodState<'_>, i: usize) -> f64 {
+        self.eta * state.geometry.curvature_rate(i, state.velocities)
+    }
+
+    /// `∂M_i/∂v = η ∇κ_i`, `∂M_i/∂x = η ∇²κ_i v`.
+    fn add_moment_gradient(
+        &self,
+        state: &RodState<'_>,
+        i: usize,
+        scale: JacobianScale,
+        hessian: &[[Mat2; 3]; 3],
+        dm: &mut MomentGradient,
+    ) {
+        add_curvature_gradient(state, i, 0, scale.velocity * self.eta, dm);
+        let v = state.velocities;
+        let vertices = hinge_vertices(state, i);
+        let w = scale.position * self.eta;
+        for (d, row) in dm[MOMENT_REACH - 1..].iter_mut().zip(hessian) {
+            *d += (0..3).map(|b| row[b] * v[vertices[b]]).sum::<Vec2>() * w;
+        }
+    }
 }
 
 impl Force for BendingViscosity {
@@ -28,31 +53,15 @@ impl Force for BendingViscosity {
     }
 
     fn add_force(&self, state: &RodState<'_>, out: &mut [Vec2]) {
-        let g = state.geometry;
-        add_moment_force(
-            state,
-            |i| self.eta * g.curvature_rate(i, state.velocities),
-            out,
-        );
+        add_moment_forces(std::iter::once(self as &dyn HingeMoment), state, out);
     }
 
     fn add_jacobian(&self, state: &RodState<'_>, scale: JacobianScale, jac: &mut JacobianBlocks) {
-        let v = state.velocities;
-        for i in state.rest.polyline.hinges() {
-            // ∂M_i/∂v = η ∇κ_i.
-            let dm_dv = curvature_gradient_pairs(state, i).map(|(j, g)| (j, g * self.eta));
-            add_moment_gradient(state, i, scale.velocity, &dm_dv, jac);
-            // ∂M_i/∂x = η ∇²κ_i v.
-            let vertices = hinge_vertices(state, i);
-            let h = state.geometry.curvature_hessian(i, state.rest.voronoi[i]);
-            let dm_dx: [(usize, Vec2); 3] = std::array::from_fn(|a| {
-                let hv = (0..3).map(|b| h[a][b] * v[vertices[b]]).sum::<Vec2>();
-                (vertices[a], hv * self.eta)
-            });
-            add_moment_gradient(state, i, scale.position, &dm_dx, jac);
-            let rate = state.geometry.curvature_rate(i, v);
-            add_moment_curvature(state, i, scale.position * self.eta * rate, jac);
-        }
+        add_moment_jacobians(std::iter::once(self as &dyn HingeMoment), state, scale, jac);
+    }
+
+    fn as_moment(&self) -> Option<&dyn HingeMoment> {
+        Some(self)
     }
 
     fn parameter(&self, name: &str) -> Option<f64> {

@@ -744,9 +744,7 @@ impl Integrator {
                 velocities: &ws.big_v,
                 geometry: &ws.geometry,
             };
-            for f in &model.forces {
-                f.add_force(&state, &mut ws.force);
-            }
+            crate::forces::add_forces(&model.forces, &state, &mut ws.force);
         }
         // R_v = M (V − v_n) − (h/2) F − G(x_a)ᵀ λ − Pᵀ μ, zero in held directions.
         let mut scale: f64 = 0.0;
@@ -847,9 +845,7 @@ impl Integrator {
             position: -0.25 * h * h,
             velocity: -0.5 * h,
         };
-        for f in &model.forces {
-            f.add_jacobian(&state, scale, &mut ws.blocks);
-        }
+        crate::forces::add_jacobians(&model.forces, &state, scale, &mut ws.blocks);
         if self.scheme == Scheme::Inertial {
             for i in 0..n {
                 kkt.block(i, i, Mat2::identity() * rod.mass(i));
