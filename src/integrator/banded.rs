@@ -41,6 +41,9 @@ pub(crate) struct BandLu {
     /// `j·kl ..`.
     lower: Vec<f64>,
     pivots: Vec<usize>,
+    /// `1 / U[j, j]` (a multiplication is several times faster than a division, and
+    /// the backward substitution is a chain of them).
+    inverse_diagonal: Vec<f64>,
     /// Super-diagonals of each row of `U` (`ku ..= kl + ku`, as row exchanges filled them).
     row_upper: Vec<usize>,
 }
@@ -57,6 +60,7 @@ impl BandLu {
             rows: vec![0.0; width * n],
             lower: vec![0.0; kl * n],
             pivots: vec![0; n],
+            inverse_diagonal: vec![0.0; n],
             row_upper: vec![ku; n],
         }
     }
@@ -112,6 +116,7 @@ impl BandLu {
                 pivot_row.swap_with_slice(&mut tail[start..start + len]);
             }
             let inverse = 1.0 / pivot_row[0];
+            self.inverse_diagonal[j] = inverse;
             let pivot_row = &pivot_row[1..];
             let multipliers = &mut self.lower[j * kl..j * kl + km];
             for (i, l) in (1..=km).zip(multipliers) {
@@ -147,7 +152,7 @@ impl BandLu {
             let len = self.row_upper[j];
             let diagonal = j * width + kl;
             let u = &self.rows[diagonal + 1..diagonal + 1 + len];
-            b[j] = (b[j] - dot(u, &b[j + 1..j + 1 + len])) / self.rows[diagonal];
+            b[j] = (b[j] - dot(u, &b[j + 1..j + 1 + len])) * self.inverse_diagonal[j];
         }
     }
 }

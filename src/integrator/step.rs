@@ -501,21 +501,15 @@ impl Integrator {
         if self.history.is_empty() {
             ws.big_v.copy_from_slice(&ws.v0);
         } else {
-            for i in 0..ws.big_v.len() {
-                ws.big_v[i] = self
-                    .history
-                    .iter()
-                    .zip(weights)
-                    .map(|(s, w)| s.velocity[i] * *w)
-                    .sum();
-            }
-            for j in 0..ws.lambda.len() {
-                ws.lambda[j] = self
-                    .history
-                    .iter()
-                    .zip(weights)
-                    .map(|(s, w)| s.multipliers[j] * w)
-                    .sum();
+            ws.big_v.fill(Vec2::zeros());
+            ws.lambda.fill(0.0);
+            for (snapshot, &w) in self.history.iter().zip(weights) {
+                for (v, past) in ws.big_v.iter_mut().zip(&snapshot.velocity) {
+                    *v += past * w;
+                }
+                for (l, past) in ws.lambda.iter_mut().zip(&snapshot.multipliers) {
+                    *l += past * w;
+                }
             }
         }
         let (t0, t1) = (model.rod.time, model.rod.time + self.factorized_dt);
@@ -931,25 +925,28 @@ impl Integrator {
 /// while it is too short to compare. High orders win on smooth motion; low ones where
 /// stiff modes ring, which the large weights of high orders amplify.
 fn predictor_order(history: &[Snapshot]) -> usize {
-    if history.len() <= 2 {
-        return history.len();
+    let len = history.len();
+    if len <= 2 {
+        return len;
     }
-    let (latest, earlier) = (&history[0].velocity, &history[1..]);
-    let mut best = (0, f64::INFINITY);
-    for (order, weights) in EXTRAPOLATION.iter().enumerate().take(history.len()).skip(1) {
-        let error = latest.iter().enumerate().fold(0.0f64, |max, (i, v)| {
-            let predicted: Vec2 = earlier
-                .iter()
-                .zip(*weights)
-                .map(|(s, w)| s.velocity[i] * *w)
-                .sum();
-            max.max((predicted - v).amax())
-        });
-        if error < best.1 {
-            best = (order, error);
+    // Order k predicts the latest V from the k before it with binomial weights, so its
+    // error is the k-th backward difference at the latest step: a difference table.
+    let mut error = [0.0f64; PREDICTOR_HISTORY];
+    for i in 0..history[0].velocity.len() {
+        let mut d = [Vec2::zeros(); PREDICTOR_HISTORY];
+        for (d, s) in d.iter_mut().zip(history) {
+            *d = s.velocity[i];
+        }
+        for k in 1..len {
+            for j in 0..len - k {
+                d[j] -= d[j + 1];
+            }
+            error[k] = error[k].max(d[0].amax());
         }
     }
-    best.0
+    (1..len)
+        .min_by(|&a, &b| error[a].total_cmp(&error[b]))
+        .expect("at least one order")
 }
 
 /// Positions at which the edge multipliers act: `x_n` (RATTLE) or the midpoint (overdamped).
