@@ -937,11 +937,11 @@ fn predictor_order(history: &[Snapshot]) -> usize {
         for (d, s) in d.iter_mut().zip(history) {
             *d = s.velocity[i];
         }
-        for k in 1..len {
+        for (k, error) in error.iter_mut().enumerate().take(len).skip(1) {
             for j in 0..len - k {
                 d[j] -= d[j + 1];
             }
-            error[k] = error[k].max(d[0].amax());
+            *error = error.max(d[0].amax());
         }
     }
     (1..len)
