@@ -119,11 +119,12 @@ impl BandLu {
             self.inverse_diagonal[j] = inverse;
             let pivot_row = &pivot_row[1..];
             let multipliers = &mut self.lower[j * kl..j * kl + km];
-            for (i, l) in (1..=km).zip(multipliers) {
-                let start = below(j, i) - (j + 1) * width;
-                *l = tail[start] * inverse;
+            // Row j + i holds column j at kl − i.
+            let rows_below = tail.chunks_exact_mut(width);
+            for ((row, l), at) in rows_below.zip(multipliers).zip((0..kl).rev()) {
+                *l = row[at] * inverse;
                 if *l != 0.0 {
-                    subtract_multiple(&mut tail[start + 1..start + len], *l, pivot_row);
+                    subtract_multiple(&mut row[at + 1..at + len], *l, pivot_row);
                 }
             }
         }
@@ -132,27 +133,30 @@ impl BandLu {
 
     /// Solves `A x = b` in place with the LU factors.
     pub fn solve_in_place(&self, b: &mut [f64]) {
-        let (n, kl, width) = (self.n, self.kl, self.width);
-        for j in 0..n {
-            let p = self.pivots[j];
+        let (kl, width) = (self.kl, self.width);
+        for (j, (multipliers, &p)) in self
+            .lower
+            .chunks_exact(kl.max(1))
+            .zip(&self.pivots)
+            .enumerate()
+        {
             if p != j {
                 b.swap(j, p);
             }
-            let bj = b[j];
-            let km = kl.min(n - 1 - j);
-            if bj != 0.0 {
-                subtract_multiple(
-                    &mut b[j + 1..j + 1 + km],
-                    bj,
-                    &self.lower[j * kl..j * kl + km],
-                );
+            let (bj, below) = b[j..].split_first_mut().expect("j < n");
+            if *bj != 0.0 {
+                let km = kl.min(below.len());
+                subtract_multiple(&mut below[..km], *bj, multipliers);
             }
         }
-        for j in (0..n).rev() {
-            let len = self.row_upper[j];
-            let diagonal = j * width + kl;
-            let u = &self.rows[diagonal + 1..diagonal + 1 + len];
-            b[j] = (b[j] - dot(u, &b[j + 1..j + 1 + len])) * self.inverse_diagonal[j];
+        let rows = self
+            .rows
+            .chunks_exact(width)
+            .zip(&self.row_upper)
+            .zip(&self.inverse_diagonal);
+        for (j, ((row, &len), inverse)) in rows.enumerate().rev() {
+            let (bj, after) = b[j..].split_first_mut().expect("j < n");
+            *bj = (*bj - dot(&row[kl + 1..kl + 1 + len], &after[..len])) * inverse;
         }
     }
 }
