@@ -83,7 +83,12 @@ impl Polyline {
     pub fn neighbours(self, i: usize) -> Option<(usize, usize)> {
         let n = self.vertices;
         match self.closure {
-            Closure::Closed => Some(((i + n - 1) % n, (i + 1) % n)),
+            // Comparisons rather than `%`: an integer division costs tens of cycles, and
+            // this runs several times per hinge per force evaluation.
+            Closure::Closed => Some((
+                if i == 0 { n - 1 } else { i - 1 },
+                if i + 1 == n { 0 } else { i + 1 },
+            )),
             Closure::Open if i == 0 || i + 1 >= n => None,
             Closure::Open => Some((i - 1, i + 1)),
         }
@@ -95,7 +100,13 @@ impl Polyline {
         let n = self.vertices as isize;
         let j = i as isize + offset;
         match self.closure {
-            Closure::Closed => Some(j.rem_euclid(n) as usize),
+            // One wrap each way without an integer division (offsets are small).
+            Closure::Closed => Some(match j {
+                j if j < -n || j >= 2 * n => j.rem_euclid(n),
+                j if j < 0 => j + n,
+                j if j >= n => j - n,
+                j => j,
+            } as usize),
             Closure::Open => (0..n).contains(&j).then_some(j as usize),
         }
     }
@@ -107,5 +118,30 @@ impl Polyline {
             Closure::Open => (1, self.vertices.saturating_sub(1)),
         };
         start..end
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Neighbours and offsets wrap on a ring exactly as modular arithmetic does, for
+    /// offsets within one turn (the division-free branches) and beyond.
+    #[test]
+    fn ring_indices_wrap_modulo_n() {
+        for n in [1usize, 2, 3, 5, 8] {
+            let ring = Polyline::ring(n);
+            for i in 0..n {
+                let expected = ((i + n - 1) % n, (i + 1) % n);
+                assert_eq!(ring.neighbours(i), Some(expected), "n = {n}, i = {i}");
+                for offset in -3 * n as isize..=3 * n as isize {
+                    let j = (i as isize + offset).rem_euclid(n as isize) as usize;
+                    assert_eq!(ring.offset(i, offset), Some(j), "n = {n}, {i} + {offset}");
+                }
+            }
+            let open = Polyline::open(n);
+            assert_eq!(open.offset(0, -1), None);
+            assert_eq!(open.offset(n - 1, 1), None);
+        }
     }
 }

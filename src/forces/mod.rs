@@ -132,7 +132,10 @@ impl JacobianBlocks {
         let n = self.polyline.vertices as isize;
         let mut d = j as isize - i as isize;
         if self.polyline.is_closed() {
-            d = d.rem_euclid(n);
+            // |d| < n: wrap into (−n/2, n/2] without an integer division.
+            if d < 0 {
+                d += n;
+            }
             if d > n / 2 {
                 d -= n;
             }
