@@ -149,7 +149,7 @@ impl KktSolver {
                 for (&slot, &v) in slots.iter().zip(&self.vals) {
                     lu.add(slot, v);
                 }
-                // Partial pivoting meets an exactly zero pivot only if the matrix is
+                // Threshold partial pivoting meets an exactly zero pivot only if the matrix is
                 // singular.
                 lu.factorize().map_err(|k| StepError::SingularMatrix {
                     detail: format!("zero pivot in column {k} of the band LU"),
