@@ -4,8 +4,8 @@
 //! With `h` the time step, `V` the velocity over the step (so `x_{n+1} = x_n + h V`),
 //! `x_* = x_n + (h/2) V` the midpoint and `F(x, v)` the sum of all forces, a step is:
 //!
-//! 1. **Predict** `V` and the multipliers by cubic extrapolation through the last four
-//!    steps' values.
+//! 1. **Predict** `V` and the multipliers by polynomial extrapolation through the last
+//!    steps' values, of the order (1–5) that best predicted the previous step.
 //! 2. **Solve** for `V`, the edge multipliers `λ` (and, overdamped without friction, the
 //!    rigid-motion multipliers `μ`) by Newton's method:
 //!    * `R_v = M (V − v_n) − (h/2) F(x_*, V) − G(x_a)ᵀ λ − Pᵀ μ = 0`,
