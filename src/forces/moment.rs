@@ -110,16 +110,16 @@ pub fn add_moment_jacobians<'a>(
         let c = -voronoi;
         let curvature = -voronoi * scale.position * moment;
         let g = &state.geometry.curvature_gradient[i];
-        for (a, (ga, row)) in hinge_vertices(state, i)
-            .into_iter()
-            .zip(g.iter().zip(&hessian))
-        {
-            for (d, gm) in dm.iter().enumerate() {
-                if let Some(b) = polyline.offset(i, d as isize - reach) {
+        let vertices = hinge_vertices(state, i);
+        let stencil: [Option<usize>; 2 * MOMENT_REACH + 1] =
+            std::array::from_fn(|d| polyline.offset(i, d as isize - reach));
+        for (a, (ga, row)) in vertices.into_iter().zip(g.iter().zip(&hessian)) {
+            for (b, gm) in stencil.iter().zip(&dm) {
+                if let Some(b) = *b {
                     jac.add(a, b, ga * gm.transpose() * c);
                 }
             }
-            for (b, block) in hinge_vertices(state, i).into_iter().zip(row) {
+            for (b, block) in vertices.into_iter().zip(row) {
                 jac.add(a, b, block * curvature);
             }
         }

@@ -134,6 +134,7 @@ impl BandLu {
     /// Solves `A x = b` in place with the LU factors.
     pub fn solve_in_place(&self, b: &mut [f64]) {
         let (kl, width) = (self.kl, self.width);
+        // With kl = 0 there are no multipliers and no row exchanges: nothing to do.
         for (j, (multipliers, &p)) in self
             .lower
             .chunks_exact(kl.max(1))
