@@ -12,6 +12,10 @@ pub struct EdgeLengths {
     edges: Vec<usize>,
     /// Rest length of each active constraint.
     rest: Vec<f64>,
+    /// `1 / ℓ⁰` of each active constraint (the gradients and residuals are evaluated
+    /// several times per Newton iteration; a multiplication is several times cheaper
+    /// than a division).
+    inverse_rest: Vec<f64>,
 }
 
 impl EdgeLengths {
@@ -24,11 +28,13 @@ impl EdgeLengths {
                 !(fixed.contains(&a) && fixed.contains(&b))
             })
             .collect();
-        let rest = edges.iter().map(|&k| rest.edge_lengths[k]).collect();
+        let rest: Vec<f64> = edges.iter().map(|&k| rest.edge_lengths[k]).collect();
+        let inverse_rest = rest.iter().map(|l| 1.0 / l).collect();
         Self {
             polyline,
             edges,
             rest,
+            inverse_rest,
         }
     }
 
@@ -47,17 +53,16 @@ impl EdgeLengths {
         self.rest[j]
     }
 
+    /// `1 / ℓ⁰` of constraint `j`.
+    #[inline]
+    pub fn inverse_rest_length(&self, j: usize) -> f64 {
+        self.inverse_rest[j]
+    }
+
     /// The two vertices `(a, b)` of constraint `j` (its edge runs from `a` to `b`).
     #[inline]
     pub fn vertices(&self, j: usize) -> (usize, usize) {
         self.polyline.edge_vertices(self.edges[j])
-    }
-
-    /// Whether constraints `j` and `j + 1` share a vertex (the last wraps to the first on a
-    /// ring whose edges are all active).
-    pub fn shares_vertex_with_next(&self, j: usize) -> bool {
-        let next = (j + 1) % self.len();
-        self.vertices(j).1 == self.vertices(next).0
     }
 
     /// `g_j(x)` (length).
@@ -65,14 +70,14 @@ impl EdgeLengths {
     pub fn residual(&self, j: usize, x: &[Vec2]) -> f64 {
         let (a, b) = self.vertices(j);
         let l0 = self.rest[j];
-        ((x[b] - x[a]).norm_squared() - l0 * l0) / (2.0 * l0)
+        ((x[b] - x[a]).norm_squared() - l0 * l0) * (0.5 * self.inverse_rest[j])
     }
 
     /// `∂g_j/∂x_b = e / ℓ⁰` (dimensionless); the gradient with respect to `x_a` is its negative.
     #[inline]
     pub fn gradient(&self, j: usize, x: &[Vec2]) -> Vec2 {
         let (a, b) = self.vertices(j);
-        (x[b] - x[a]) / self.rest[j]
+        (x[b] - x[a]) * self.inverse_rest[j]
     }
 
     /// Largest relative edge-length error `max_j |ℓ_j − ℓ⁰_j| / ℓ⁰_j` over active constraints.
@@ -80,7 +85,7 @@ impl EdgeLengths {
         (0..self.len())
             .map(|j| {
                 let (a, b) = self.vertices(j);
-                ((x[b] - x[a]).norm() - self.rest[j]).abs() / self.rest[j]
+                ((x[b] - x[a]).norm() - self.rest[j]).abs() * self.inverse_rest[j]
             })
             .fold(0.0, f64::max)
     }
@@ -102,6 +107,7 @@ impl EdgeLengths {
         }
         scratch.resize(m);
         let ProjectionScratch {
+            gradients,
             sub,
             diag,
             sup,
@@ -109,29 +115,32 @@ impl EdgeLengths {
             work,
         } = scratch;
         let cyclic = self.polyline.is_closed() && m == self.polyline.edge_count();
-        for j in 0..m {
+        for (j, (g, (d, r))) in gradients
+            .iter_mut()
+            .zip(diag.iter_mut().zip(rhs.iter_mut()))
+            .enumerate()
+        {
             let (a, b) = self.vertices(j);
-            let g = self.gradient(j, x);
-            diag[j] = g.dot(&((w[a] + w[b]) * g));
-            rhs[j] = -g.dot(&(v[b] - v[a]));
-            sup[j] = 0.0;
-            sub[j] = 0.0;
+            *g = self.gradient(j, x);
+            *d = g.dot(&((w[a] + w[b]) * *g));
+            *r = -g.dot(&(v[b] - v[a]));
         }
-        for (j, coupling) in sup.iter_mut().enumerate() {
-            if (j + 1 < m || cyclic) && self.shares_vertex_with_next(j) {
-                let next = (j + 1) % m;
-                let shared = self.vertices(j).1;
-                // Row j: g_j couples to g_next through the shared vertex (+g_j · −g_next).
-                *coupling = -self
-                    .gradient(j, x)
-                    .dot(&(w[shared] * self.gradient(next, x)));
-                sub[next] = *coupling;
+        // Row j couples to the next constraint through their shared vertex, if they share
+        // one (+g_j · −g_next); the last row wraps to the first on a ring.
+        sub.fill(0.0);
+        sup.fill(0.0);
+        for j in 0..m {
+            let next = if j + 1 < m { j + 1 } else { 0 };
+            let shared = self.vertices(j).1;
+            if (next > j || cyclic) && shared == self.vertices(next).0 {
+                sup[j] = -gradients[j].dot(&(w[shared] * gradients[next]));
+                sub[next] = sup[j];
             }
         }
         super::solve_tridiagonal(sub, diag, sup, rhs, work, cyclic);
-        for (j, nu) in rhs.iter().enumerate() {
+        for (j, (nu, g)) in rhs.iter().zip(gradients.iter()).enumerate() {
             let (a, b) = self.vertices(j);
-            let g = self.gradient(j, x) * *nu;
+            let g = g * *nu;
             v[b] += w[b] * g;
             v[a] -= w[a] * g;
         }
@@ -141,6 +150,8 @@ impl EdgeLengths {
 /// Reusable storage for [`EdgeLengths::project_velocities`].
 #[derive(Clone, Debug, Default)]
 pub struct ProjectionScratch {
+    /// `∂g_j/∂x_b` of each constraint.
+    gradients: Vec<Vec2>,
     sub: Vec<f64>,
     diag: Vec<f64>,
     sup: Vec<f64>,
@@ -150,6 +161,7 @@ pub struct ProjectionScratch {
 
 impl ProjectionScratch {
     fn resize(&mut self, m: usize) {
+        self.gradients.resize(m, Vec2::zeros());
         for v in [&mut self.sub, &mut self.diag, &mut self.sup, &mut self.rhs] {
             v.resize(m, 0.0);
         }

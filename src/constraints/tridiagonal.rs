@@ -17,40 +17,57 @@ pub fn solve_tridiagonal(
 ) {
     let m = diag.len();
     let (cprime, rest) = work.split_at_mut(m);
-    let (tdiag, z) = rest.split_at_mut(m);
-    tdiag.copy_from_slice(diag);
+    let (pivots, z) = rest.split_at_mut(m);
+    pivots.copy_from_slice(diag);
     if !cyclic || m < 3 {
-        thomas(sub, tdiag, sup, rhs, cprime);
+        factorize(sub, sup, pivots, cprime);
+        substitute(sub, pivots, cprime, rhs);
         return;
     }
     // A = T + u vᵀ, u = (γ, 0, …, 0, α), v = (1, 0, …, 0, β/γ), with α = A[m−1][0],
     // β = A[0][m−1] and γ = −A[0][0]; T is A without corners and with two diagonal shifts.
     let (alpha, beta, gamma) = (sup[m - 1], sub[0], -diag[0]);
-    tdiag[0] -= gamma;
-    tdiag[m - 1] -= alpha * beta / gamma;
+    pivots[0] -= gamma;
+    pivots[m - 1] -= alpha * beta / gamma;
     z.fill(0.0);
     z[0] = gamma;
     z[m - 1] = alpha;
-    thomas(sub, tdiag, sup, rhs, cprime);
-    thomas(sub, tdiag, sup, z, cprime);
+    factorize(sub, sup, pivots, cprime);
+    substitute(sub, pivots, cprime, rhs);
+    substitute(sub, pivots, cprime, z);
     let factor = (rhs[0] + beta / gamma * rhs[m - 1]) / (1.0 + z[0] + beta / gamma * z[m - 1]);
     for (x, zi) in rhs.iter_mut().zip(z.iter()) {
         *x -= factor * zi;
     }
 }
 
-/// The Thomas algorithm for a plain tridiagonal system, in place.
-fn thomas(sub: &[f64], diag: &[f64], sup: &[f64], x: &mut [f64], cprime: &mut [f64]) {
-    let m = diag.len();
-    cprime[0] = sup[0] / diag[0];
-    x[0] /= diag[0];
-    for i in 1..m {
-        let denom = diag[i] - sub[i] * cprime[i - 1];
-        cprime[i] = sup[i] / denom;
-        x[i] = (x[i] - sub[i] * x[i - 1]) / denom;
+/// The Thomas algorithm's elimination: on return `pivots[i]` holds the inverse of the
+/// i-th pivot `d_i − sub_i c'_{i−1}` (`pivots` holds the diagonal on entry) and
+/// `cprime[i] = sup_i / pivot_i` — one division per row, shared by every right-hand side.
+fn factorize(sub: &[f64], sup: &[f64], pivots: &mut [f64], cprime: &mut [f64]) {
+    let mut previous = 0.0;
+    for ((inverse, c), (&s, &u)) in pivots
+        .iter_mut()
+        .zip(cprime.iter_mut())
+        .zip(sub.iter().zip(sup))
+    {
+        *inverse = 1.0 / (*inverse - s * previous);
+        *c = u * *inverse;
+        previous = *c;
     }
-    for i in (0..m - 1).rev() {
-        x[i] -= cprime[i] * x[i + 1];
+}
+
+/// Forward and back substitution with the factors of [`factorize`], in place.
+fn substitute(sub: &[f64], inverse_pivots: &[f64], cprime: &[f64], x: &mut [f64]) {
+    let mut previous = 0.0;
+    for ((xi, &s), &inverse) in x.iter_mut().zip(sub).zip(inverse_pivots) {
+        *xi = (*xi - s * previous) * inverse;
+        previous = *xi;
+    }
+    let mut next = 0.0;
+    for (xi, &c) in x.iter_mut().zip(cprime).rev() {
+        *xi -= c * next;
+        next = *xi;
     }
 }
 

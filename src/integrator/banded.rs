@@ -157,7 +157,16 @@ impl BandLu {
             .zip(&self.inverse_diagonal);
         for (j, ((row, &len), inverse)) in rows.enumerate().rev() {
             let (bj, after) = b[j..].split_first_mut().expect("j < n");
-            *bj = (*bj - dot(&row[kl + 1..kl + 1 + len], &after[..len])) * inverse;
+            let (upper, after) = (&row[kl + 1..kl + 1 + len], &after[..len]);
+            // The term in x_{j+1}, solved for just before, is subtracted last: the rest
+            // of the sum does not wait for it (the substitution is a chain of rows).
+            if let (Some((&u1, upper)), Some((&x1, after))) =
+                (upper.split_first(), after.split_first())
+            {
+                *bj = (*bj - dot(upper, after) - u1 * x1) * inverse;
+            } else {
+                *bj *= inverse;
+            }
         }
     }
 }

@@ -782,10 +782,11 @@ impl Integrator {
         };
         // R_g = g(x_{n+1}) / h.
         let mut edge: f64 = 0.0;
+        let inverse_h = 1.0 / h;
         for j in 0..m {
             let g = self.constraints.residual(j, &self.ws.x_end);
-            self.ws.residual[2 * n + j] = g / h;
-            edge = edge.max(g.abs() / self.constraints.rest_length(j));
+            self.ws.residual[2 * n + j] = g * inverse_h;
+            edge = edge.max(g.abs() * self.constraints.inverse_rest_length(j));
         }
         // R_p = P V.
         for (k, mode) in self.gauge.iter().enumerate() {
