@@ -21,7 +21,7 @@ pub fn solve_tridiagonal(
     pivots.copy_from_slice(diag);
     if !cyclic || m < 3 {
         factorize(sub, sup, pivots, cprime);
-        substitute(sub, pivots, cprime, rhs);
+        substitute(sub, pivots, cprime, [rhs]);
         return;
     }
     // A = T + u vᵀ, u = (γ, 0, …, 0, α), v = (1, 0, …, 0, β/γ), with α = A[m−1][0],
@@ -33,8 +33,7 @@ pub fn solve_tridiagonal(
     z[0] = gamma;
     z[m - 1] = alpha;
     factorize(sub, sup, pivots, cprime);
-    substitute(sub, pivots, cprime, rhs);
-    substitute(sub, pivots, cprime, z);
+    substitute(sub, pivots, cprime, [rhs, z]);
     let factor = (rhs[0] + beta / gamma * rhs[m - 1]) / (1.0 + z[0] + beta / gamma * z[m - 1]);
     for (x, zi) in rhs.iter_mut().zip(z.iter()) {
         *x -= factor * zi;
@@ -57,17 +56,30 @@ fn factorize(sub: &[f64], sup: &[f64], pivots: &mut [f64], cprime: &mut [f64]) {
     }
 }
 
-/// Forward and back substitution with the factors of [`factorize`], in place.
-fn substitute(sub: &[f64], inverse_pivots: &[f64], cprime: &[f64], x: &mut [f64]) {
-    let mut previous = 0.0;
-    for ((xi, &s), &inverse) in x.iter_mut().zip(sub).zip(inverse_pivots) {
-        *xi = (*xi - s * previous) * inverse;
-        previous = *xi;
+/// Forward and back substitution with the factors of [`factorize`], in place, for `K`
+/// right-hand sides at once: each substitution is a chain of dependent multiply-adds,
+/// and independent chains run side by side.
+fn substitute<const K: usize>(
+    sub: &[f64],
+    inverse_pivots: &[f64],
+    cprime: &[f64],
+    mut xs: [&mut [f64]; K],
+) {
+    let m = inverse_pivots.len();
+    assert!(xs.iter().all(|x| x.len() == m) && sub.len() >= m && cprime.len() >= m);
+    let mut previous = [0.0; K];
+    for i in 0..m {
+        for (x, p) in xs.iter_mut().zip(&mut previous) {
+            x[i] = (x[i] - sub[i] * *p) * inverse_pivots[i];
+            *p = x[i];
+        }
     }
-    let mut next = 0.0;
-    for (xi, &c) in x.iter_mut().zip(cprime).rev() {
-        *xi -= c * next;
-        next = *xi;
+    let mut next = [0.0; K];
+    for i in (0..m).rev() {
+        for (x, n) in xs.iter_mut().zip(&mut next) {
+            x[i] -= cprime[i] * *n;
+            *n = x[i];
+        }
     }
 }
 
