@@ -14,7 +14,10 @@
 //! multipliers of `L` apart: every inner loop — the row exchange, the elimination of a
 //! row, the forward and the backward substitution — then runs over contiguous memory,
 //! which is what lets it vectorise (a rod's band is only ~20 wide, so loop overhead
-//! and strided access, not arithmetic, set the cost).
+//! and strided access, not arithmetic, set the cost). Each finished row of `U` is also
+//! copied, packed, into an array of its own: the solves, which on long rods stream the
+//! factors from main memory once per Newton iteration, then read only what they use
+//! (about a third of each stored row).
 
 /// A row exchange is made only if the diagonal entry is smaller than this fraction of
 /// the largest entry below it, which bounds every multiplier of `L` by its inverse — the
@@ -44,8 +47,10 @@ pub(crate) struct BandLu {
     /// `1 / U[j, j]` (a multiplication is several times faster than a division, and
     /// the backward substitution is a chain of them).
     inverse_diagonal: Vec<f64>,
-    /// Super-diagonals of each row of `U` (`ku ..= kl + ku`, as row exchanges filled them).
-    row_upper: Vec<usize>,
+    /// The rows of `U` right of their diagonal, packed: row `j` (`ku ..= kl + ku`
+    /// entries, as row exchanges filled it) at `upper_start[j]..upper_start[j + 1]`.
+    upper: Vec<f64>,
+    upper_start: Vec<usize>,
 }
 
 impl BandLu {
@@ -61,7 +66,8 @@ impl BandLu {
             lower: vec![0.0; kl * n],
             pivots: vec![0; n],
             inverse_diagonal: vec![0.0; n],
-            row_upper: vec![ku; n],
+            upper: vec![0.0; (kl + ku) * n],
+            upper_start: vec![0; n + 1],
         }
     }
 
@@ -106,7 +112,6 @@ impl BandLu {
             }
             self.pivots[j] = j + p;
             last_column = last_column.max((j + ku + p).min(n - 1));
-            self.row_upper[j] = last_column - j;
             // Columns j ..= last_column of the pivot row and of the rows below it.
             let len = last_column - j + 1;
             let (head, tail) = self.rows.split_at_mut((j + 1) * width);
@@ -118,6 +123,9 @@ impl BandLu {
             let inverse = 1.0 / pivot_row[0];
             self.inverse_diagonal[j] = inverse;
             let pivot_row = &pivot_row[1..];
+            let start = self.upper_start[j];
+            self.upper_start[j + 1] = start + pivot_row.len();
+            self.upper[start..start + pivot_row.len()].copy_from_slice(pivot_row);
             let multipliers = &mut self.lower[j * kl..j * kl + km];
             // Row j + i holds column j at kl − i.
             let rows_below = tail.chunks_exact_mut(width);
@@ -133,7 +141,7 @@ impl BandLu {
 
     /// Solves `A x = b` in place with the LU factors.
     pub fn solve_in_place(&self, b: &mut [f64]) {
-        let (kl, width) = (self.kl, self.width);
+        let kl = self.kl;
         // With kl = 0 there are no multipliers and no row exchanges: nothing to do.
         for (j, (multipliers, &p)) in self
             .lower
@@ -150,14 +158,11 @@ impl BandLu {
                 subtract_multiple(&mut below[..km], *bj, multipliers);
             }
         }
-        let rows = self
-            .rows
-            .chunks_exact(width)
-            .zip(&self.row_upper)
-            .zip(&self.inverse_diagonal);
-        for (j, ((row, &len), inverse)) in rows.enumerate().rev() {
+        let rows = self.upper_start.windows(2).zip(&self.inverse_diagonal);
+        for (j, (range, inverse)) in rows.enumerate().rev() {
             let (bj, after) = b[j..].split_first_mut().expect("j < n");
-            let (upper, after) = (&row[kl + 1..kl + 1 + len], &after[..len]);
+            let upper = &self.upper[range[0]..range[1]];
+            let after = &after[..upper.len()];
             // The term in x_{j+1}, solved for just before, is subtracted last: the rest
             // of the sum does not wait for it (the substitution is a chain of rows).
             if let (Some((&u1, upper)), Some((&x1, after))) =
@@ -292,7 +297,8 @@ mod tests {
             lu.factorize().expect("nonsingular");
             let exchanged = lu.pivots.iter().enumerate().any(|(j, &p)| p != j);
             assert_eq!(exchanged, exchanges, "a = {a}");
-            assert_eq!(lu.row_upper.iter().any(|&u| u > 1), exchanges, "a = {a}");
+            let filled = lu.upper_start.windows(2).any(|r| r[1] - r[0] > 1);
+            assert_eq!(filled, exchanges, "a = {a}");
             let b = nalgebra::DVector::from_fn(n, |i, _| (i as f64).sin());
             let mut x = b.as_slice().to_vec();
             lu.solve_in_place(&mut x);
