@@ -570,7 +570,10 @@ impl Integrator {
         let ulp = f64::EPSILON * extent.max(shortest_edge) / shortest_edge;
         let vertices = model.rod.positions.len() as f64;
         let roundoff = ROUNDOFF_ULPS * ulp;
-        let noise = tol.max(vertices / NOISE_VERTICES_PER_ULP * ulp);
+        // The noise floor of the stiff bending operator: an ulp on short rods, N / 32
+        // ulps on long ones.
+        let floor = (vertices / NOISE_VERTICES_PER_ULP).max(1.0) * ulp;
+        let noise = tol.max(floor);
         self.started_stale = self.kkt.is_factorized();
         let mut refresh = !self.kkt.is_factorized();
         let (mut iterations, mut factorizations) = (0, 0);
@@ -584,12 +587,14 @@ impl Integrator {
                 && (last <= noise || (factorizations > 0 && last <= FRESH_NOISE_ULPS * ulp));
             // Newton's corrections shrink at least as fast as the last two did (a chord
             // iteration's at the same rate, Newton's faster): once the next one, so
-            // predicted, is below an ulp, it need not be computed. (Stopping on a
-            // prediction of a few ulps leaves an error of one sign every step, which
-            // shows as energy drift in the conservative limit.)
+            // predicted, is below the noise floor, it need not be computed — on long
+            // rods it would be noise, and the one after it too, to show the stall.
+            // (On short rods the floor is an ulp: stopping on a prediction of a few ulps
+            // leaves an error of one sign every step, which shows as energy drift in the
+            // conservative limit.)
             let next_below_roundoff = before_last.is_finite()
                 && last < 0.5 * before_last
-                && last / before_last * last <= ulp;
+                && last / before_last * last <= floor;
             let at_roundoff = last <= roundoff || stalled || next_below_roundoff;
             if iterations > 0 && residual.edge <= tol && at_roundoff {
                 self.remove_residual_impulse(model, h);
