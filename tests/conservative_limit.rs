@@ -10,9 +10,20 @@ const RING: &str = "[filament]\nshape = \"ring\"\nradius = 1.0\nvertices = 32\n\
     perturbation = [{ mode = 2, amplitude = 0.05 }, { mode = 3, amplitude = 0.02 }]\n\
     [material]\nviscosity = 0.0\nzeta = 0.0\n[time]\ndt = 1e-3\nduration = 1\noutput_interval = 1\n";
 
-/// Energy error `E(t) − E(0)` sampled every `every` steps.
+/// A longer ring (512 vertices), on which the Newton iteration stops at the noise floor
+/// of the bending operator (16 ulps) rather than at one ulp.
+const LONG_RING: &str = "[filament]\nshape = \"ring\"\nradius = 1.0\nvertices = 512\n\
+    perturbation = [{ mode = 2, amplitude = 0.1 }]\n\
+    [material]\nviscosity = 0.0\nzeta = 0.0\n[time]\ndt = 2e-3\nduration = 1\noutput_interval = 1\n";
+
+/// Energy error `E(t) − E(0)` of the 32-vertex ring, sampled every `every` steps.
 fn energy_errors(dt: f64, steps: usize, every: usize) -> Vec<f64> {
-    let mut model = model_from(RING);
+    energy_errors_of(RING, dt, steps, every)
+}
+
+/// Energy error `E(t) − E(0)` of the ring `scenario`, sampled every `every` steps.
+fn energy_errors_of(scenario: &str, dt: f64, steps: usize, every: usize) -> Vec<f64> {
+    let mut model = model_from(scenario);
     let e0 = model.energy_budget().total();
     let mut integrator = integrator_for(&model);
     let mut errors = Vec::new();
@@ -25,16 +36,14 @@ fn energy_errors(dt: f64, steps: usize, every: usize) -> Vec<f64> {
     errors
 }
 
-#[test]
-fn energy_error_is_bounded_without_drift() {
-    // 4·10⁵ steps (t = 400, about 60 periods of the m = 2 oscillation).
-    let errors = energy_errors(1e-3, 400_000, 100);
+/// Asserts that the energy errors stay in a band that does not grow, around a mean that
+/// moves between the first and last quarters by less than `wander` times the band.
+fn assert_bounded_without_drift(errors: &[f64], e0: f64, wander: f64) {
     let quarter = errors.len() / 4;
     let band = |s: &[f64]| s.iter().fold(0.0f64, |m, e| m.max(e.abs()));
     let (first, last) = (band(&errors[..quarter]), band(&errors[3 * quarter..]));
     let mean = |s: &[f64]| s.iter().sum::<f64>() / s.len() as f64;
     let drift = mean(&errors[3 * quarter..]) - mean(&errors[..quarter]);
-    let e0 = model_from(RING).energy_budget().total();
     println!(
         "E0 = {e0:.6}, max |ΔE| first quarter {first:.3e}, last quarter {last:.3e}, mean shift {drift:.3e}"
     );
@@ -43,12 +52,29 @@ fn energy_error_is_bounded_without_drift() {
         last < 1.5 * first,
         "energy error grows: {first:e} → {last:e}"
     );
-    // The mean of a quasi-periodic error wanders a little between quarters; a drift (as
-    // an under-converged solve produces, ~20× the band here) would not stay below this.
     assert!(
-        drift.abs() < 0.25 * first,
+        drift.abs() < wander * first,
         "secular drift {drift:e} against fluctuation {first:e}"
     );
+}
+
+#[test]
+fn energy_error_is_bounded_without_drift() {
+    // 4·10⁵ steps (t = 400, about 60 periods of the m = 2 oscillation).
+    let errors = energy_errors(1e-3, 400_000, 100);
+    // The mean of a quasi-periodic error wanders a little between quarters; a drift (as
+    // an under-converged solve produces, ~20× the band here) would not stay below this.
+    assert_bounded_without_drift(&errors, model_from(RING).energy_budget().total(), 0.25);
+}
+
+#[test]
+fn long_rods_stopping_at_the_noise_floor_do_not_drift() {
+    // 10⁴ steps (t = 20, about 3 periods of the m = 2 oscillation).
+    let errors = energy_errors_of(LONG_RING, 2e-3, 10_000, 20);
+    // Measured: the mean moves by 0.013 of the band; stopping at 10⁵ times the noise
+    // floor instead (predicted corrections of ~10⁻⁹ edge lengths) moves it by 0.11.
+    let e0 = model_from(LONG_RING).energy_budget().total();
+    assert_bounded_without_drift(&errors, e0, 0.05);
 }
 
 #[test]
