@@ -359,6 +359,30 @@ mod tests {
         agree(&x, &reference);
     }
 
+    /// One solver, reassembled with the same pattern (new values), then a pattern that
+    /// departs from it midway, then one that stops short of it: each solve matches a
+    /// solver built afresh for its matrix.
+    #[test]
+    fn reassembly_follows_or_leaves_the_analysed_pattern() {
+        let n = 40;
+        let (triplets, order) = pentadiagonal(n);
+        let rescaled: Vec<_> = triplets.iter().map(|&(r, c, v)| (r, c, 1.5 * v)).collect();
+        let mut departing = triplets.clone();
+        departing.insert(triplets.len() / 2, (order[3], order[5], 0.25));
+        let mut short = triplets.clone();
+        short.truncate(triplets.len() - 2);
+        let mut kkt = KktSolver::with_layout(BandLayout {
+            order: order.clone(),
+        });
+        for case in [&triplets, &rescaled, &departing, &short, &triplets] {
+            let mut fresh = KktSolver::with_layout(BandLayout {
+                order: order.clone(),
+            });
+            agree(&solve(&mut kkt, n, case), &solve(&mut fresh, n, case));
+            assert!(kkt.is_banded());
+        }
+    }
+
     #[test]
     fn a_pattern_outside_the_band_falls_back_to_the_general_solver() {
         let n = 100;
