@@ -547,11 +547,13 @@ impl Integrator {
     ///
     /// Converged when every edge length is within the tolerance and the corrections have
     /// reached round-off: the last one moved the end positions by less than a few ulps of
-    /// the coordinates, or by less than the tolerance (relative to the shortest edge) and
-    /// no longer shrinks. Solving to round-off rather than to the tolerance is what keeps
-    /// energy in the conservative limit free of drift. (A test on the force residual
-    /// cannot be scaled honestly: for a nearly relaxed rod the forces are tiny while the
-    /// round-off of the constraint rows, `ε |x| / h`, is not.)
+    /// the coordinates, or by less than the noise floor or the tolerance (relative to the
+    /// shortest edge) and no longer shrinks, or the next one, predicted from the last two,
+    /// would be below the noise floor (an ulp on short rods, see [`NOISE_VERTICES_PER_ULP`]).
+    /// Solving to round-off rather than to the tolerance is what keeps energy in the
+    /// conservative limit free of drift. (A test on the force residual cannot be scaled
+    /// honestly: for a nearly relaxed rod the forces are tiny while the round-off of the
+    /// constraint rows, `ε |x| / h`, is not.)
     ///
     /// The factorisation is refreshed when a correction above the tolerance shrinks by
     /// less than `refresh_contraction`.
