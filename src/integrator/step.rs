@@ -63,6 +63,15 @@ const FRESH_NOISE_ULPS: f64 = 1e4;
 /// shrinks by less than this factor.
 const FRESH_CONTRACTION: f64 = 0.5;
 
+/// After this many consecutive steps in which the lagged factorisation converged too
+/// slowly and was refreshed anyway, steps refresh it after their first correction (see
+/// [`LaggedFactorization`]).
+const SLOW_STREAK: usize = 2;
+
+/// Steps refreshing early between two tries of the lagged factorisation alone, at first
+/// and at most (doubling while the tries keep failing).
+const PROBE_INTERVAL: (usize, usize) = (4, 32);
+
 /// How many times a step that fails to converge is halved before the failure is reported
 /// (down to `dt / 32`).
 const MAX_SPLITS: u32 = 5;
@@ -80,6 +89,66 @@ const EXTRAPOLATION: [&[f64]; 6] = [
     &[4.0, -6.0, 4.0, -1.0],
     &[5.0, -10.0, 10.0, -5.0, 1.0],
 ];
+
+/// When a step refreshes the factorisation it started from (one of an earlier step).
+///
+/// A lagged factorisation is the cheap start while it still contracts well. In a strongly
+/// nonlinear regime — a saturated travelling wave, where the moment term changes at every
+/// vertex as the wave passes — it is refreshed in every step anyway, after lagged
+/// corrections that contract too slowly (the second and third of the reference
+/// problem's five per step). Once [`SLOW_STREAK`] consecutive steps refreshed for slow
+/// convergence, steps refresh right after their first correction (which still contracts
+/// well); every [`PROBE_INTERVAL`] steps one tries the lagged factorisation alone again,
+/// which ends the regime as soon as it converges without a refresh.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct LaggedFactorization {
+    /// Consecutive steps on the lagged factorisation alone that refreshed it for slow
+    /// convergence.
+    slow_streak: usize,
+    /// Steps still to refresh early before the next try of the lagged factorisation.
+    until_probe: usize,
+    /// The current interval between tries.
+    probe_interval: usize,
+}
+
+impl Default for LaggedFactorization {
+    fn default() -> Self {
+        Self {
+            slow_streak: 0,
+            until_probe: 0,
+            probe_interval: PROBE_INTERVAL.0,
+        }
+    }
+}
+
+impl LaggedFactorization {
+    /// Whether the step about to start refreshes early (counting it as one of the
+    /// interval).
+    fn begin_step(&mut self) -> bool {
+        if self.until_probe > 0 {
+            self.until_probe -= 1;
+            return true;
+        }
+        false
+    }
+
+    /// Records how a step on the lagged factorisation alone ended: refreshed for slow
+    /// convergence or not.
+    fn record(&mut self, refreshed: bool) {
+        if !refreshed {
+            *self = Self::default();
+            return;
+        }
+        self.slow_streak += 1;
+        if self.slow_streak > SLOW_STREAK {
+            // A failed try: wait longer before the next.
+            self.probe_interval = (2 * self.probe_interval).min(PROBE_INTERVAL.1);
+        }
+        if self.slow_streak >= SLOW_STREAK {
+            self.until_probe = self.probe_interval;
+        }
+    }
+}
 
 /// The solution of one step, kept for the predictor.
 #[derive(Clone, Debug, Default)]
@@ -125,6 +194,8 @@ pub struct Integrator {
     history: Vec<Snapshot>,
     /// Whether the current Newton solve started from a factorisation of an earlier step.
     started_stale: bool,
+    /// When steps refresh a lagged factorisation.
+    lagging: LaggedFactorization,
     /// Newton iterations and factorisations spent on the current step, failed tries and
     /// sub-steps included.
     spent: (usize, usize),
@@ -349,6 +420,7 @@ impl Integrator {
             factorized_dt: f64::NAN,
             history: Vec::with_capacity(PREDICTOR_HISTORY),
             started_stale: false,
+            lagging: LaggedFactorization::default(),
             spent: (0, 0),
         })
     }
@@ -362,6 +434,7 @@ impl Integrator {
     /// Newton iteration would also notice by itself, at the cost of iterations).
     pub fn invalidate(&mut self) {
         self.kkt.invalidate();
+        self.lagging = LaggedFactorization::default();
     }
 
     /// Whether this integrator still fits `model` after a parameter change (switching
@@ -578,6 +651,7 @@ impl Integrator {
         let noise = tol.max(floor);
         self.started_stale = self.kkt.is_factorized();
         let mut refresh = !self.kkt.is_factorized();
+        let refresh_early = self.started_stale && self.lagging.begin_step();
         let (mut iterations, mut factorizations) = (0, 0);
         let (mut last, mut before_last) = (f64::INFINITY, f64::INFINITY);
         let mut first = f64::NAN;
@@ -599,6 +673,9 @@ impl Integrator {
                 && last / before_last * last <= floor;
             let at_roundoff = last <= roundoff || stalled || next_below_roundoff;
             if iterations > 0 && residual.edge <= tol && at_roundoff {
+                if self.started_stale && !refresh_early {
+                    self.lagging.record(factorizations > 0);
+                }
                 self.remove_residual_impulse(model, h);
                 return Ok(StepInfo {
                     substeps: 1,
@@ -627,6 +704,9 @@ impl Integrator {
                 self.params.refresh_contraction
             };
             if last > noise && last > limit * before_last {
+                refresh = true;
+            }
+            if refresh_early && iterations == 1 && factorizations == 0 && last > noise {
                 refresh = true;
             }
             if refresh {
@@ -1072,4 +1152,40 @@ fn set_vertex(r: &mut [f64], i: usize, v: Vec2) {
 fn add_vertex(r: &mut [f64], i: usize, v: Vec2) {
     r[2 * i] += v.x;
     r[2 * i + 1] += v.y;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two slow steps in a row start early refreshing; a failed try of the lagged
+    /// factorisation doubles the wait for the next; a try that needs no refresh ends the
+    /// regime; isolated slow steps never start it.
+    #[test]
+    fn early_refreshing_starts_after_a_slow_streak_and_ends_when_lagging_suffices() {
+        let mut lagging = LaggedFactorization::default();
+        for _ in 0..SLOW_STREAK {
+            assert!(!lagging.begin_step());
+            lagging.record(true);
+        }
+        let (first, _) = PROBE_INTERVAL;
+        for interval in [first, 2 * first, 4 * first] {
+            for _ in 0..interval {
+                assert!(lagging.begin_step());
+            }
+            assert!(!lagging.begin_step(), "a try after {interval} steps");
+            lagging.record(true);
+        }
+        for _ in 0..8 * first {
+            assert!(lagging.begin_step());
+        }
+        assert!(!lagging.begin_step());
+        lagging.record(false);
+        assert_eq!(lagging, LaggedFactorization::default());
+        for refreshed in [true, false, true, false, true] {
+            assert!(!lagging.begin_step());
+            lagging.record(refreshed);
+        }
+        assert!(!lagging.begin_step());
+    }
 }
