@@ -16,13 +16,8 @@ const LONG_RING: &str = "[filament]\nshape = \"ring\"\nradius = 1.0\nvertices = 
     perturbation = [{ mode = 2, amplitude = 0.1 }]\n\
     [material]\nviscosity = 0.0\nzeta = 0.0\n[time]\ndt = 2e-3\nduration = 1\noutput_interval = 1\n";
 
-/// Energy error `E(t) − E(0)` of the 32-vertex ring, sampled every `every` steps.
-fn energy_errors(dt: f64, steps: usize, every: usize) -> Vec<f64> {
-    energy_errors_of(RING, dt, steps, every)
-}
-
 /// Energy error `E(t) − E(0)` of the ring `scenario`, sampled every `every` steps.
-fn energy_errors_of(scenario: &str, dt: f64, steps: usize, every: usize) -> Vec<f64> {
+fn energy_errors(scenario: &str, dt: f64, steps: usize, every: usize) -> Vec<f64> {
     let mut model = model_from(scenario);
     let e0 = model.energy_budget().total();
     let mut integrator = integrator_for(&model);
@@ -61,7 +56,7 @@ fn assert_bounded_without_drift(errors: &[f64], e0: f64, wander: f64) {
 #[test]
 fn energy_error_is_bounded_without_drift() {
     // 4·10⁵ steps (t = 400, about 60 periods of the m = 2 oscillation).
-    let errors = energy_errors(1e-3, 400_000, 100);
+    let errors = energy_errors(RING, 1e-3, 400_000, 100);
     // The mean of a quasi-periodic error wanders a little between quarters; a drift (as
     // an under-converged solve produces, ~20× the band here) would not stay below this.
     assert_bounded_without_drift(&errors, model_from(RING).energy_budget().total(), 0.25);
@@ -70,7 +65,7 @@ fn energy_error_is_bounded_without_drift() {
 #[test]
 fn long_rods_stopping_at_the_noise_floor_do_not_drift() {
     // 10⁴ steps (t = 20, about 3 periods of the m = 2 oscillation).
-    let errors = energy_errors_of(LONG_RING, 2e-3, 10_000, 20);
+    let errors = energy_errors(LONG_RING, 2e-3, 10_000, 20);
     // Measured: the mean moves by 0.013 of the band; stopping at 10⁵ times the noise
     // floor instead (predicted corrections of ~10⁻⁹ edge lengths) moves it by 0.11.
     let e0 = model_from(LONG_RING).energy_budget().total();
@@ -81,7 +76,7 @@ fn long_rods_stopping_at_the_noise_floor_do_not_drift() {
 fn energy_error_is_second_order_in_dt() {
     let amplitude = |dt: f64| {
         let steps = (20.0 / dt) as usize;
-        energy_errors(dt, steps, 1)
+        energy_errors(RING, dt, steps, 1)
             .iter()
             .fold(0.0f64, |m, e| m.max(e.abs()))
     };

@@ -165,12 +165,11 @@ impl BandLu {
             let after = &after[..upper.len()];
             // The term in x_{j+1}, solved for just before, is subtracted last: the rest
             // of the sum does not wait for it (the substitution is a chain of rows).
-            if let (Some((&u1, upper)), Some((&x1, after))) =
-                (upper.split_first(), after.split_first())
-            {
-                *bj = (*bj - dot(upper, after) - u1 * x1) * inverse;
-            } else {
-                *bj *= inverse;
+            match upper.split_first() {
+                Some((&u1, upper)) => {
+                    *bj = (*bj - dot(upper, &after[1..]) - u1 * after[0]) * inverse;
+                }
+                None => *bj *= inverse,
             }
         }
     }
