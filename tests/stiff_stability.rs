@@ -196,3 +196,109 @@ fn saturated_waves_refresh_after_one_lagged_correction() {
     );
     assert!(iterations <= 4.5, "{iterations} iterations per step");
 }
+
+/// Exerts nothing; counts how often the forces are evaluated.
+#[derive(Debug)]
+struct EvaluationCounter(std::sync::Arc<std::sync::atomic::AtomicUsize>);
+
+impl oddrod::forces::Force for EvaluationCounter {
+    fn name(&self) -> &'static str {
+        "evaluation counter"
+    }
+    fn kind(&self) -> oddrod::forces::ForceKind {
+        oddrod::forces::ForceKind::Active
+    }
+    fn add_force(&self, _: &oddrod::forces::RodState<'_>, _: &mut [oddrod::Vec2]) {
+        self.0.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    }
+    fn add_jacobian(
+        &self,
+        _: &oddrod::forces::RodState<'_>,
+        _: oddrod::forces::JacobianScale,
+        _: &mut oddrod::forces::JacobianBlocks,
+    ) {
+    }
+}
+
+/// The Newton iteration evaluates the forces once per correction: the iterate its last
+/// correction leads to is not evaluated again (the velocity update takes `(h/2) F` from
+/// the momentum balance instead).
+#[test]
+fn each_newton_iteration_evaluates_the_forces_once() {
+    let mut model = model_from(include_str!("../examples/bench_reference.toml"));
+    let count = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    model
+        .forces
+        .push(Box::new(EvaluationCounter(count.clone())));
+    let mut integrator = integrator_for(&model);
+    let mut iterations = 0;
+    for _ in 0..300 {
+        let info = integrator.step(&mut model, 0.04).expect("step");
+        assert_eq!(info.substeps, 1, "{info:?}");
+        iterations += info.iterations;
+    }
+    let evaluations = count.load(std::sync::atomic::Ordering::Relaxed);
+    println!("{iterations} Newton iterations, {evaluations} force evaluations in 300 steps");
+    assert_eq!(evaluations, iterations);
+}
+
+/// The velocity update `v_{n+1} = 2 V − v_n − M⁻¹ G(x_n)ᵀ λ` (projected) is the force form
+/// `V + (h/2) M⁻¹ F(x_*, V)` (projected) of DESIGN §3, with the force evaluated afresh at
+/// the converged midpoint: checked in the saturated wave of the reference problem, where
+/// the last Newton corrections stop well above round-off.
+#[test]
+fn the_velocity_update_matches_the_midpoint_force() {
+    use oddrod::constraints::{EdgeLengths, ProjectionScratch};
+    use oddrod::ddg::CurveGeometry;
+    use oddrod::forces::{RodState, add_forces};
+    let mut model = model_from(include_str!("../examples/bench_reference.toml"));
+    let mut integrator = integrator_for(&model);
+    let h = 0.04;
+    let constraints = EdgeLengths::new(&model.rod.rest, &[]);
+    let mut scratch = ProjectionScratch::default();
+    let mut geometry = CurveGeometry::new(model.rod.polyline());
+    let mut worst: f64 = 0.0;
+    for step in 0..400 {
+        let x0 = model.rod.positions.clone();
+        integrator.step(&mut model, h).expect("step");
+        if step < 300 {
+            continue;
+        }
+        let rod = &model.rod;
+        let big_v: Vec<_> = rod
+            .positions
+            .iter()
+            .zip(&x0)
+            .map(|(x1, x0)| (x1 - x0) / h)
+            .collect();
+        let mid: Vec<_> = x0
+            .iter()
+            .zip(&big_v)
+            .map(|(x, v)| x + v * (0.5 * h))
+            .collect();
+        geometry.update(&mid, &rod.rest.voronoi);
+        let mut force = vec![oddrod::Vec2::zeros(); mid.len()];
+        let state = RodState {
+            rest: &rod.rest,
+            positions: &mid,
+            velocities: &big_v,
+            geometry: &geometry,
+        };
+        add_forces(&model.forces, &state, &mut force);
+        let inverse_mass: Vec<_> = (0..mid.len())
+            .map(|i| oddrod::Mat2::identity() / rod.mass(i))
+            .collect();
+        let mut expected: Vec<_> = (0..mid.len())
+            .map(|i| big_v[i] + inverse_mass[i] * force[i] * (0.5 * h))
+            .collect();
+        constraints.project_velocities(&rod.positions, &inverse_mass, &mut expected, &mut scratch);
+        let scale = expected.iter().fold(0.0f64, |m, v| m.max(v.amax()));
+        let error = expected
+            .iter()
+            .zip(&rod.velocities)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).amax()));
+        worst = worst.max(error / scale);
+    }
+    println!("largest relative difference over t ∈ [12, 16]: {worst:.2e}");
+    assert!(worst < 1e-8, "velocity update differs by {worst:e}");
+}

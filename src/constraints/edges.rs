@@ -90,6 +90,18 @@ impl EdgeLengths {
             .fold(0.0, f64::max)
     }
 
+    /// The forces `G(x)ᵀ λ` of the multipliers `λ` (one per constraint) on the vertices:
+    /// `± λ_j ∂g_j/∂x_b` at the two ends of edge `j`, passed to `add(vertex, force)`.
+    #[inline]
+    pub fn multiplier_forces(&self, x: &[Vec2], lambda: &[f64], mut add: impl FnMut(usize, Vec2)) {
+        for (j, &l) in lambda.iter().enumerate() {
+            let (a, b) = self.vertices(j);
+            let pull = self.gradient(j, x) * l;
+            add(b, pull);
+            add(a, -pull);
+        }
+    }
+
     /// Projects `v` onto the velocity constraints `G(x) v = 0` in the metric of the
     /// per-vertex inverse masses `w` (2×2: `I/m` for a free vertex, 0 for a fixed one,
     /// `(I − n nᵀ)/m` for one held across `n`): `v ← v + W Gᵀ ν` with

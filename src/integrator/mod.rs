@@ -138,7 +138,8 @@ pub struct StepInfo {
     pub factorizations: usize,
     /// Largest relative edge-length error after the step.
     pub edge_error: f64,
-    /// Relative force-balance residual after the step.
+    /// Relative force-balance residual of the last iterate whose forces were evaluated
+    /// (the one before the last Newton correction, which is below the noise floor).
     pub force_residual: f64,
 }
 

@@ -25,6 +25,11 @@
 //!    `ν` such that `G(x_{n+1}) v_{n+1} = 0` exactly (an O(N) tridiagonal solve).
 //!    Overdamped: `v_{n+1} = V`.
 //!
+//!    By `R_v = 0` the force term is `V − v_n − M⁻¹ G(x_n)ᵀ λ`, which is what is
+//!    computed: the converged iterate needs no force evaluation of its own (the
+//!    iteration stops right after its last correction), and the iteration's error in `V`
+//!    enters `v_{n+1}` twice instead of multiplied by the stiff `(h/2) M⁻¹ ∂F/∂V`.
+//!
 //! With `η = β = ζ = 0` this is a constrained variational integrator (RATTLE with the
 //! midpoint quadrature of the potential): symplectic, time-reversible and second order,
 //! with bounded energy error. The midpoint quadrature, rather than Störmer–Verlet's
@@ -544,7 +549,7 @@ impl Integrator {
             self.factorized_dt = dt;
         }
         self.begin_step(model);
-        let mut info = match self.newton(model, dt) {
+        let info = match self.newton(model, dt) {
             Ok(info) => info,
             Err(StepError::NotConverged { .. }) if self.started_stale => {
                 // A lagged factorisation can fail where a fresh one converges: retry once.
@@ -555,7 +560,6 @@ impl Integrator {
             Err(e) => return Err(e),
         };
         self.finish_step(model, dt);
-        info.edge_error = self.constraints.max_relative_error(&model.rod.positions);
         Ok(info)
     }
 }
@@ -657,34 +661,6 @@ impl Integrator {
         let mut first = f64::NAN;
         loop {
             let residual = self.evaluate(model, h)?;
-            // A correction that stops shrinking is noise below the noise floor, or below
-            // a generous bound under a matrix factorised in this step.
-            let stalled = last > 0.5 * before_last
-                && (last <= noise || (factorizations > 0 && last <= FRESH_NOISE_ULPS * ulp));
-            // Newton's corrections shrink at least as fast as the last two did (a chord
-            // iteration's at the same rate, Newton's faster): once the next one, so
-            // predicted, is below the noise floor, it need not be computed — on long
-            // rods it would be noise, and the one after it too, to show the stall.
-            // (On short rods the floor is an ulp: stopping on a prediction of a few ulps
-            // leaves an error of one sign every step, which shows as energy drift in the
-            // conservative limit.)
-            let next_below_roundoff = before_last.is_finite()
-                && last < 0.5 * before_last
-                && last / before_last * last <= floor;
-            let at_roundoff = last <= roundoff || stalled || next_below_roundoff;
-            if iterations > 0 && residual.edge <= tol && at_roundoff {
-                if self.started_stale && !refresh_early {
-                    self.lagging.record(factorizations > 0);
-                }
-                self.remove_residual_impulse(model, h);
-                return Ok(StepInfo {
-                    substeps: 1,
-                    iterations,
-                    factorizations,
-                    edge_error: residual.edge,
-                    force_residual: residual.force,
-                });
-            }
             let diverging = !first.is_nan() && last > 1e8 * first.max(1.0);
             if iterations >= self.params.max_iterations || diverging {
                 return Err(StepError::NotConverged {
@@ -740,37 +716,99 @@ impl Integrator {
             }
             iterations += 1;
             self.spent.0 += 1;
+            // A correction that stops shrinking is noise below the noise floor, or below
+            // a generous bound under a matrix factorised in this step.
+            let stalled = last > 0.5 * before_last
+                && (last <= noise || (factorizations > 0 && last <= FRESH_NOISE_ULPS * ulp));
+            // Newton's corrections shrink at least as fast as the last two did (a chord
+            // iteration's at the same rate, Newton's faster): once the next one, so
+            // predicted, is below the noise floor, it need not be computed — on long
+            // rods it would be noise, and the one after it too, to show the stall.
+            // (On short rods the floor is an ulp: stopping on a prediction of a few ulps
+            // leaves an error of one sign every step, which shows as energy drift in the
+            // conservative limit.)
+            let next_below_roundoff = before_last.is_finite()
+                && last < 0.5 * before_last
+                && last / before_last * last <= floor;
+            if last <= roundoff || stalled || next_below_roundoff {
+                // Converged if the edges are within the tolerance: the forces at this
+                // iterate are not needed (see `finish_step`).
+                let edge = self.end_edge_error(h);
+                if edge <= tol {
+                    if self.started_stale && !refresh_early {
+                        self.lagging.record(factorizations > 0);
+                    }
+                    self.remove_residual_impulse(model, h);
+                    return Ok(StepInfo {
+                        substeps: 1,
+                        iterations,
+                        factorizations,
+                        edge_error: edge,
+                        force_residual: residual.force,
+                    });
+                }
+            }
         }
+    }
+
+    /// The end positions `x_{n+1} = x_n + h V` of the current iterate, and their largest
+    /// relative edge error.
+    fn end_edge_error(&mut self, h: f64) -> f64 {
+        let ws = &mut self.ws;
+        for ((end, x), v) in ws.x_end.iter_mut().zip(&ws.x0).zip(&ws.big_v) {
+            *end = x + v * h;
+        }
+        self.constraints.max_relative_error(&ws.x_end)
     }
 
     /// Step 2b (inertial, no held vertices): removes the net force and torque of the
     /// Newton residual.
     ///
-    /// Every force is force- and torque-free about the configuration it acts at, so a
-    /// step changes the momentum by exactly `Σ_i R_{v,i}` and the angular momentum by
-    /// `Σ_i x_{n,i} × R_{v,i}` beyond the physical impulses (friction, loads). Adding the
-    /// rigid motion `u + ω J (x_n − c)` to `V`, with `u = −Σ R_v / Σ m` and
-    /// `ω = −Σ (x_n − c) × R_v / Σ m |x_n − c|²` (c the centre of mass), cancels both, so
-    /// momentum and angular momentum are conserved to round-off whatever the Newton
-    /// iteration left. The change is of the size of the residual; it keeps the edge
-    /// lengths (a rigid motion).
+    /// With the velocity update of step 4, a step changes the momentum by exactly
+    /// `2 Σ_i R_{v,i}` and the angular momentum by `2 Σ_i x_{*,i} × R_{v,i}` beyond the
+    /// physical impulses (friction, loads), since every force is force- and torque-free
+    /// about the configuration it acts at and the multipliers' forces about theirs. The
+    /// residual of the converged iterate is not evaluated: its net force and torque are
+    /// those of `Q = M (V − v_n) − G(x_n)ᵀ λ` less those of `(h/2) F`, which are the
+    /// physical ones and are taken from the last evaluation (about its own midpoint).
+    /// Adding the rigid motion `u + ω J (x_n − c)` to `V` (c the centre of mass) changes
+    /// both linearly — net force by `(Σ m) u`, torque by
+    /// `(h/2) (Σ m V − Σ Q) × u + ω [Σ m (x_* − c)·(x_n − c) + (h/2) Σ J (x_n − c) × Q]` —
+    /// so one such motion cancels them, and momentum and angular momentum are conserved
+    /// to round-off whatever the Newton iteration left. The change is of the size of the
+    /// residual; it keeps the edge lengths.
     fn remove_residual_impulse(&mut self, model: &Model, h: f64) {
         if self.scheme != Scheme::Inertial || self.supports.iter().any(|s| *s != Support::Free) {
             return;
         }
         let rod = &model.rod;
+        let n = rod.positions.len();
         let ws = &mut self.ws;
         let c = crate::ddg::centroid(&ws.x0, &rod.rest.voronoi);
-        let (mut force, mut torque, mut mass, mut inertia) = (Vec2::zeros(), 0.0, 0.0, 0.0);
-        for (i, x) in ws.x0.iter().enumerate() {
-            let r = Vec2::new(ws.residual[2 * i], ws.residual[2 * i + 1]);
-            force += r;
-            torque += crate::ddg::cross(x - c, r);
-            mass += rod.mass(i);
-            inertia += rod.mass(i) * (x - c).norm_squared();
+        // Q in the residual's velocity rows (the residual itself is no longer needed).
+        let q = &mut ws.residual[..2 * n];
+        for i in 0..n {
+            set_vertex(q, i, (ws.big_v[i] - ws.v0[i]) * rod.mass(i));
         }
-        let (shift, spin) = (-force / mass, -torque / inertia);
-        for i in 0..ws.big_v.len() {
+        self.constraints
+            .multiplier_forces(&ws.x0, &ws.lambda, |i, pull| add_vertex(q, i, -pull));
+        let (mut net, mut torque, mut q_sum, mut p) =
+            (Vec2::zeros(), 0.0, Vec2::zeros(), Vec2::zeros());
+        let (mut mass, mut inertia) = (0.0, 0.0);
+        for i in 0..n {
+            let q = Vec2::new(q[2 * i], q[2 * i + 1]);
+            let (arm, mid) = (ws.x0[i] - c, ws.x0[i] + ws.big_v[i] * (0.5 * h) - c);
+            let drive = ws.force[i] * (0.5 * h);
+            net += q - drive;
+            torque += crate::ddg::cross(mid, q) - crate::ddg::cross(ws.x_mid[i] - c, drive);
+            q_sum += q;
+            p += ws.big_v[i] * rod.mass(i);
+            mass += rod.mass(i);
+            inertia += rod.mass(i) * mid.dot(&arm) + 0.5 * h * crate::ddg::cross(perp(arm), q);
+        }
+        let shift = -net / mass;
+        let spin = -(torque + 0.5 * h * crate::ddg::cross(p - q_sum, shift)) / inertia;
+        for i in 0..n {
             ws.big_v[i] += shift + perp(ws.x0[i] - c) * spin;
             ws.x_end[i] = ws.x0[i] + ws.big_v[i] * h;
         }
@@ -843,13 +881,11 @@ impl Integrator {
             }
             set_vertex(r, i, inertia - drive);
         }
-        for j in 0..m {
-            let (a, b) = self.constraints.vertices(j);
-            let pull = self.constraints.gradient(j, anchor) * ws.lambda[j];
-            scale = scale.max(pull.amax());
-            add_vertex(r, b, -pull);
-            add_vertex(r, a, pull);
-        }
+        self.constraints
+            .multiplier_forces(anchor, &ws.lambda, |i, pull| {
+                scale = scale.max(pull.amax());
+                add_vertex(r, i, -pull);
+            });
         for (mode, mu) in self.gauge.iter().zip(&ws.mu) {
             for (i, p) in mode.iter().enumerate() {
                 add_vertex(r, i, -p * *mu);
@@ -976,13 +1012,19 @@ impl Integrator {
         let rod = &mut model.rod;
         match self.scheme {
             Scheme::Inertial => {
+                // v_{n+1} = V + (h/2) M⁻¹ F = 2 V − v_n − M⁻¹ G(x_n)ᵀ λ by R_v = 0, in the
+                // free directions; the prescribed velocity in the held ones.
                 let t1 = rod.time + h;
                 for i in 0..ws.v0.len() {
                     let support = &self.supports[i];
-                    ws.v0[i] = self.free[i] * ws.big_v[i]
-                        + self.inverse_mass[i] * ws.force[i] * (0.5 * h)
-                        + support.velocity_at(t1);
+                    ws.v0[i] =
+                        self.free[i] * (ws.big_v[i] * 2.0 - ws.v0[i]) + support.velocity_at(t1);
                 }
+                let (v, inverse_mass) = (&mut ws.v0, &self.inverse_mass);
+                self.constraints
+                    .multiplier_forces(&ws.x0, &ws.lambda, |i, pull| {
+                        v[i] -= inverse_mass[i] * pull;
+                    });
                 self.constraints.project_velocities(
                     &ws.x_end,
                     &self.inverse_mass,
