@@ -18,6 +18,11 @@
 //! copied, packed, into an array of its own: the solves, which on long rods stream the
 //! factors from main memory once per Newton iteration, then read only what they use
 //! (about a third of each stored row).
+//!
+//! On x86-64 processors with AVX2 the factorisation and the solve run in a build of the
+//! same code for AVX2, chosen at run time: four lanes instead of SSE2's two, and the
+//! same operations in the same order (Rust never fuses a multiply and an add), so the
+//! results are bit-identical.
 
 /// A row exchange is made only if the diagonal entry is smaller than this fraction of
 /// the largest entry below it, which bounds every multiplier of `L` by its inverse — the
@@ -91,6 +96,24 @@ impl BandLu {
     /// Factorises the matrix in place by banded Gaussian elimination with threshold
     /// partial pivoting. Fails with the index of a zero pivot.
     pub fn factorize(&mut self) -> Result<(), usize> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { self.factorize_avx2() };
+        }
+        self.factorize_portable()
+    }
+
+    /// [`factorize`](Self::factorize) compiled for AVX2 (the same operations, four
+    /// lanes wide).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn factorize_avx2(&mut self) -> Result<(), usize> {
+        self.factorize_portable()
+    }
+
+    #[inline(always)]
+    fn factorize_portable(&mut self) -> Result<(), usize> {
         let (n, kl, ku, width) = (self.n, self.kl, self.ku, self.width);
         // Entry (j + i, j) of column j, below the diagonal by i.
         let below = |j: usize, i: usize| (j + i) * width + kl - i;
@@ -141,60 +164,64 @@ impl BandLu {
 
     /// Solves `A x = b` in place with the LU factors.
     pub fn solve_in_place(&self, b: &mut [f64]) {
-        let kl = self.kl;
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { self.solve_avx2(b) };
+        }
+        self.solve_portable(b)
+    }
+
+    /// [`solve_in_place`](Self::solve_in_place) compiled for AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn solve_avx2(&self, b: &mut [f64]) {
+        self.solve_portable(b)
+    }
+
+    #[inline(always)]
+    fn solve_portable(&self, b: &mut [f64]) {
+        let (n, kl) = (self.n, self.kl);
+        assert_eq!(b.len(), n, "right-hand side of the wrong length");
         // With kl = 0 there are no multipliers and no row exchanges: nothing to do.
-        for (j, (multipliers, &p)) in self
-            .lower
-            .chunks_exact(kl.max(1))
-            .zip(&self.pivots)
-            .enumerate()
-        {
-            if p != j {
-                b.swap(j, p);
-            }
-            let (bj, below) = b[j..].split_first_mut().expect("j < n");
-            if *bj != 0.0 {
-                let km = kl.min(below.len());
-                subtract_multiple(&mut below[..km], *bj, multipliers);
+        if kl > 0 {
+            for (j, &p) in self.pivots.iter().enumerate() {
+                if p != j {
+                    b.swap(j, p);
+                }
+                let bj = b[j];
+                if bj != 0.0 {
+                    let km = kl.min(n - 1 - j);
+                    let multipliers = &self.lower[j * kl..j * kl + km];
+                    subtract_multiple(&mut b[j + 1..j + 1 + km], bj, multipliers);
+                }
             }
         }
-        let rows = self.upper_start.windows(2).zip(&self.inverse_diagonal);
-        for (j, (range, inverse)) in rows.enumerate().rev() {
-            let (bj, after) = b[j..].split_first_mut().expect("j < n");
-            let upper = &self.upper[range[0]..range[1]];
-            let after = &after[..upper.len()];
+        for j in (0..n).rev() {
+            let upper = &self.upper[self.upper_start[j]..self.upper_start[j + 1]];
+            let after = &b[j + 1..j + 1 + upper.len()];
             // The term in x_{j+1}, solved for just before, is subtracted last: the rest
             // of the sum does not wait for it (the substitution is a chain of rows).
-            match upper.split_first() {
-                Some((&u1, upper)) => {
-                    *bj = (*bj - dot(upper, &after[1..]) - u1 * after[0]) * inverse;
-                }
-                None => *bj *= inverse,
-            }
+            let rest = match upper.split_first() {
+                Some((&u1, upper)) => b[j] - dot(upper, &after[1..]) - u1 * after[0],
+                None => b[j],
+            };
+            b[j] = rest * self.inverse_diagonal[j];
         }
     }
 }
 
-/// `y ← y − a x` (over `y`'s length), in chunks of four that the compiler keeps in
-/// vector registers.
-#[inline]
+/// `y ← y − a x` (over `y`'s length; the compiler vectorises it).
+#[inline(always)]
 fn subtract_multiple(y: &mut [f64], a: f64, x: &[f64]) {
-    let x = &x[..y.len()];
-    let mut y4 = y.chunks_exact_mut(4);
-    let mut x4 = x.chunks_exact(4);
-    for (y, x) in (&mut y4).zip(&mut x4) {
-        for k in 0..4 {
-            y[k] -= a * x[k];
-        }
-    }
-    for (y, x) in y4.into_remainder().iter_mut().zip(x4.remainder()) {
+    for (y, x) in y.iter_mut().zip(x) {
         *y -= a * x;
     }
 }
 
 /// `Σ aᵢ bᵢ`, summed in four interleaved partial sums (which the compiler can keep in
 /// vector registers; a single running sum is a chain of dependent additions).
-#[inline]
+#[inline(always)]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     let mut sums = [0.0; 4];
     let (a4, b4) = (a.chunks_exact(4), b.chunks_exact(4));
@@ -262,6 +289,38 @@ mod tests {
                 prop_assert!((ax - b[r]).abs() < 1e-8, "row {}: {} vs {}", r, ax, b[r]);
             }
         }
+    }
+
+    /// The AVX2 build of the kernels makes the same floating-point operations as the
+    /// portable one (wider lanes, no fused multiply-adds): bit-identical factors and
+    /// solutions, on a matrix of a ring's band width with some row exchanges.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_avx2_kernels_compute_exactly_the_portable_result() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        let values: Vec<f64> = (0..997).map(|k| (k as f64 * 0.7).sin()).collect();
+        let (_, mut portable) = random_matrix(150, 22, 20, &values);
+        let mut avx2 = portable.clone();
+        portable.factorize_portable().expect("nonsingular");
+        // SAFETY: the CPU has AVX2, checked above.
+        unsafe { avx2.factorize_avx2() }.expect("nonsingular");
+        assert!(portable.pivots.iter().enumerate().any(|(j, &p)| p != j));
+        assert_eq!(portable.pivots, avx2.pivots);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&portable.lower), bits(&avx2.lower));
+        assert_eq!(bits(&portable.upper), bits(&avx2.upper));
+        assert_eq!(
+            bits(&portable.inverse_diagonal),
+            bits(&avx2.inverse_diagonal)
+        );
+        let b: Vec<f64> = (0..150).map(|i| (i as f64).cos()).collect();
+        let (mut x, mut y) = (b.clone(), b);
+        portable.solve_portable(&mut x);
+        // SAFETY: as above.
+        unsafe { avx2.solve_avx2(&mut y) };
+        assert_eq!(bits(&x), bits(&y));
     }
 
     #[test]
