@@ -13,7 +13,14 @@ fn bench(args: &[&str]) -> Output {
 
 #[test]
 fn prints_the_step_cost_table_and_the_near_linear_rate() {
-    let output = bench(&["--sizes", "16,32", "--no-reference", "--no-sweep"]);
+    let output = bench(&[
+        "--sizes",
+        "16,32",
+        "--no-reference",
+        "--no-sweep",
+        "--repeat",
+        "2",
+    ]);
     let stdout = String::from_utf8_lossy(&output.stdout);
     assert!(
         output.status.success(),
@@ -57,6 +64,17 @@ fn refuses_bad_arguments_with_one_line() {
                 "no/such/file.toml",
             ][..],
             "no/such/file.toml",
+        ),
+        (
+            &[
+                "--sizes",
+                "16",
+                "--no-reference",
+                "--no-sweep",
+                "--repeat",
+                "0",
+            ][..],
+            "--repeat",
         ),
     ] {
         let output = bench(args);

@@ -32,6 +32,26 @@ pub struct BenchArgs {
     /// The reference scenario.
     #[arg(long, default_value = "examples/bench_reference.toml")]
     reference: PathBuf,
+    /// Times each workload this many times and reports the fastest run (on a shared
+    /// machine other load only ever slows a run down).
+    #[arg(long, default_value_t = 3)]
+    repeat: usize,
+}
+
+/// The fastest of `repeat` runs of `measure`, which returns its result and its wall time
+/// in seconds (the results of repeated runs are identical: the stepping is deterministic).
+fn fastest<T>(
+    repeat: usize,
+    mut measure: impl FnMut() -> Result<(T, f64), Failure>,
+) -> Result<(T, f64), Failure> {
+    let mut best = measure()?;
+    for _ in 1..repeat {
+        let run = measure()?;
+        if run.1 < best.1 {
+            best = run;
+        }
+    }
+    Ok(best)
 }
 
 fn run(scenario: Scenario) -> Result<Simulation, Failure> {
@@ -50,6 +70,10 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
             "--sizes: {n} vertices is too few to measure"
         )));
     }
+    if args.repeat == 0 {
+        return Err(Failure::bad_input("--repeat: must be at least 1"));
+    }
+    let repeat = args.repeat;
     let reference = if args.no_reference {
         None
     } else {
@@ -59,7 +83,7 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
         Some((text, base))
     };
     println!(
-        "oddrod {} bench — one core per run, release build",
+        "oddrod {} bench — one core per run, release build, fastest of {repeat} runs",
         env!("CARGO_PKG_VERSION")
     );
     println!();
@@ -73,8 +97,12 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
     let mut costs = Vec::new();
     for &n in &args.sizes {
         let steps = (200_000 / n).clamp(200, 2000);
-        let sim = run(step_cost_scenario(n, steps).map_err(Failure::bad_input)?)?;
-        let per_step = sim.stats.wall_seconds / sim.steps_taken as f64;
+        let (sim, wall) = fastest(repeat, || {
+            let sim = run(step_cost_scenario(n, steps).map_err(Failure::bad_input)?)?;
+            let wall = sim.stats.wall_seconds;
+            Ok((sim, wall))
+        })?;
+        let per_step = wall / sim.steps_taken as f64;
         costs.push((n, per_step));
         println!(
             "{n:>7} {:>7} {:>11.1} {:>13.1} {:>10.2} {:>14.3}",
@@ -90,12 +118,17 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
         println!("cost(16384)/cost(1024) = {:.1} (linear scaling: 16)", b / a);
     }
     let steps = 20_000;
-    let scenario = Scenario::parse(&near_linear_text(steps), &[]).map_err(Failure::bad_input)?;
-    let sim = run(scenario)?;
+    let (sim, wall) = fastest(repeat, || {
+        let scenario =
+            Scenario::parse(&near_linear_text(steps), &[]).map_err(Failure::bad_input)?;
+        let sim = run(scenario)?;
+        let wall = sim.stats.wall_seconds;
+        Ok((sim, wall))
+    })?;
     println!(
         "Near the linear regime ({NEAR_LINEAR_VERTICES} vertices, ζ = 1.5, dt = {NEAR_LINEAR_DT}, small m = 2 seed): \
          {:.0} steps/s over {steps} steps ({:.2} Newton iterations per step, {} factorisation(s) in all)",
-        sim.steps_taken as f64 / sim.stats.wall_seconds,
+        sim.steps_taken as f64 / wall,
         sim.stats.newton_iterations as f64 / sim.steps_taken as f64,
         sim.stats.factorizations
     );
@@ -108,7 +141,8 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
             args.reference.display(),
             base.time.duration
         );
-        let measure = |overrides: &[String]| -> Result<(f64, f64, u64), Failure> {
+        // The saturated amplitude and steps taken, and the wall time.
+        let measure = |overrides: &[String]| -> Result<((f64, u64), f64), Failure> {
             let scenario = Scenario::parse(&text, overrides).map_err(Failure::bad_input)?;
             let clock = Instant::now();
             let mut sim = Simulation::new(scenario).map_err(Failure::bad_input)?;
@@ -117,17 +151,18 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
                 return Err(Failure::run_failed(e));
             }
             let amplitude = limit_cycle(&recorder.series, 0.25).map_or(f64::NAN, |c| c.amplitude);
-            Ok((amplitude, clock.elapsed().as_secs_f64(), sim.steps_taken))
+            Ok(((amplitude, sim.steps_taken), clock.elapsed().as_secs_f64()))
         };
         let fine = dt / 8.0;
-        let (converged, _, _) = measure(&[format!("time.dt={fine}")])?;
+        let ((converged, _), _) = measure(&[format!("time.dt={fine}")])?;
         println!("converged saturated amplitude (dt = {fine}): {converged:.6}");
         println!(
             "{:>7} {:>8} {:>7} {:>12} {:>12}",
             "N", "dt", "steps", "wall s", "amp. error"
         );
         for n in [base.filament.vertices, 1024] {
-            let (amp, wall, steps) = measure(&[format!("filament.vertices={n}")])?;
+            let ((amp, steps), wall) =
+                fastest(repeat, || measure(&[format!("filament.vertices={n}")]))?;
             let error = if n == base.filament.vertices {
                 format!("{:.2}%", 100.0 * (amp / converged - 1.0).abs())
             } else {
@@ -148,8 +183,7 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
                     .map_err(Failure::bad_input)?,
             ],
         };
-        let mut times = Vec::new();
-        for jobs in [1, 2] {
+        let time_sweep = |jobs: usize| -> Result<((), f64), Failure> {
             let dir = std::env::temp_dir()
                 .join(format!("oddrod-bench-sweep-{}-{jobs}", std::process::id()));
             let _ = std::fs::remove_dir_all(&dir);
@@ -158,8 +192,13 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
             sweep
                 .run(&dir, None, jobs, |_, _| {})
                 .map_err(Failure::run_failed)?;
-            times.push(clock.elapsed().as_secs_f64());
+            let wall = clock.elapsed().as_secs_f64();
             let _ = std::fs::remove_dir_all(&dir);
+            Ok(((), wall))
+        };
+        let mut times = Vec::new();
+        for jobs in [1, 2] {
+            times.push(fastest(repeat, || time_sweep(jobs))?.1);
         }
         println!(
             "Sweep of 16 points (N = 64, 1000 steps each): 1 thread {:.2} s, 2 threads {:.2} s, speed-up {:.2}×",
