@@ -166,17 +166,16 @@ fn the_finest_rings_keep_newton_fast() {
     fine_ring_steps_converge_quickly(16384, 40);
 }
 
-/// In a saturated travelling wave the factorisation kept from the previous step is
-/// refreshed in every step; steps then refresh it after their first correction instead
-/// of after three slow ones (the reference problem of `oddrod bench`, 128 vertices at
-/// dt = 0.04, saturated from t ≈ 10: 4.1 instead of 5.0 Newton iterations per step, as
-/// many factorisations).
+/// In a saturated travelling wave a factorisation is reused for hundreds of steps,
+/// applied under the cyclic shift by which the wave has travelled along the ring since
+/// (the reference problem of `oddrod bench`, 128 vertices at dt = 0.04, saturated from
+/// t ≈ 10; without the shift it refactorised in every step).
 #[test]
-fn saturated_waves_refresh_after_one_lagged_correction() {
+fn saturated_waves_reuse_a_shifted_factorisation() {
     let mut model = model_from(include_str!("../examples/bench_reference.toml"));
     let mut integrator = integrator_for(&model);
     let (mut iterations, mut factorizations) = (0, 0);
-    let (from, to) = (300, 500);
+    let (from, to) = (300, 800);
     for step in 0..to {
         let info = integrator.step(&mut model, 0.04).expect("step");
         assert!(info.edge_error <= 1e-12, "{info:?}");
@@ -188,13 +187,13 @@ fn saturated_waves_refresh_after_one_lagged_correction() {
     let per_step = |count: usize| count as f64 / (to - from) as f64;
     let (iterations, factorizations) = (per_step(iterations), per_step(factorizations));
     println!(
-        "t ∈ [12, 20]: {iterations:.2} iterations, {factorizations:.2} factorisations per step"
+        "t ∈ [12, 32]: {iterations:.2} iterations, {factorizations:.3} factorisations per step"
     );
     assert!(
-        factorizations <= 1.05,
+        factorizations <= 0.1,
         "{factorizations} factorisations per step"
     );
-    assert!(iterations <= 4.5, "{iterations} iterations per step");
+    assert!(iterations <= 8.0, "{iterations} iterations per step");
 }
 
 /// Exerts nothing; counts how often the forces are evaluated.

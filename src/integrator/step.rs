@@ -15,7 +15,8 @@
 //!    where the multiplier acts at `x_a = x_n` (inertial, RATTLE) or `x_a = x_*`
 //!    (overdamped). The Newton matrix `[[M − (h²/4) ∂F/∂x − (h/2) ∂F/∂v, −G(x_a)ᵀ],
 //!    [G(x_{n+1}), 0]]` is sparse and banded; its LU factorisation is reused across
-//!    iterations and steps (in co-rotating vertex frames) and refreshed only when
+//!    iterations and steps (in co-rotating vertex frames and, on rings, under the cyclic
+//!    shift by which a travelling wave has moved since) and refreshed only when
 //!    convergence slows; the iteration converges to the exact residual, to round-off.
 //!
 //!    2b. (Inertial, no held vertices.) The residual's net force and torque are removed
@@ -58,6 +59,13 @@ const ROUNDOFF_ULPS: f64 = 8.0;
 /// with N (measured: 10–110 ulps at N = 4096, 13–35 at 8192, 50–150 at 16384). Below
 /// N ≈ 4000 the edge tolerance is the larger bound.
 const NOISE_VERTICES_PER_ULP: f64 = 32.0;
+
+/// A step's third Newton correction, predicted from the ratio of the first two, must be
+/// below the noise floor by this factor for the iteration to stop without computing it:
+/// that first ratio can be smaller than the iteration's rate (the predictor's error lies
+/// mostly in quickly contracting directions), and an underestimate leaves an error of one
+/// sign in every step, which shows as energy drift in the conservative limit.
+const PREDICTION_MARGIN: f64 = 4.0;
 
 /// The same for corrections from a matrix factorised in this step, with which Newton
 /// converges quadratically down to the floor: a generous bound, so that still finer rods
@@ -155,6 +163,201 @@ impl LaggedFactorization {
     }
 }
 
+/// How far (in vertices) a ring's curvature pattern has travelled along it since the
+/// matrix was factorised.
+///
+/// On a uniform ring every force is equivariant under a cyclic shift of the vertices as
+/// well as under rotations, so a travelling wave's Newton matrix, in the vertex frames, is
+/// nearly the factorised one shifted by the distance the wave has travelled: a lagged
+/// factorisation is applied to the residual shifted back by that many vertices (and the
+/// correction shifted forward). Without it a saturated wave needs a fresh factorisation
+/// every step; with it the factorisation is as good a few hundred steps later, up to
+/// the fraction of a vertex an integer shift leaves.
+///
+/// The shift is the one that best matches the current turning angles to those at the
+/// factorisation (least squares), searched near the current shift, near where last
+/// step's drift predicts it, and near where the phase of the pattern's dominant Fourier
+/// mode puts it (which finds fast waves on fine rings, that move tens of vertices a
+/// step).
+#[derive(Clone, Debug)]
+struct CyclicShift {
+    /// Turning angles of the factorised configuration.
+    turning: Vec<f64>,
+    /// Whether the shift is followed: from the first refresh of a lagged factorisation for
+    /// slow convergence on (a ring whose factorisation serves anyway, as in the
+    /// conservative limit or near equilibrium, is left as it is).
+    active: bool,
+    /// The current shift `k`: vertex `i` now looks like vertex `i − k` did.
+    offset: usize,
+    /// How far the shift moved in the last step (a travelling wave moves steadily).
+    drift: usize,
+    /// `(cos, sin)` of `2π i / N`.
+    unit: Vec<(f64, f64)>,
+    /// The factorised pattern's dominant Fourier mode and its coefficient.
+    mode: usize,
+    coefficient: (f64, f64),
+    /// `Σ_i (φ_i − φ̄)²` of the factorised pattern.
+    spread: f64,
+    /// The shifted right-hand side.
+    scratch: Vec<f64>,
+}
+
+/// Shifts tried on either side of each candidate.
+const SHIFT_SEARCH: usize = 4;
+
+/// Fourier modes considered for the dominant one.
+const SHIFT_MODES: usize = 8;
+
+impl CyclicShift {
+    /// Whether `model` is a ring that shifts leave unchanged: closed, every vertex free,
+    /// all rest edge lengths equal, no gauge rows.
+    fn applies(model: &Model, gauge: usize) -> bool {
+        let rod = &model.rod;
+        let lengths = &rod.rest.edge_lengths;
+        let first = lengths[0];
+        gauge == 0
+            && rod.polyline().is_closed()
+            && model.supports.iter().all(|s| *s == Support::Free)
+            && lengths.iter().all(|l| (l - first).abs() <= 1e-9 * first)
+    }
+
+    fn new(n: usize) -> Self {
+        let unit = (0..n)
+            .map(|i| {
+                let (s, c) = (std::f64::consts::TAU * i as f64 / n as f64).sin_cos();
+                (c, s)
+            })
+            .collect();
+        Self {
+            turning: vec![0.0; n],
+            active: false,
+            offset: 0,
+            drift: 0,
+            unit,
+            mode: 1,
+            coefficient: (0.0, 0.0),
+            spread: 0.0,
+            scratch: vec![0.0; 3 * n],
+        }
+    }
+
+    /// The Fourier coefficient `Σ_i φ_i e^{−2πi m i/N}` of `turning`.
+    fn fourier(&self, turning: &[f64], mode: usize) -> (f64, f64) {
+        let n = turning.len();
+        turning
+            .iter()
+            .enumerate()
+            .fold((0.0, 0.0), |(re, im), (i, phi)| {
+                let (c, s) = self.unit[i * mode % n];
+                (re + phi * c, im - phi * s)
+            })
+    }
+
+    /// Forgets the shift and its drift, and stops following (with the factorisation).
+    fn forget(&mut self) {
+        self.active = false;
+        self.offset = 0;
+        self.drift = 0;
+    }
+
+    /// A factorisation at the configuration with turning angles `turning`.
+    fn factorized(&mut self, turning: &[f64]) {
+        self.turning.copy_from_slice(turning);
+        self.offset = 0;
+        let n = turning.len();
+        let mean = turning.iter().sum::<f64>() / n as f64;
+        self.spread = turning.iter().map(|phi| (phi - mean) * (phi - mean)).sum();
+        let norm = |(re, im): (f64, f64)| re * re + im * im;
+        (self.mode, self.coefficient) = (1..=SHIFT_MODES.min(n / 4))
+            .map(|m| (m, self.fourier(turning, m)))
+            .max_by(|a, b| norm(a.1).total_cmp(&norm(b.1)))
+            .unwrap_or((1, (0.0, 0.0)));
+    }
+
+    /// Least-squares mismatch of `turning` against the factorised pattern shifted by `k`.
+    fn mismatch(&self, turning: &[f64], k: usize) -> f64 {
+        let n = turning.len();
+        // turning[i] against self.turning[i − k]: the first k against the last k.
+        let (before, after) = turning.split_at(k);
+        let (head, tail) = self.turning.split_at(n - k);
+        let squares =
+            |a: &[f64], b: &[f64]| -> f64 { a.iter().zip(b).map(|(a, b)| (a - b) * (a - b)).sum() };
+        squares(before, tail) + squares(after, head)
+    }
+
+    /// Updates `best` (shift, mismatch) with the shifts within [`SHIFT_SEARCH`] of `centre`.
+    fn search(&self, turning: &[f64], centre: usize, best: &mut (usize, f64)) {
+        let n = turning.len();
+        for k in (0..=2 * SHIFT_SEARCH).map(|d| (centre + n + d - SHIFT_SEARCH) % n) {
+            let m = self.mismatch(turning, k);
+            if m < best.1 {
+                *best = (k, m);
+            }
+        }
+    }
+
+    /// Moves the shift to the best match of `turning` near the current shift and the one
+    /// the last step's drift predicts or, failing those, near the dominant mode's phase —
+    /// if it matches clearly better than the current one.
+    fn follow(&mut self, turning: &[f64]) {
+        let n = turning.len();
+        let current = self.mismatch(turning, self.offset);
+        let mut best = (self.offset, current);
+        let predicted = (self.offset + self.drift) % n;
+        self.search(turning, self.offset, &mut best);
+        if predicted != self.offset {
+            self.search(turning, predicted, &mut best);
+        }
+        let distance = |a: usize, b: usize| ((a + n - b) % n).min((b + n - a) % n);
+        let at_edge =
+            distance(best.0, self.offset).min(distance(best.0, predicted)) == SHIFT_SEARCH;
+        let lost = best.1 >= 0.5 * current && current > 0.25 * self.spread;
+        if at_edge || lost {
+            // Further than the windows reach (a fast wave on a fine ring), or lost: the
+            // phase of the dominant mode. φ(i) = φ_f(i − k)
+            // multiplies its coefficient by e^{−2πi m k/N}, which fixes k up to
+            // multiples of N/m.
+            let (fr, fi) = self.coefficient;
+            let (cr, ci) = self.fourier(turning, self.mode);
+            let theta = (fi * cr - fr * ci).atan2(fr * cr + fi * ci);
+            let m = self.mode as f64;
+            for j in 0..self.mode {
+                let k = (theta / std::f64::consts::TAU + j as f64) * n as f64 / m;
+                let centre = (k.round() as isize).rem_euclid(n as isize) as usize;
+                self.search(turning, centre, &mut best);
+            }
+        }
+        if best.1 < 0.5 * current {
+            self.drift = (best.0 + n - self.offset) % n;
+            self.offset = best.0;
+        } else {
+            self.drift = 0;
+        }
+    }
+
+    /// Solves with the factorised matrix shifted by the current offset: `r` (vertex-major
+    /// velocities, then one multiplier per edge) is shifted back, solved, shifted forward.
+    fn solve(&mut self, kkt: &mut KktSolver, r: &mut [f64]) {
+        let n = self.turning.len();
+        let k = self.offset;
+        let y = &mut self.scratch;
+        // y_{i − k} = r_i for the velocities (two entries per vertex) and the multipliers.
+        let rotate = |to: &mut [f64], from: &[f64], by: usize| {
+            let len = from.len();
+            to[..len - by].copy_from_slice(&from[by..]);
+            to[len - by..].copy_from_slice(&from[..by]);
+        };
+        let (rv, rl) = r.split_at_mut(2 * n);
+        let (yv, yl) = y.split_at_mut(2 * n);
+        rotate(yv, rv, 2 * k);
+        rotate(yl, rl, k);
+        kkt.solve_in_place(y);
+        let (yv, yl) = y.split_at(2 * n);
+        rotate(rv, yv, 2 * (n - k));
+        rotate(rl, yl, n - k);
+    }
+}
+
 /// The solution of one step, kept for the predictor.
 #[derive(Clone, Debug, Default)]
 struct Snapshot {
@@ -201,6 +404,8 @@ pub struct Integrator {
     started_stale: bool,
     /// When steps refresh a lagged factorisation.
     lagging: LaggedFactorization,
+    /// Rings: the index shift under which a lagged factorisation is applied.
+    shift: Option<CyclicShift>,
     /// Newton iterations and factorisations spent on the current step, failed tries and
     /// sub-steps included.
     spent: (usize, usize),
@@ -426,6 +631,7 @@ impl Integrator {
             history: Vec::with_capacity(PREDICTOR_HISTORY),
             started_stale: false,
             lagging: LaggedFactorization::default(),
+            shift: CyclicShift::applies(model, gauge_count).then(|| CyclicShift::new(n)),
             spent: (0, 0),
         })
     }
@@ -440,6 +646,9 @@ impl Integrator {
     pub fn invalidate(&mut self) {
         self.kkt.invalidate();
         self.lagging = LaggedFactorization::default();
+        if let Some(shift) = &mut self.shift {
+            shift.forget();
+        }
     }
 
     /// Whether this integrator still fits `model` after a parameter change (switching
@@ -681,6 +890,12 @@ impl Integrator {
             };
             if last > noise && last > limit * before_last {
                 refresh = true;
+                if factorizations == 0
+                    && let Some(shift) = &mut self.shift
+                {
+                    // A lagged factorisation too far from this step: follow waves.
+                    shift.active = true;
+                }
             }
             if refresh_early && iterations == 1 && factorizations == 0 && last > noise {
                 refresh = true;
@@ -691,6 +906,13 @@ impl Integrator {
                 factorizations += 1;
                 self.spent.1 += 1;
                 refresh = false;
+                if let Some(shift) = &mut self.shift {
+                    shift.factorized(&self.ws.geometry.turning);
+                }
+            } else if iterations == 0
+                && let Some(shift) = self.shift.as_mut().filter(|s| s.active)
+            {
+                shift.follow(&self.ws.geometry.turning);
             }
             let r = &mut self.ws.residual;
             for x in r.iter_mut() {
@@ -704,7 +926,10 @@ impl Integrator {
                 &mut self.ws.frames,
             );
             rotate_vertices(r, &self.ws.frames, true);
-            self.kkt.solve_in_place(r);
+            match &mut self.shift {
+                Some(shift) if shift.offset != 0 => shift.solve(&mut self.kkt, r),
+                _ => self.kkt.solve_in_place(r),
+            }
             rotate_vertices(r, &self.ws.frames, false);
             let n = model.rod.positions.len();
             let moved = r[..2 * n].iter().fold(0.0, |acc: f64, d| acc.max(d.abs())) * h;
@@ -727,9 +952,14 @@ impl Integrator {
             // (On short rods the floor is an ulp: stopping on a prediction of a few ulps
             // leaves an error of one sign every step, which shows as energy drift in the
             // conservative limit.)
+            let margin = if iterations == 2 {
+                PREDICTION_MARGIN
+            } else {
+                1.0
+            };
             let next_below_roundoff = before_last.is_finite()
                 && last < 0.5 * before_last
-                && last / before_last * last <= floor;
+                && margin * last / before_last * last <= floor;
             if last <= roundoff || stalled || next_below_roundoff {
                 // Converged if the edges are within the tolerance: the forces at this
                 // iterate are not needed (see `finish_step`).
@@ -1199,6 +1429,83 @@ fn add_vertex(r: &mut [f64], i: usize, v: Vec2) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A ring's turning-angle pattern (modes 2 and 3) moved by `k` vertices.
+    fn pattern(n: usize, k: usize) -> Vec<f64> {
+        (0..n)
+            .map(|i| {
+                let theta = std::f64::consts::TAU * ((i + n - k) % n) as f64 / n as f64;
+                std::f64::consts::TAU / n as f64
+                    + 0.05 * (2.0 * theta).cos()
+                    + 0.02 * (3.0 * theta).sin()
+            })
+            .collect()
+    }
+
+    /// The shift follows a pattern moving a few vertices per step (found near the current
+    /// shift, then where its drift predicts it) and finds it after a jump of hundreds of
+    /// vertices (from the dominant mode's phase); a pattern that has not moved keeps it.
+    #[test]
+    fn the_shift_follows_a_travelling_pattern_near_and_far() {
+        let n = 1024;
+        let mut shift = CyclicShift::new(n);
+        shift.factorized(&pattern(n, 0));
+        assert_eq!(shift.mode, 2);
+        for k in [3, 9, 15, 15, 221, 227] {
+            shift.follow(&pattern(n, k));
+            assert_eq!(shift.offset, k);
+        }
+        shift.forget();
+        assert_eq!((shift.active, shift.offset, shift.drift), (false, 0, 0));
+    }
+
+    /// Solving under a shift `k` solves the factorised system for the residual shifted
+    /// back by `k` vertices (velocities and edge multipliers alike) and shifts the
+    /// solution forward.
+    #[test]
+    fn the_shifted_solve_is_the_factorised_solve_of_the_shifted_system() {
+        let (n, k) = (8, 3);
+        let size = 3 * n;
+        let entry = |r: usize, c: usize| match r.abs_diff(c) {
+            0 => 4.0 + r as f64,
+            1 => 0.5 + 0.1 * c as f64,
+            5 => -0.3,
+            _ => 0.0,
+        };
+        let mut kkt = KktSolver::default();
+        kkt.begin(size);
+        let mut dense = nalgebra::DMatrix::zeros(size, size);
+        for r in 0..size {
+            for c in 0..size {
+                if entry(r, c) != 0.0 {
+                    kkt.push(r, c, entry(r, c));
+                    dense[(r, c)] = entry(r, c);
+                }
+            }
+        }
+        kkt.factorize().expect("nonsingular");
+        let r: Vec<f64> = (0..size).map(|i| (i as f64 * 0.37).sin()).collect();
+        // y_{i − k} = r_i, vertex by vertex (two velocity entries, one multiplier).
+        let back = |i: usize| (i + n - k) % n;
+        let mut y = nalgebra::DVector::zeros(size);
+        for i in 0..n {
+            y[2 * back(i)] = r[2 * i];
+            y[2 * back(i) + 1] = r[2 * i + 1];
+            y[2 * n + back(i)] = r[2 * n + i];
+        }
+        let x = dense.lu().solve(&y).expect("nonsingular");
+        let mut shift = CyclicShift::new(n);
+        shift.offset = k;
+        let mut solved = r.clone();
+        shift.solve(&mut kkt, &mut solved);
+        for i in 0..n {
+            let expected = [x[2 * back(i)], x[2 * back(i) + 1], x[2 * n + back(i)]];
+            let got = [solved[2 * i], solved[2 * i + 1], solved[2 * n + i]];
+            for (e, g) in expected.iter().zip(got) {
+                assert!((e - g).abs() < 1e-12, "vertex {i}: {e} vs {g}");
+            }
+        }
+    }
 
     /// Two slow steps in a row start early refreshing; a failed try of the lagged
     /// factorisation doubles the wait for the next; a try that needs no refresh ends the
