@@ -214,7 +214,9 @@ impl CyclicShift {
     fn applies(model: &Model, gauge: usize) -> bool {
         let rod = &model.rod;
         let lengths = &rod.rest.edge_lengths;
-        let first = lengths[0];
+        let Some(&first) = lengths.first() else {
+            return false;
+        };
         gauge == 0
             && rod.polyline().is_closed()
             && model.supports.iter().all(|s| *s == Support::Free)
