@@ -54,11 +54,15 @@ fn fastest<T>(
     Ok(best)
 }
 
-fn run(scenario: Scenario) -> Result<Simulation, Failure> {
+/// Runs `scenario` to its end: the simulation and the wall time of its stepping.
+fn run(scenario: Scenario) -> Result<(Simulation, f64), Failure> {
     let mut sim = Simulation::new(scenario).map_err(Failure::bad_input)?;
     let mut recorder = Recorder::new(false);
     match sim.run(&mut recorder, |_| {}) {
-        RunStatus::Completed => Ok(sim),
+        RunStatus::Completed => {
+            let wall = sim.stats.wall_seconds;
+            Ok((sim, wall))
+        }
         RunStatus::Failed(e) => Err(Failure::run_failed(e)),
     }
 }
@@ -98,9 +102,7 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
     for &n in &args.sizes {
         let steps = (200_000 / n).clamp(200, 2000);
         let (sim, wall) = fastest(repeat, || {
-            let sim = run(step_cost_scenario(n, steps).map_err(Failure::bad_input)?)?;
-            let wall = sim.stats.wall_seconds;
-            Ok((sim, wall))
+            run(step_cost_scenario(n, steps).map_err(Failure::bad_input)?)
         })?;
         let per_step = wall / sim.steps_taken as f64;
         costs.push((n, per_step));
@@ -119,11 +121,7 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
     }
     let steps = 20_000;
     let (sim, wall) = fastest(repeat, || {
-        let scenario =
-            Scenario::parse(&near_linear_text(steps), &[]).map_err(Failure::bad_input)?;
-        let sim = run(scenario)?;
-        let wall = sim.stats.wall_seconds;
-        Ok((sim, wall))
+        run(Scenario::parse(&near_linear_text(steps), &[]).map_err(Failure::bad_input)?)
     })?;
     println!(
         "Near the linear regime ({NEAR_LINEAR_VERTICES} vertices, ζ = 1.5, dt = {NEAR_LINEAR_DT}, small m = 2 seed): \

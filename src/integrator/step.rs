@@ -48,6 +48,7 @@ use crate::constraints::{EdgeLengths, ProjectionScratch, Support};
 use crate::ddg::{CurveGeometry, Polyline, perp};
 use crate::forces::{JACOBIAN_BAND, JacobianBlocks, JacobianScale, RodState};
 use crate::{Mat2, Vec2};
+use num_complex::Complex64;
 
 /// Newton corrections that move positions by less than this many ulps of the largest
 /// coordinate are at round-off: the iteration has converged as far as it can.
@@ -191,15 +192,13 @@ struct CyclicShift {
     offset: usize,
     /// How far the shift moved in the last step (a travelling wave moves steadily).
     drift: usize,
-    /// `(cos, sin)` of `2π i / N`.
-    unit: Vec<(f64, f64)>,
+    /// `e^{−2πi i/N}`.
+    unit: Vec<Complex64>,
     /// The factorised pattern's dominant Fourier mode and its coefficient.
     mode: usize,
-    coefficient: (f64, f64),
+    coefficient: Complex64,
     /// `Σ_i (φ_i − φ̄)²` of the factorised pattern.
     spread: f64,
-    /// The shifted right-hand side.
-    scratch: Vec<f64>,
 }
 
 /// Shifts tried on either side of each candidate.
@@ -225,10 +224,7 @@ impl CyclicShift {
 
     fn new(n: usize) -> Self {
         let unit = (0..n)
-            .map(|i| {
-                let (s, c) = (std::f64::consts::TAU * i as f64 / n as f64).sin_cos();
-                (c, s)
-            })
+            .map(|i| Complex64::from_polar(1.0, -std::f64::consts::TAU * i as f64 / n as f64))
             .collect();
         Self {
             turning: vec![0.0; n],
@@ -237,22 +233,19 @@ impl CyclicShift {
             drift: 0,
             unit,
             mode: 1,
-            coefficient: (0.0, 0.0),
+            coefficient: Complex64::ZERO,
             spread: 0.0,
-            scratch: vec![0.0; 3 * n],
         }
     }
 
     /// The Fourier coefficient `Σ_i φ_i e^{−2πi m i/N}` of `turning`.
-    fn fourier(&self, turning: &[f64], mode: usize) -> (f64, f64) {
+    fn fourier(&self, turning: &[f64], mode: usize) -> Complex64 {
         let n = turning.len();
         turning
             .iter()
             .enumerate()
-            .fold((0.0, 0.0), |(re, im), (i, phi)| {
-                let (c, s) = self.unit[i * mode % n];
-                (re + phi * c, im - phi * s)
-            })
+            .map(|(i, phi)| self.unit[i * mode % n] * phi)
+            .sum()
     }
 
     /// Forgets the shift and its drift, and stops following (with the factorisation).
@@ -269,11 +262,10 @@ impl CyclicShift {
         let n = turning.len();
         let mean = turning.iter().sum::<f64>() / n as f64;
         self.spread = turning.iter().map(|phi| (phi - mean) * (phi - mean)).sum();
-        let norm = |(re, im): (f64, f64)| re * re + im * im;
         (self.mode, self.coefficient) = (1..=SHIFT_MODES.min(n / 4))
             .map(|m| (m, self.fourier(turning, m)))
-            .max_by(|a, b| norm(a.1).total_cmp(&norm(b.1)))
-            .unwrap_or((1, (0.0, 0.0)));
+            .max_by(|a, b| a.1.norm_sqr().total_cmp(&b.1.norm_sqr()))
+            .unwrap_or((1, Complex64::ZERO));
     }
 
     /// Least-squares mismatch of `turning` against the factorised pattern shifted by `k`.
@@ -316,12 +308,9 @@ impl CyclicShift {
         let lost = best.1 >= 0.5 * current && current > 0.25 * self.spread;
         if at_edge || lost {
             // Further than the windows reach (a fast wave on a fine ring), or lost: the
-            // phase of the dominant mode. φ(i) = φ_f(i − k)
-            // multiplies its coefficient by e^{−2πi m k/N}, which fixes k up to
-            // multiples of N/m.
-            let (fr, fi) = self.coefficient;
-            let (cr, ci) = self.fourier(turning, self.mode);
-            let theta = (fi * cr - fr * ci).atan2(fr * cr + fi * ci);
+            // phase of the dominant mode. φ(i) = φ_f(i − k) multiplies its coefficient by
+            // e^{−2πi m k/N}, which fixes k up to multiples of N/m.
+            let theta = (self.coefficient * self.fourier(turning, self.mode).conj()).arg();
             let m = self.mode as f64;
             for j in 0..self.mode {
                 let k = (theta / std::f64::consts::TAU + j as f64) * n as f64 / m;
@@ -338,25 +327,17 @@ impl CyclicShift {
     }
 
     /// Solves with the factorised matrix shifted by the current offset: `r` (vertex-major
-    /// velocities, then one multiplier per edge) is shifted back, solved, shifted forward.
-    fn solve(&mut self, kkt: &mut KktSolver, r: &mut [f64]) {
-        let n = self.turning.len();
+    /// velocities, then one multiplier per edge) is shifted back (`r_i` to `i − k`),
+    /// solved, and shifted forward.
+    fn solve(&self, kkt: &mut KktSolver, r: &mut [f64]) {
         let k = self.offset;
-        let y = &mut self.scratch;
-        // y_{i − k} = r_i for the velocities (two entries per vertex) and the multipliers.
-        let rotate = |to: &mut [f64], from: &[f64], by: usize| {
-            let len = from.len();
-            to[..len - by].copy_from_slice(&from[by..]);
-            to[len - by..].copy_from_slice(&from[..by]);
-        };
-        let (rv, rl) = r.split_at_mut(2 * n);
-        let (yv, yl) = y.split_at_mut(2 * n);
-        rotate(yv, rv, 2 * k);
-        rotate(yl, rl, k);
-        kkt.solve_in_place(y);
-        let (yv, yl) = y.split_at(2 * n);
-        rotate(rv, yv, 2 * (n - k));
-        rotate(rl, yl, n - k);
+        let (velocities, multipliers) = r.split_at_mut(2 * self.turning.len());
+        velocities.rotate_left(2 * k);
+        multipliers.rotate_left(k);
+        kkt.solve_in_place(r);
+        let (velocities, multipliers) = r.split_at_mut(2 * self.turning.len());
+        velocities.rotate_right(2 * k);
+        multipliers.rotate_right(k);
     }
 }
 
