@@ -196,6 +196,30 @@ fn saturated_waves_reuse_a_shifted_factorisation() {
     assert!(iterations <= 8.0, "{iterations} iterations per step");
 }
 
+#[test]
+fn slow_steps_stop_after_one_correction_once_its_rate_is_known() {
+    // The near-linear workload of `oddrod bench`: from step ~12000 on, the predictor's
+    // error (the first correction) is 8–10 ulps, just above the round-off bound, and the
+    // second correction, 0.3 ulp, was computed only to show convergence.
+    let steps = 20_000;
+    let mut model = model_from(&oddrod::bench::near_linear_text(steps));
+    let mut integrator = integrator_for(&model);
+    let mut late_iterations = 0;
+    for step in 0..steps {
+        let info = integrator
+            .step(&mut model, oddrod::bench::NEAR_LINEAR_DT)
+            .expect("step");
+        assert!(info.edge_error <= 1e-12, "{info:?}");
+        if step >= 14_000 {
+            late_iterations += info.iterations;
+        }
+    }
+    let per_step = late_iterations as f64 / 6000.0;
+    println!("steps 14000–20000: {per_step:.3} iterations per step");
+    // Without the known rate: 1.87 (nine steps in ten took two).
+    assert!(per_step <= 1.1, "{per_step} iterations per step");
+}
+
 /// Exerts nothing; counts how often the forces are evaluated.
 #[derive(Debug)]
 struct EvaluationCounter(std::sync::Arc<std::sync::atomic::AtomicUsize>);

@@ -68,6 +68,10 @@ const NOISE_VERTICES_PER_ULP: f64 = 32.0;
 /// sign in every step, which shows as energy drift in the conservative limit.
 const PREDICTION_MARGIN: f64 = 4.0;
 
+/// Steps for which the contraction rate last observed on a lagged factorisation is trusted
+/// to stop after a step's first correction (see [`ObservedRate`]).
+const RATE_LIFETIME: usize = 16;
+
 /// The same for corrections from a matrix factorised in this step, with which Newton
 /// converges quadratically down to the floor: a generous bound, so that still finer rods
 /// converge (with a fresh factorisation) rather than fail.
@@ -162,6 +166,24 @@ impl LaggedFactorization {
             self.until_probe = self.probe_interval;
         }
     }
+}
+
+/// The contraction rate of the chord iteration on the current factorisation, as last
+/// observed (the ratio of two consecutive corrections in one step), and the cyclic shift
+/// it was observed under.
+///
+/// Near equilibrium and in slow motion the predictor is so good that a step's first
+/// correction is a few ulps — often just above the round-off bound, so that a second,
+/// noise-level correction was computed only to show convergence. With the rate known, the
+/// second correction is predicted as `rate × first` and is not computed once that is below
+/// the noise floor by [`PREDICTION_MARGIN`]. The rate is forgotten with the factorisation,
+/// when the shift changes and after [`RATE_LIFETIME`] steps, so that it is measured again
+/// while the motion changes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct ObservedRate {
+    rate: f64,
+    offset: usize,
+    age: usize,
 }
 
 /// How far (in vertices) a ring's curvature pattern has travelled along it since the
@@ -389,6 +411,8 @@ pub struct Integrator {
     lagging: LaggedFactorization,
     /// Rings: the index shift under which a lagged factorisation is applied.
     shift: Option<CyclicShift>,
+    /// The contraction rate of the current factorisation, once observed.
+    rate: Option<ObservedRate>,
     /// Newton iterations and factorisations spent on the current step, failed tries and
     /// sub-steps included.
     spent: (usize, usize),
@@ -615,6 +639,7 @@ impl Integrator {
             started_stale: false,
             lagging: LaggedFactorization::default(),
             shift: CyclicShift::applies(model, gauge_count).then(|| CyclicShift::new(n)),
+            rate: None,
             spent: (0, 0),
         })
     }
@@ -629,6 +654,7 @@ impl Integrator {
     pub fn invalidate(&mut self) {
         self.kkt.invalidate();
         self.lagging = LaggedFactorization::default();
+        self.rate = None;
         if let Some(shift) = &mut self.shift {
             shift.forget();
         }
@@ -817,8 +843,10 @@ impl Integrator {
     /// Converged when every edge length is within the tolerance and the corrections have
     /// reached round-off: the last one moved the end positions by less than a few ulps of
     /// the coordinates, or by less than the noise floor or the tolerance (relative to the
-    /// shortest edge) and no longer shrinks, or the next one, predicted from the last two,
-    /// would be below the noise floor (an ulp on short rods, see [`NOISE_VERTICES_PER_ULP`]).
+    /// shortest edge) and no longer shrinks, or the next one, predicted from the last two
+    /// (after a step's first correction on a lagged factorisation: from its last observed
+    /// rate, see [`ObservedRate`]), would be below the noise floor (an ulp on short rods,
+    /// see [`NOISE_VERTICES_PER_ULP`]).
     /// Solving to round-off rather than to the tolerance is what keeps energy in the
     /// conservative limit free of drift. (A test on the force residual cannot be scaled
     /// honestly: for a nearly relaxed rod the forces are tiny while the round-off of the
@@ -851,6 +879,12 @@ impl Integrator {
         let (mut iterations, mut factorizations) = (0, 0);
         let (mut last, mut before_last) = (f64::INFINITY, f64::INFINITY);
         let mut first = f64::NAN;
+        // Corrections computed with the current matrix in this step.
+        let mut on_matrix = 0;
+        if let Some(rate) = &mut self.rate {
+            rate.age += 1;
+        }
+        self.rate = self.rate.filter(|r| r.age <= RATE_LIFETIME);
         loop {
             let residual = self.evaluate(model, h)?;
             let diverging = !first.is_nan() && last > 1e8 * first.max(1.0);
@@ -889,6 +923,8 @@ impl Integrator {
                 factorizations += 1;
                 self.spent.1 += 1;
                 refresh = false;
+                on_matrix = 0;
+                self.rate = None;
                 if let Some(shift) = &mut self.shift {
                     shift.factorized(&self.ws.geometry.turning);
                 }
@@ -924,6 +960,15 @@ impl Integrator {
             }
             iterations += 1;
             self.spent.0 += 1;
+            on_matrix += 1;
+            let offset = self.shift.as_ref().map_or(0, |s| s.offset);
+            if on_matrix >= 2 {
+                self.rate = Some(ObservedRate {
+                    rate: last / before_last,
+                    offset,
+                    age: 0,
+                });
+            }
             // A correction that stops shrinking is noise below the noise floor, or below
             // a generous bound under a matrix factorised in this step.
             let stalled = last > 0.5 * before_last
@@ -943,7 +988,13 @@ impl Integrator {
             let next_below_roundoff = before_last.is_finite()
                 && last < 0.5 * before_last
                 && margin * last / before_last * last <= floor;
-            if last <= roundoff || stalled || next_below_roundoff {
+            // The first correction on a lagged factorisation, with its rate known.
+            let second_below_roundoff = iterations == 1
+                && factorizations == 0
+                && self.rate.is_some_and(|r| {
+                    r.offset == offset && r.rate < 0.5 && PREDICTION_MARGIN * r.rate * last <= floor
+                });
+            if last <= roundoff || stalled || next_below_roundoff || second_below_roundoff {
                 // Converged if the edges are within the tolerance: the forces at this
                 // iterate are not needed (see `finish_step`).
                 let edge = self.end_edge_error(h);
