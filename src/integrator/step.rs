@@ -1319,28 +1319,36 @@ impl Integrator {
 /// while it is too short to compare. High orders win on smooth motion; low ones where
 /// stiff modes ring, which the large weights of high orders amplify.
 fn predictor_order(history: &[Snapshot]) -> usize {
-    let len = history.len();
-    if len <= 2 {
-        return len;
-    }
-    // Order k predicts the latest V from the k before it with binomial weights, so its
-    // error is the k-th backward difference at the latest step: a difference table.
+    let error = match history.len() {
+        len @ 0..=2 => return len,
+        3 => backward_differences::<3>(history),
+        4 => backward_differences::<4>(history),
+        5 => backward_differences::<5>(history),
+        _ => backward_differences::<PREDICTOR_HISTORY>(history),
+    };
+    (1..history.len())
+        .min_by(|&a, &b| error[a].total_cmp(&error[b]))
+        .expect("at least one order")
+}
+
+/// The largest k-th backward difference of `V` at the latest step (k = 1 … L − 1) over
+/// the vertices, from the last `L` steps. (Order k predicts the latest `V` from the k
+/// before it with binomial weights, so its error is that difference.) The history's
+/// length is a constant here, so that the difference table unrolls.
+fn backward_differences<const L: usize>(history: &[Snapshot]) -> [f64; PREDICTOR_HISTORY] {
+    let columns: [&[Vec2]; L] = std::array::from_fn(|j| history[j].velocity.as_slice());
     let mut error = [0.0f64; PREDICTOR_HISTORY];
-    for i in 0..history[0].velocity.len() {
-        let mut d = [Vec2::zeros(); PREDICTOR_HISTORY];
-        for (d, s) in d.iter_mut().zip(history) {
-            *d = s.velocity[i];
-        }
-        for (k, error) in error.iter_mut().enumerate().take(len).skip(1) {
-            for j in 0..len - k {
+    #[expect(clippy::needless_range_loop, reason = "vertex i of every column")]
+    for i in 0..columns[0].len() {
+        let mut d: [Vec2; L] = std::array::from_fn(|j| columns[j][i]);
+        for (k, error) in error.iter_mut().enumerate().take(L).skip(1) {
+            for j in 0..L - k {
                 d[j] -= d[j + 1];
             }
             *error = error.max(d[0].amax());
         }
     }
-    (1..len)
-        .min_by(|&a, &b| error[a].total_cmp(&error[b]))
-        .expect("at least one order")
+    error
 }
 
 /// Positions at which the edge multipliers act: `x_n` (RATTLE) or the midpoint (overdamped).
