@@ -57,11 +57,13 @@ const LARGE_WAVE: &str = "[filament]\nshape = \"ring\"\nradius = 1.0\nvertices =
     [time]\ndt = 0.2\nduration = 2\noutput_interval = 0.2\n";
 
 /// A step too large for the Newton iteration (a large wave released from rest, at
-/// dt = 0.25) is taken as two half steps — the same steps, to round-off, as a fresh
+/// dt = 0.4) is taken as two half steps — the same steps, to round-off, as a fresh
 /// integrator stepping dt/2 twice from the same state — and the run continues at dt.
 #[test]
 fn a_step_newton_cannot_take_is_split_into_halves() {
-    let dt = 0.25;
+    // (At dt = 0.25, 30 of the first 40 steps split until the predictor followed the
+    // wave in its own frame; now none does.)
+    let dt = 0.4;
     let mut model = model_from(LARGE_WAVE);
     let mut integrator = integrator_for(&model);
     let (before, info) = loop {
@@ -218,6 +220,28 @@ fn slow_steps_stop_after_one_correction_once_its_rate_is_known() {
     println!("steps 14000–20000: {per_step:.3} iterations per step");
     // Without the known rate: 1.87 (nine steps in ten took two).
     assert!(per_step <= 1.1, "{per_step} iterations per step");
+}
+
+#[test]
+fn saturated_waves_are_predicted_in_their_own_frame() {
+    // The reference problem's saturated wave, t ∈ [150, 200]: extrapolated along each
+    // vertex, the predictor's error was 4·10⁻³ of |V| and steps took 7.0 iterations; in
+    // the frame that moves and turns with the wave it is at round-off.
+    let mut model = model_from(include_str!("../examples/bench_reference.toml"));
+    let mut integrator = integrator_for(&model);
+    let (mut iterations, mut factorizations) = (0, 0);
+    let (from, to) = (3750, 5000);
+    for step in 0..to {
+        let info = integrator.step(&mut model, 0.04).expect("step");
+        assert!(info.edge_error <= 1e-12, "{info:?}");
+        if step >= from {
+            iterations += info.iterations;
+            factorizations += info.factorizations;
+        }
+    }
+    let per_step = iterations as f64 / (to - from) as f64;
+    println!("t ∈ [150, 200]: {per_step:.3} iterations per step, {factorizations} factorisations");
+    assert!(per_step <= 1.2, "{per_step} iterations per step");
 }
 
 /// Exerts nothing; counts how often the forces are evaluated.

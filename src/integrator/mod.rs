@@ -3,7 +3,9 @@
 
 mod banded;
 mod kkt;
+mod predictor;
 mod step;
+mod travelling;
 
 pub use step::{Integrator, IntegratorState};
 

@@ -5,7 +5,9 @@
 //! `x_* = x_n + (h/2) V` the midpoint and `F(x, v)` the sum of all forces, a step is:
 //!
 //! 1. **Predict** `V` and the multipliers by polynomial extrapolation through the last
-//!    steps' values, of the order (1–5) that best predicted the previous step.
+//!    steps' values, of the order (1–5) that best predicted the previous step — on a ring
+//!    carrying a travelling wave, in the frame that moves and turns with the wave, if that
+//!    predicted better (see [`super::travelling`]).
 //! 2. **Solve** for `V`, the edge multipliers `λ` (and, overdamped without friction, the
 //!    rigid-motion multipliers `μ`) by Newton's method:
 //!    * `R_v = M (V − v_n) − (h/2) F(x_*, V) − G(x_a)ᵀ λ − Pᵀ μ = 0`,
@@ -43,6 +45,8 @@
 //! momentum exactly when `β = 0`.
 
 use super::kkt::{BandLayout, KktSolver};
+use super::predictor::{EXTRAPOLATION, HISTORY, best_order, extrapolate};
+use super::travelling::MovingPredictor;
 use super::{IntegratorParams, Model, StepError, StepInfo};
 use crate::constraints::{EdgeLengths, ProjectionScratch, Support};
 use crate::ddg::{CurveGeometry, Polyline, perp};
@@ -68,9 +72,14 @@ const NOISE_VERTICES_PER_ULP: f64 = 32.0;
 /// sign in every step, which shows as energy drift in the conservative limit.
 const PREDICTION_MARGIN: f64 = 4.0;
 
-/// Steps for which the contraction rate last observed on a lagged factorisation is trusted
+/// Steps for which the contraction rates observed on a lagged factorisation are trusted
 /// to stop after a step's first correction (see [`ObservedRate`]).
 const RATE_LIFETIME: usize = 16;
+
+/// Rates are observed, and used, only on corrections within this factor of the noise
+/// floor: the ratio of a larger correction to the next understates the rate (the
+/// predictor's error lies partly in quickly contracting directions).
+const RATE_RANGE: f64 = 64.0;
 
 /// The same for corrections from a matrix factorised in this step, with which Newton
 /// converges quadratically down to the floor: a generous bound, so that still finer rods
@@ -93,20 +102,6 @@ const PROBE_INTERVAL: (usize, usize) = (4, 32);
 /// How many times a step that fails to converge is halved before the failure is reported
 /// (down to `dt / 32`).
 const MAX_SPLITS: u32 = 5;
-
-/// Number of past midpoint velocities kept for the predictor.
-const PREDICTOR_HISTORY: usize = 6;
-
-/// Weights of the polynomial extrapolation through the last k values (most recent first),
-/// for k = 0 … 5.
-const EXTRAPOLATION: [&[f64]; 6] = [
-    &[],
-    &[1.0],
-    &[2.0, -1.0],
-    &[3.0, -3.0, 1.0],
-    &[4.0, -6.0, 4.0, -1.0],
-    &[5.0, -10.0, 10.0, -5.0, 1.0],
-];
 
 /// When a step refreshes the factorisation it started from (one of an earlier step).
 ///
@@ -168,21 +163,24 @@ impl LaggedFactorization {
     }
 }
 
-/// The contraction rate of the chord iteration on the current factorisation, as last
-/// observed (the ratio of two consecutive corrections in one step), and the cyclic shift
-/// it was observed under.
+/// The contraction rate of the chord iteration on the current factorisation: the largest
+/// ratio of two consecutive corrections near the noise floor (within [`RATE_RANGE`])
+/// observed in the steps since `age` steps ago.
 ///
-/// Near equilibrium and in slow motion the predictor is so good that a step's first
-/// correction is a few ulps — often just above the round-off bound, so that a second,
-/// noise-level correction was computed only to show convergence. With the rate known, the
-/// second correction is predicted as `rate × first` and is not computed once that is below
-/// the noise floor by [`PREDICTION_MARGIN`]. The rate is forgotten with the factorisation,
-/// when the shift changes and after [`RATE_LIFETIME`] steps, so that it is measured again
-/// while the motion changes.
+/// Near equilibrium, in slow motion and in a travelling wave predicted in its own frame,
+/// the predictor is so good that a step's first correction is a few ulps — often just
+/// above the round-off bound, so that a second, noise-level correction was computed only
+/// to show convergence. With the rate known, the second correction is predicted as
+/// `rate × first` and is not computed once that is below the noise floor. (Unlike a
+/// step's first ratio, which [`PREDICTION_MARGIN`] guards, rates observed this close to
+/// the floor overstate the contraction, if anything: noise shrinks by less.) The rate is
+/// forgotten with the factorisation and after
+/// [`RATE_LIFETIME`] steps, so that it is measured again while the motion changes. (Under
+/// a cyclic shift the rate varies from step to step with the fraction of a vertex the
+/// shift is off by, hence the largest.)
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct ObservedRate {
     rate: f64,
-    offset: usize,
     age: usize,
 }
 
@@ -402,7 +400,7 @@ pub struct Integrator {
     kkt: KktSolver,
     /// Time step of the predictor history and of the current factorisation.
     factorized_dt: f64,
-    /// `V` of the last steps (most recent first, at most [`PREDICTOR_HISTORY`]), for the
+    /// `V` of the last steps (most recent first, at most [`HISTORY`]), for the
     /// predictor; cleared when the time step changes.
     history: Vec<Snapshot>,
     /// Whether the current Newton solve started from a factorisation of an earlier step.
@@ -411,6 +409,8 @@ pub struct Integrator {
     lagging: LaggedFactorization,
     /// Rings: the index shift under which a lagged factorisation is applied.
     shift: Option<CyclicShift>,
+    /// Rings: the predictor in the frame of a travelling wave.
+    moving: Option<MovingPredictor>,
     /// The contraction rate of the current factorisation, once observed.
     rate: Option<ObservedRate>,
     /// Newton iterations and factorisations spent on the current step, failed tries and
@@ -635,10 +635,11 @@ impl Integrator {
             ws,
             kkt,
             factorized_dt: f64::NAN,
-            history: Vec::with_capacity(PREDICTOR_HISTORY),
+            history: Vec::with_capacity(HISTORY),
             started_stale: false,
             lagging: LaggedFactorization::default(),
             shift: CyclicShift::applies(model, gauge_count).then(|| CyclicShift::new(n)),
+            moving: CyclicShift::applies(model, gauge_count).then(|| MovingPredictor::new(n, m)),
             rate: None,
             spent: (0, 0),
         })
@@ -657,6 +658,9 @@ impl Integrator {
         self.rate = None;
         if let Some(shift) = &mut self.shift {
             shift.forget();
+        }
+        if let Some(moving) = &mut self.moving {
+            moving.forget();
         }
     }
 
@@ -792,20 +796,34 @@ impl Integrator {
         // Polynomial extrapolation of V and λ through the last steps' values. (Not
         // through v_n: for stiff, overdamped modes the midpoint rule makes the end-point
         // velocity ring, v_{n+1} + v_n ≈ 2V, while V itself stays smooth.)
-        let weights = EXTRAPOLATION[predictor_order(&self.history)];
-        if self.history.is_empty() {
+        let history = &self.history;
+        let len = history.len();
+        let velocities: [&[Vec2]; HISTORY] =
+            std::array::from_fn(|j| history.get(j).map_or(&[][..], |s| s.velocity.as_slice()));
+        let multipliers: [&[f64]; HISTORY] =
+            std::array::from_fn(|j| history.get(j).map_or(&[][..], |s| s.multipliers.as_slice()));
+        let (order, error) = best_order(&velocities[..len]);
+        // A travelling wave (once followed, see `CyclicShift`) is predicted in the frame
+        // that moves with it, if that predicts better.
+        let following = self.shift.as_ref().is_some_and(|s| s.active);
+        let moving = following
+            && self.moving.as_mut().is_some_and(|p| {
+                p.predict(
+                    &ws.x0,
+                    self.factorized_dt,
+                    &velocities[..len],
+                    &multipliers[..len],
+                    error,
+                    &mut ws.big_v,
+                    &mut ws.lambda,
+                )
+            });
+        if len == 0 {
             ws.big_v.copy_from_slice(&ws.v0);
-        } else {
-            ws.big_v.fill(Vec2::zeros());
-            ws.lambda.fill(0.0);
-            for (snapshot, &w) in self.history.iter().zip(weights) {
-                for (v, past) in ws.big_v.iter_mut().zip(&snapshot.velocity) {
-                    *v += past * w;
-                }
-                for (l, past) in ws.lambda.iter_mut().zip(&snapshot.multipliers) {
-                    *l += past * w;
-                }
-            }
+        } else if !moving {
+            let weights = EXTRAPOLATION[order];
+            extrapolate(&velocities[..order], weights, &mut ws.big_v);
+            extrapolate(&multipliers[..order], weights, &mut ws.lambda);
         }
         let (t0, t1) = (model.rod.time, model.rod.time + self.factorized_dt);
         for ((v, support), free) in ws.big_v.iter_mut().zip(&self.supports).zip(&self.free) {
@@ -961,13 +979,13 @@ impl Integrator {
             iterations += 1;
             self.spent.0 += 1;
             on_matrix += 1;
-            let offset = self.shift.as_ref().map_or(0, |s| s.offset);
-            if on_matrix >= 2 {
-                self.rate = Some(ObservedRate {
-                    rate: last / before_last,
-                    offset,
+            if on_matrix >= 2 && before_last <= RATE_RANGE * floor {
+                let observed = last / before_last;
+                let rate = self.rate.get_or_insert(ObservedRate {
+                    rate: observed,
                     age: 0,
                 });
+                rate.rate = rate.rate.max(observed);
             }
             // A correction that stops shrinking is noise below the noise floor, or below
             // a generous bound under a matrix factorised in this step.
@@ -988,12 +1006,13 @@ impl Integrator {
             let next_below_roundoff = before_last.is_finite()
                 && last < 0.5 * before_last
                 && margin * last / before_last * last <= floor;
-            // The first correction on a lagged factorisation, with its rate known.
+            // The first correction on a lagged factorisation whose rate is known.
             let second_below_roundoff = iterations == 1
                 && factorizations == 0
-                && self.rate.is_some_and(|r| {
-                    r.offset == offset && r.rate < 0.5 && PREDICTION_MARGIN * r.rate * last <= floor
-                });
+                && last <= RATE_RANGE * floor
+                && self
+                    .rate
+                    .is_some_and(|r| r.rate < 0.5 && r.rate * last <= floor);
             if last <= roundoff || stalled || next_below_roundoff || second_below_roundoff {
                 // Converged if the edges are within the tolerance: the forces at this
                 // iterate are not needed (see `finish_step`).
@@ -1301,7 +1320,7 @@ impl Integrator {
         }
         rod.positions.copy_from_slice(&ws.x_end);
         rod.time += h;
-        let mut latest = if self.history.len() == PREDICTOR_HISTORY {
+        let mut latest = if self.history.len() == HISTORY {
             self.history.pop().expect("full history")
         } else {
             Snapshot::default()
@@ -1312,43 +1331,6 @@ impl Integrator {
         latest.multipliers.extend_from_slice(&ws.lambda);
         self.history.insert(0, latest);
     }
-}
-
-/// The extrapolation order for the next step: the one (1 … 5) that would best have
-/// predicted the latest step's `V` from the steps before it, or all the history there is
-/// while it is too short to compare. High orders win on smooth motion; low ones where
-/// stiff modes ring, which the large weights of high orders amplify.
-fn predictor_order(history: &[Snapshot]) -> usize {
-    let error = match history.len() {
-        len @ 0..=2 => return len,
-        3 => backward_differences::<3>(history),
-        4 => backward_differences::<4>(history),
-        5 => backward_differences::<5>(history),
-        _ => backward_differences::<PREDICTOR_HISTORY>(history),
-    };
-    (1..history.len())
-        .min_by(|&a, &b| error[a].total_cmp(&error[b]))
-        .expect("at least one order")
-}
-
-/// The largest k-th backward difference of `V` at the latest step (k = 1 … L − 1) over
-/// the vertices, from the last `L` steps. (Order k predicts the latest `V` from the k
-/// before it with binomial weights, so its error is that difference.) The history's
-/// length is a constant here, so that the difference table unrolls.
-fn backward_differences<const L: usize>(history: &[Snapshot]) -> [f64; PREDICTOR_HISTORY] {
-    let columns: [&[Vec2]; L] = std::array::from_fn(|j| history[j].velocity.as_slice());
-    let mut error = [0.0f64; PREDICTOR_HISTORY];
-    #[expect(clippy::needless_range_loop, reason = "vertex i of every column")]
-    for i in 0..columns[0].len() {
-        let mut d: [Vec2; L] = std::array::from_fn(|j| columns[j][i]);
-        for (k, error) in error.iter_mut().enumerate().take(L).skip(1) {
-            for j in 0..L - k {
-                d[j] -= d[j + 1];
-            }
-            *error = error.max(d[0].amax());
-        }
-    }
-    error
 }
 
 /// Positions at which the edge multipliers act: `x_n` (RATTLE) or the midpoint (overdamped).
