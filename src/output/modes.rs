@@ -27,20 +27,53 @@ pub fn ring_modes(x: &[Vec2], voronoi: &[f64], length: f64) -> RingModes {
     let r0 = length / std::f64::consts::TAU;
     let u: Vec<f64> = x.iter().map(|p| (p - c).norm() / r0 - 1.0).collect();
     let amp_rms = (u.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
-    let coefficients = MODES
-        .map(|m| {
-            u.iter()
-                .enumerate()
-                .map(|(i, &ui)| {
-                    let theta = std::f64::consts::TAU * i as f64 / n as f64;
-                    Complex64::from_polar(ui, -f64::from(m) * theta)
-                })
-                .sum::<Complex64>()
-                / n as f64
-        })
-        .collect();
+    // e^{−i m θ_i} as powers of e^{−i θ_i}: one sine and cosine per vertex.
+    let mut sums = vec![Complex64::new(0.0, 0.0); MODES.count()];
+    for (i, &ui) in u.iter().enumerate() {
+        let unit = Complex64::from_polar(1.0, -std::f64::consts::TAU * i as f64 / n as f64);
+        let mut phase = unit.powu(*MODES.start()) * ui;
+        for sum in &mut sums {
+            *sum += phase;
+            phase *= unit;
+        }
+    }
+    let coefficients = sums.into_iter().map(|s| s / n as f64).collect();
     RingModes {
         amp_rms,
         coefficients,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_modes_are_the_fourier_coefficients_of_the_radial_displacement() {
+        let n = 96;
+        let theta = |i: usize| std::f64::consts::TAU * i as f64 / n as f64;
+        let x: Vec<Vec2> = (0..n)
+            .map(|i| {
+                let t = theta(i);
+                let r = 1.0 + 0.01 * (3.0 * t + 0.4).cos() + 0.005 * (5.0 * t).sin();
+                Vec2::new(r * t.cos(), r * t.sin())
+            })
+            .collect();
+        let voronoi = vec![std::f64::consts::TAU / n as f64; n];
+        let modes = ring_modes(&x, &voronoi, std::f64::consts::TAU);
+        // û_3 = 0.005 e^{0.4 i}, û_5 = 0.0025 / i, the rest zero (the ring's centre stays
+        // at the origin).
+        let expected = |m: u32| match m {
+            3 => Complex64::from_polar(0.005, 0.4),
+            5 => Complex64::new(0.0, -0.0025),
+            _ => Complex64::new(0.0, 0.0),
+        };
+        for (m, c) in MODES.zip(&modes.coefficients) {
+            assert!(
+                (c - expected(m)).norm() < 1e-15,
+                "m = {m}: {c} vs {}",
+                expected(m)
+            );
+        }
     }
 }
