@@ -349,3 +349,41 @@ fn the_velocity_update_matches_the_midpoint_force() {
     println!("largest relative difference over t ∈ [12, 16]: {worst:.2e}");
     assert!(worst < 1e-8, "velocity update differs by {worst:e}");
 }
+
+#[test]
+fn a_restored_integrator_follows_the_wave_as_the_saved_one_would() {
+    // Into the reference problem's travelling wave, then on from a checkpoint: the
+    // restored integrator (fresh factorisation) and the saved one after `invalidate`
+    // take the same steps, bit for bit, both still following the wave.
+    let text = include_str!("../examples/bench_reference.toml");
+    let mut model = model_from(text);
+    let mut saved = integrator_for(&model);
+    for _ in 0..800 {
+        saved.step(&mut model, 0.04).expect("step");
+    }
+    let state = saved.state();
+    assert!(
+        state.follows_waves,
+        "the saturating wave is followed by t = 32"
+    );
+    let mut copy = model_from(text);
+    copy.rod = model.rod.clone();
+    let mut restored =
+        oddrod::integrator::Integrator::restore(&copy, saved.params(), &state).expect("restore");
+    saved.invalidate();
+    let (mut iterations, mut factorizations) = (0, 0);
+    for _ in 0..200 {
+        let a = saved.step(&mut model, 0.04).expect("step");
+        let b = restored.step(&mut copy, 0.04).expect("step");
+        assert_eq!(a, b);
+        (iterations, factorizations) =
+            (iterations + a.iterations, factorizations + a.factorizations);
+    }
+    assert_eq!(model.rod.positions, copy.rod.positions);
+    assert_eq!(model.rod.velocities, copy.rod.velocities);
+    // Following the wave from the first step on: one factorisation, few iterations.
+    println!(
+        "200 steps after the checkpoint: {iterations} iterations, {factorizations} factorisations"
+    );
+    assert!(factorizations <= 2, "{factorizations} factorisations");
+}

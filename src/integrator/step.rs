@@ -204,9 +204,10 @@ struct ObservedRate {
 struct CyclicShift {
     /// Turning angles of the factorised configuration.
     turning: Vec<f64>,
-    /// Whether the shift is followed: from the first refresh of a lagged factorisation for
-    /// slow convergence on (a ring whose factorisation serves anyway, as in the
-    /// conservative limit or near equilibrium, is left as it is).
+    /// Whether the shift is followed (and the predictor tries the wave's frame): from the
+    /// first refresh of a lagged factorisation for slow convergence on (a ring whose
+    /// factorisation serves anyway, as in the conservative limit or near equilibrium, is
+    /// left as it is). Kept across checkpoints ([`IntegratorState::follows_waves`]).
     active: bool,
     /// The current shift `k`: vertex `i` now looks like vertex `i − k` did.
     offset: usize,
@@ -268,9 +269,9 @@ impl CyclicShift {
             .sum()
     }
 
-    /// Forgets the shift and its drift, and stops following (with the factorisation).
+    /// Forgets the shift and its drift (with the factorisation). Whether waves are followed
+    /// is kept: it belongs to the motion, and to the resumable state.
     fn forget(&mut self) {
-        self.active = false;
         self.offset = 0;
         self.drift = 0;
     }
@@ -419,7 +420,7 @@ pub struct Integrator {
 }
 
 /// The resumable state of an [`Integrator`] (serialisable; see [`Integrator::state`]):
-/// the predictor's history. (A reused factorisation is not part of it: checkpoints
+/// the predictor's history and whether waves are followed. (A reused factorisation is not part of it: checkpoints
 /// discard it, see [`Integrator::invalidate`].)
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct IntegratorState {
@@ -427,6 +428,12 @@ pub struct IntegratorState {
     pub time_step: f64,
     /// Midpoint velocities and multipliers of the last steps, most recent first.
     pub history: Vec<(Vec<[f64; 2]>, Vec<f64>)>,
+    /// Whether the ring's travelling waves are followed: the lagged factorisation applied
+    /// under the cyclic shift the wave has travelled, the predictor in its frame. Without
+    /// it every checkpoint (every 50 steps of the reference problem) cost a factorisation
+    /// to find the wave again. (Absent in older checkpoints: not followed.)
+    #[serde(default)]
+    pub follows_waves: bool,
 }
 
 /// The ordering of the Newton unknowns `(V, λ)` that makes the matrix banded: vertex by
@@ -682,6 +689,7 @@ impl Integrator {
                 .iter()
                 .map(|s| (vec(&s.velocity), s.multipliers.clone()))
                 .collect(),
+            follows_waves: self.shift.as_ref().is_some_and(|s| s.active),
         }
     }
 
@@ -707,6 +715,9 @@ impl Integrator {
             });
         }
         it.factorized_dt = state.time_step;
+        if let Some(shift) = &mut it.shift {
+            shift.active = state.follows_waves;
+        }
         Ok(it)
     }
 
