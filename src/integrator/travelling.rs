@@ -277,6 +277,26 @@ fn vertex_of_parabola(a: f64, b: f64, c: f64) -> f64 {
     }
 }
 
+/// The barycentric weights of the Lagrange nodes `m_a = a − POINTS/2`,
+/// `c_a = 1 / Π_{b≠a} (m_a − m_b)`.
+const BARYCENTRIC: [f64; POINTS] = {
+    let mut c = [0.0; POINTS];
+    let mut a = 0;
+    while a < POINTS {
+        let mut product = 1.0;
+        let mut b = 0;
+        while b < POINTS {
+            if b != a {
+                product *= a as f64 - b as f64;
+            }
+            b += 1;
+        }
+        c[a] = 1.0 / product;
+        a += 1;
+    }
+    c
+};
+
 /// `out_i = z(i − s)` on a periodic sequence, by Lagrange interpolation through the
 /// [`POINTS`] nearest values (`padded` is scratch: `z` with its first values repeated
 /// after its end, so that every stencil is contiguous).
@@ -286,34 +306,66 @@ where
 {
     let n = z.len();
     let whole = s.floor();
-    let x = whole - s; // in (−1, 0]: the point between nodes −1 and 0 of i − ⌊s⌋
+    let x = whole - s; // in [−1, 0]: the point between nodes −1 and 0 of i − ⌊s⌋
     // Nodes m = −POINTS/2 … POINTS/2 − 1 relative to i − ⌊s⌋.
     let first = -(POINTS as i64 / 2);
-    let weights: [f64; POINTS] = std::array::from_fn(|a| {
-        let m = (first + a as i64) as f64;
-        (0..POINTS)
-            .map(|b| (first + b as i64) as f64)
-            .filter(|&other| other != m)
-            .map(|other| (x - other) / (m - other))
-            .product()
-    });
+    let node = |a: usize| (first + a as i64) as f64;
+    // (x is −1 when s is a whole number less a rounding error.)
+    let weights: [f64; POINTS] = if let Some(at) = (0..POINTS).find(|&a| x == node(a)) {
+        std::array::from_fn(|a| if a == at { 1.0 } else { 0.0 })
+    } else {
+        // Barycentric form: w_a = c_a ℓ(x) / (x − m_a), ℓ(x) = Π_b (x − m_b).
+        let l: f64 = (0..POINTS).map(|b| x - node(b)).product();
+        std::array::from_fn(|a| BARYCENTRIC[a] * l / (x - node(a)))
+    };
     padded.clear();
     padded.extend_from_slice(z);
     padded.extend((0..POINTS).map(|a| z[a % n]));
-    let interpolate = |stencil: &[T]| {
-        let stencil: &[T; POINTS] = stencil.try_into().expect("a full stencil");
-        (1..POINTS).fold(stencil[0] * weights[0], |sum, a| {
-            sum + stencil[a] * weights[a]
-        })
-    };
-    // out_i's stencil starts at z[(i + start) mod n].
     let start = (first - whole as i64).rem_euclid(n as i64) as usize;
-    let (before_wrap, after_wrap) = out.split_at_mut(n - start);
-    for (o, stencil) in before_wrap.iter_mut().zip(padded[start..].windows(POINTS)) {
-        *o = interpolate(stencil);
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, checked just above.
+        return unsafe { add_taps_avx2(&weights, start, padded, out) };
     }
-    for (o, stencil) in after_wrap.iter_mut().zip(padded.windows(POINTS)) {
-        *o = interpolate(stencil);
+    add_taps(&weights, start, padded, out);
+}
+
+/// [`add_taps`] compiled for AVX2 (the same operations, four lanes wide).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn add_taps_avx2<T>(weights: &[f64; POINTS], start: usize, padded: &[T], out: &mut [T])
+where
+    T: Copy + std::ops::Mul<f64, Output = T> + std::ops::Add<Output = T>,
+{
+    add_taps(weights, start, padded, out);
+}
+
+/// `out_i = Σ_a w_a padded[(i + start) mod n + a]`, tap by tap: every pass a contiguous
+/// multiply-add over the values, which vectorises.
+#[inline(always)]
+fn add_taps<T>(weights: &[f64; POINTS], start: usize, padded: &[T], out: &mut [T])
+where
+    T: Copy + std::ops::Mul<f64, Output = T> + std::ops::Add<Output = T>,
+{
+    let n = out.len();
+    let (before_wrap, after_wrap) = out.split_at_mut(n - start);
+    for (a, &w) in weights.iter().enumerate() {
+        let (first, second) = (&padded[start + a..n + a], &padded[a..start + a]);
+        if a == 0 {
+            for (o, &v) in before_wrap.iter_mut().zip(first) {
+                *o = v * w;
+            }
+            for (o, &v) in after_wrap.iter_mut().zip(second) {
+                *o = v * w;
+            }
+        } else {
+            for (o, &v) in before_wrap.iter_mut().zip(first) {
+                *o = *o + v * w;
+            }
+            for (o, &v) in after_wrap.iter_mut().zip(second) {
+                *o = *o + v * w;
+            }
+        }
     }
 }
 
@@ -335,8 +387,12 @@ mod tests {
         let n = 128;
         let z: Vec<Vec2> = (0..n).map(|i| pattern(n, i as f64)).collect();
         let mut out = vec![Vec2::zeros(); n];
-        for s in [0.0, 0.3, 1.0, -2.7, 40.5, 130.25] {
+        for s in [0.0, 0.3, 1.0, -2.7, 40.5, 130.25, -3.2e-17, 5.0 - 1e-16] {
             shift_periodic(&z, s, &mut out, &mut Vec::new());
+            assert!(
+                out.iter().all(|v| v.iter().all(|c| c.is_finite())),
+                "shift {s}"
+            );
             let error = (0..n)
                 .map(|i| (out[i] - pattern(n, i as f64 - s)).amax())
                 .fold(0.0, f64::max);
