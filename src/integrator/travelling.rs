@@ -401,6 +401,26 @@ mod tests {
     }
 
     #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn the_avx2_taps_compute_exactly_the_portable_result() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        let n = 77;
+        let padded: Vec<Vec2> = (0..n + POINTS)
+            .map(|i| pattern(n, 1.3 * i as f64))
+            .collect();
+        let weights: [f64; POINTS] = std::array::from_fn(|a| 0.1 * a as f64 - 0.37);
+        for start in [0, 5, n - 1] {
+            let (mut portable, mut avx2) = (vec![Vec2::zeros(); n], vec![Vec2::zeros(); n]);
+            add_taps(&weights, start, &padded, &mut portable);
+            // SAFETY: the CPU has AVX2, checked above.
+            unsafe { add_taps_avx2(&weights, start, &padded, &mut avx2) };
+            assert_eq!(portable, avx2, "start {start}");
+        }
+    }
+
+    #[test]
     fn the_fit_finds_the_shift_and_turn_of_a_moving_pattern() {
         let n = 128;
         let previous: Vec<Vec2> = (0..n).map(|i| pattern(n, i as f64)).collect();
