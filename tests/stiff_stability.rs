@@ -168,16 +168,12 @@ fn the_finest_rings_keep_newton_fast() {
     fine_ring_steps_converge_quickly(16384, 40);
 }
 
-/// In a saturated travelling wave a factorisation is reused for hundreds of steps,
-/// applied under the cyclic shift by which the wave has travelled along the ring since
-/// (the reference problem of `oddrod bench`, 128 vertices at dt = 0.04, saturated from
-/// t ≈ 10; without the shift it refactorised in every step).
-#[test]
-fn saturated_waves_reuse_a_shifted_factorisation() {
+/// Newton iterations and factorisations per step of `oddrod bench`'s reference problem
+/// (128 vertices, dt = 0.04) over steps `from..to`, every step's edges checked.
+fn reference_costs(from: usize, to: usize) -> (f64, f64) {
     let mut model = model_from(include_str!("../examples/bench_reference.toml"));
     let mut integrator = integrator_for(&model);
     let (mut iterations, mut factorizations) = (0, 0);
-    let (from, to) = (300, 800);
     for step in 0..to {
         let info = integrator.step(&mut model, 0.04).expect("step");
         assert!(info.edge_error <= 1e-12, "{info:?}");
@@ -187,7 +183,16 @@ fn saturated_waves_reuse_a_shifted_factorisation() {
         }
     }
     let per_step = |count: usize| count as f64 / (to - from) as f64;
-    let (iterations, factorizations) = (per_step(iterations), per_step(factorizations));
+    (per_step(iterations), per_step(factorizations))
+}
+
+/// In a saturated travelling wave a factorisation is reused for hundreds of steps,
+/// applied under the cyclic shift by which the wave has travelled along the ring since
+/// (the reference problem of `oddrod bench`, 128 vertices at dt = 0.04, saturated from
+/// t ≈ 10; without the shift it refactorised in every step).
+#[test]
+fn saturated_waves_reuse_a_shifted_factorisation() {
+    let (iterations, factorizations) = reference_costs(300, 800);
     println!(
         "t ∈ [12, 32]: {iterations:.2} iterations, {factorizations:.3} factorisations per step"
     );
@@ -227,21 +232,11 @@ fn saturated_waves_are_predicted_in_their_own_frame() {
     // The reference problem's saturated wave, t ∈ [150, 200]: extrapolated along each
     // vertex, the predictor's error was 4·10⁻³ of |V| and steps took 7.0 iterations; in
     // the frame that moves and turns with the wave it is at round-off.
-    let mut model = model_from(include_str!("../examples/bench_reference.toml"));
-    let mut integrator = integrator_for(&model);
-    let (mut iterations, mut factorizations) = (0, 0);
-    let (from, to) = (3750, 5000);
-    for step in 0..to {
-        let info = integrator.step(&mut model, 0.04).expect("step");
-        assert!(info.edge_error <= 1e-12, "{info:?}");
-        if step >= from {
-            iterations += info.iterations;
-            factorizations += info.factorizations;
-        }
-    }
-    let per_step = iterations as f64 / (to - from) as f64;
-    println!("t ∈ [150, 200]: {per_step:.3} iterations per step, {factorizations} factorisations");
-    assert!(per_step <= 1.2, "{per_step} iterations per step");
+    let (iterations, factorizations) = reference_costs(3750, 5000);
+    println!(
+        "t ∈ [150, 200]: {iterations:.3} iterations, {factorizations:.3} factorisations per step"
+    );
+    assert!(iterations <= 1.2, "{iterations} iterations per step");
 }
 
 /// Exerts nothing; counts how often the forces are evaluated.
