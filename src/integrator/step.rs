@@ -174,10 +174,9 @@ impl LaggedFactorization {
 /// `rate × first` and is not computed once that is below the noise floor. (Unlike a
 /// step's first ratio, which [`PREDICTION_MARGIN`] guards, rates observed this close to
 /// the floor overstate the contraction, if anything: noise shrinks by less.) The rate is
-/// forgotten with the factorisation and after
-/// [`RATE_LIFETIME`] steps, so that it is measured again while the motion changes. (Under
-/// a cyclic shift the rate varies from step to step with the fraction of a vertex the
-/// shift is off by, hence the largest.)
+/// forgotten with the factorisation and after [`RATE_LIFETIME`] steps, so that it is
+/// measured again while the motion changes. (Under a cyclic shift the rate varies from
+/// step to step with the fraction of a vertex the shift is off by, hence the largest.)
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct ObservedRate {
     rate: f64,
@@ -420,8 +419,8 @@ pub struct Integrator {
 }
 
 /// The resumable state of an [`Integrator`] (serialisable; see [`Integrator::state`]):
-/// the predictor's history and whether waves are followed. (A reused factorisation is not part of it: checkpoints
-/// discard it, see [`Integrator::invalidate`].)
+/// the predictor's history and whether waves are followed. (A reused factorisation is not
+/// part of it: checkpoints discard it, see [`Integrator::invalidate`].)
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct IntegratorState {
     /// The time step of the history (NaN before the first step).
@@ -873,8 +872,8 @@ impl Integrator {
     /// reached round-off: the last one moved the end positions by less than a few ulps of
     /// the coordinates, or by less than the noise floor or the tolerance (relative to the
     /// shortest edge) and no longer shrinks, or the next one, predicted from the last two
-    /// (after a step's first correction on a lagged factorisation: from its last observed
-    /// rate, see [`ObservedRate`]), would be below the noise floor (an ulp on short rods,
+    /// (after a step's first correction on a lagged factorisation: from the rates observed
+    /// in the last steps, see [`ObservedRate`]), would be below the noise floor (an ulp on short rods,
     /// see [`NOISE_VERTICES_PER_ULP`]).
     /// Solving to round-off rather than to the tolerance is what keeps energy in the
     /// conservative limit free of drift. (A test on the force residual cannot be scaled
