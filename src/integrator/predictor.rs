@@ -61,13 +61,15 @@ pub(super) fn extrapolate<T>(columns: &[&[T]], weights: &[f64], out: &mut [T])
 where
     T: Copy + std::ops::Mul<f64, Output = T> + std::ops::AddAssign,
 {
-    for (j, (column, &w)) in columns.iter().zip(weights).enumerate() {
+    let Some((latest, earlier)) = columns.split_first() else {
+        return;
+    };
+    for (o, &past) in out.iter_mut().zip(latest.iter()) {
+        *o = past * weights[0];
+    }
+    for (column, &w) in earlier.iter().zip(&weights[1..]) {
         for (o, &past) in out.iter_mut().zip(column.iter()) {
-            if j == 0 {
-                *o = past * w;
-            } else {
-                *o += past * w;
-            }
+            *o += past * w;
         }
     }
 }

@@ -46,7 +46,7 @@
 
 use super::kkt::{BandLayout, KktSolver};
 use super::predictor::{EXTRAPOLATION, HISTORY, best_order, extrapolate};
-use super::travelling::MovingPredictor;
+use super::travelling::{MovingPredictor, shifted_mismatch};
 use super::{IntegratorParams, Model, StepError, StepInfo};
 use crate::constraints::{EdgeLengths, ProjectionScratch, Support};
 use crate::ddg::{CurveGeometry, Polyline, perp};
@@ -290,13 +290,7 @@ impl CyclicShift {
 
     /// Least-squares mismatch of `turning` against the factorised pattern shifted by `k`.
     fn mismatch(&self, turning: &[f64], k: usize) -> f64 {
-        let n = turning.len();
-        // turning[i] against self.turning[i − k]: the first k against the last k.
-        let (before, after) = turning.split_at(k);
-        let (head, tail) = self.turning.split_at(n - k);
-        let squares =
-            |a: &[f64], b: &[f64]| -> f64 { a.iter().zip(b).map(|(a, b)| (a - b) * (a - b)).sum() };
-        squares(before, tail) + squares(after, head)
+        shifted_mismatch(turning, &self.turning, k)
     }
 
     /// Updates `best` (shift, mismatch) with the shifts within [`SHIFT_SEARCH`] of `centre`.
@@ -628,6 +622,7 @@ impl Integrator {
             Some(layout) => KktSolver::with_layout(layout),
             None => KktSolver::default(),
         };
+        let uniform_ring = CyclicShift::applies(model, gauge_count);
         Ok(Self {
             params,
             scheme,
@@ -644,8 +639,8 @@ impl Integrator {
             history: Vec::with_capacity(HISTORY),
             started_stale: false,
             lagging: LaggedFactorization::default(),
-            shift: CyclicShift::applies(model, gauge_count).then(|| CyclicShift::new(n)),
-            moving: CyclicShift::applies(model, gauge_count).then(|| MovingPredictor::new(n, m)),
+            shift: uniform_ring.then(|| CyclicShift::new(n)),
+            moving: uniform_ring.then(|| MovingPredictor::new(n, m)),
             rate: None,
             spent: (0, 0),
         })
@@ -873,8 +868,8 @@ impl Integrator {
     /// the coordinates, or by less than the noise floor or the tolerance (relative to the
     /// shortest edge) and no longer shrinks, or the next one, predicted from the last two
     /// (after a step's first correction on a lagged factorisation: from the rates observed
-    /// in the last steps, see [`ObservedRate`]), would be below the noise floor (an ulp on short rods,
-    /// see [`NOISE_VERTICES_PER_ULP`]).
+    /// in the last steps, see [`ObservedRate`]), would be below the noise floor (an ulp on
+    /// short rods, see [`NOISE_VERTICES_PER_ULP`]).
     /// Solving to round-off rather than to the tolerance is what keeps energy in the
     /// conservative limit free of drift. (A test on the force residual cannot be scaled
     /// honestly: for a nearly relaxed rod the forces are tiny while the round-off of the

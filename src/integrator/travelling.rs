@@ -56,14 +56,7 @@ impl TravellingFrame {
     ) {
         let n = now.len() as i64;
         let centre = self.shift.round() as i64;
-        let whole = |k: i64| {
-            let k = k.rem_euclid(n) as usize;
-            let (head, tail) = before.split_at(before.len() - k);
-            now.iter()
-                .zip(tail.iter().chain(head))
-                .map(|(a, b)| (a - b) * (a - b))
-                .sum::<f64>()
-        };
+        let whole = |k: i64| shifted_mismatch(now, before, k.rem_euclid(n) as usize);
         let (mut best, mut best_value) = (centre, f64::INFINITY);
         let (mut low, mut high) = (centre - SEARCH, centre + SEARCH);
         for k in low..=high {
@@ -144,6 +137,7 @@ pub(super) struct MovingPredictor {
     frame: TravellingFrame,
     /// Predictions since the frame was last fitted (`None`: not fitted).
     since_fit: Option<usize>,
+    /// `B_j` for j = 1 … (the latest step, j = 0, is its own frame: slot 0 is unused).
     aligned: Vec<Vec<Vec2>>,
     aligned_multipliers: Vec<Vec<f64>>,
     ahead: Vec<Vec2>,
@@ -255,6 +249,17 @@ impl MovingPredictor {
         frame.advance_scalars(ahead_multipliers, 1.0, lambda, padded_scalars);
         true
     }
+}
+
+/// `Σ_i (now_i − before_{i−k})²` on periodic sequences: how far `now` is from `before`
+/// moved on by `k` places.
+pub(super) fn shifted_mismatch(now: &[f64], before: &[f64], k: usize) -> f64 {
+    let squares =
+        |a: &[f64], b: &[f64]| -> f64 { a.iter().zip(b).map(|(a, b)| (a - b) * (a - b)).sum() };
+    // now[i] against before[i − k]: the first k against the last k.
+    let (first, rest) = now.split_at(k);
+    let (head, tail) = before.split_at(before.len() - k);
+    squares(first, tail) + squares(rest, head)
 }
 
 /// The turning angle at each vertex of a closed polygon.
