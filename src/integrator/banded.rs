@@ -10,6 +10,17 @@
 //! `n kl ku` and solving `n (kl + ku)` multiply-adds — linear in the rod's length. All
 //! storage is allocated with the pattern, so refactorising allocates nothing.
 //!
+//! Before the elimination every row is scaled by the power of two that brings its
+//! largest entry into [1, 2) (row equilibration, LAPACK's `gbequb` scaling), so that the
+//! threshold compares entries in the same units whatever units a row was written in —
+//! a constraint row is a rate of change of length, a momentum row a force. The factors
+//! are stored in the matrix's own units (exactly: the scales are powers of two), so the
+//! solves are unchanged. On a ring released from rest with a large wave the Newton
+//! matrix in its raw units exchanged rows in 42% of the columns at 1024 vertices and
+//! 70% at 16384, widening `U`'s stored rows from 19 to 29 and 31 entries; equilibrated
+//! (and with each edge's multiplier right after the first of its vertices, see
+//! `integrator::step`), 31% and 50%, and 21 and 22 entries.
+//!
 //! Unlike LAPACK's column-major band storage, the band is stored by rows and the
 //! multipliers of `L` apart: every inner loop — the row exchange, the elimination of a
 //! row, the forward and the backward substitution — then runs over contiguous memory,
@@ -29,8 +40,11 @@
 /// usual compromise between stability and fill in sparse LU (MUMPS's default threshold).
 /// At partial pivoting's 1 a ring's matrix exchanged rows in 94% of its columns, mostly
 /// for entries of similar size, filling `U` to 32 of its 38 possible super-diagonals;
-/// at 0.01 it exchanges a few percent (none near equilibrium), with unchanged Newton
-/// iteration counts.
+/// at 0.01 the reference problem exchanges rows in 1–10% (none near equilibrium), with
+/// unchanged Newton iteration counts. (A large transient at dt = 0.01 exchanges in up
+/// to half of them: there a vertex's tangential velocity, whose diagonal — mass and the
+/// weak tangential part of bending — is small beside its row's stiff normal couplings,
+/// takes the row of its edge's constraint, two places down.)
 pub(crate) const PIVOT_THRESHOLD: f64 = 0.01;
 
 /// A band matrix and, after [`factorize`](Self::factorize), its LU factors.
@@ -49,6 +63,9 @@ pub(crate) struct BandLu {
     /// `j·kl ..`.
     lower: Vec<f64>,
     pivots: Vec<usize>,
+    /// The power of two each row was multiplied by before elimination (row
+    /// equilibration), by the row's position as rows are exchanged.
+    row_scale: Vec<f64>,
     /// `1 / U[j, j]` (a multiplication is several times faster than a division, and
     /// the backward substitution is a chain of them).
     inverse_diagonal: Vec<f64>,
@@ -70,6 +87,7 @@ impl BandLu {
             rows: vec![0.0; width * n],
             lower: vec![0.0; kl * n],
             pivots: vec![0; n],
+            row_scale: vec![1.0; n],
             inverse_diagonal: vec![0.0; n],
             upper: vec![0.0; (kl + ku) * n],
             upper_start: vec![0; n + 1],
@@ -94,7 +112,9 @@ impl BandLu {
     }
 
     /// Factorises the matrix in place by banded Gaussian elimination with threshold
-    /// partial pivoting. Fails with the index of a zero pivot.
+    /// partial pivoting, after scaling each row by a power of two (row equilibration:
+    /// the threshold then compares entries in the same units, whatever units the rows
+    /// were written in). Fails with the index of a zero row or a zero pivot.
     pub fn factorize(&mut self) -> Result<(), usize> {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
@@ -117,6 +137,7 @@ impl BandLu {
         let (n, kl, ku, width) = (self.n, self.kl, self.ku, self.width);
         // Entry (j + i, j) of column j, below the diagonal by i.
         let below = |j: usize, i: usize| (j + i) * width + kl - i;
+        self.equilibrate_rows()?;
         let mut last_column = 0;
         for j in 0..n {
             let km = kl.min(n - 1 - j);
@@ -142,21 +163,48 @@ impl BandLu {
             if p != 0 {
                 let start = below(j, p) - (j + 1) * width;
                 pivot_row.swap_with_slice(&mut tail[start..start + len]);
+                self.row_scale.swap(j, j + p);
             }
+            // The elimination runs on the equilibrated rows; the factors are stored in
+            // the matrix's own units (exactly: the scales are powers of two), so that
+            // the solves need no scaling.
+            let scale = self.row_scale[j];
             let inverse = 1.0 / pivot_row[0];
-            self.inverse_diagonal[j] = inverse;
+            self.inverse_diagonal[j] = inverse * scale;
             let pivot_row = &pivot_row[1..];
             let start = self.upper_start[j];
             self.upper_start[j + 1] = start + pivot_row.len();
-            self.upper[start..start + pivot_row.len()].copy_from_slice(pivot_row);
+            let unscale = 1.0 / scale;
+            for (u, v) in self.upper[start..].iter_mut().zip(pivot_row) {
+                *u = v * unscale;
+            }
             let multipliers = &mut self.lower[j * kl..j * kl + km];
+            let scales_below = &self.row_scale[j + 1..=j + km];
             // Row j + i holds column j at kl − i.
-            let rows_below = tail.chunks_exact_mut(width);
-            for ((row, l), at) in rows_below.zip(multipliers).zip((0..kl).rev()) {
-                *l = row[at] * inverse;
-                if *l != 0.0 {
-                    subtract_multiple(&mut row[at + 1..at + len], *l, pivot_row);
+            let rows_below = tail.chunks_exact_mut(width).zip(scales_below);
+            for (((row, s), l), at) in rows_below.zip(multipliers).zip((0..kl).rev()) {
+                let multiplier = row[at] * inverse;
+                if multiplier != 0.0 {
+                    subtract_multiple(&mut row[at + 1..at + len], multiplier, pivot_row);
                 }
+                *l = multiplier * (scale / s);
+            }
+        }
+        Ok(())
+    }
+
+    /// Scales every row by the power of two that brings its largest entry into [1, 2),
+    /// recording the scale for the right-hand side. Fails with the index of a zero row.
+    fn equilibrate_rows(&mut self) -> Result<(), usize> {
+        let rows = self.rows.chunks_exact_mut(self.width);
+        for (r, (row, scale)) in rows.zip(&mut self.row_scale).enumerate() {
+            let largest = row.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            if largest == 0.0 || !largest.is_finite() {
+                return Err(r);
+            }
+            *scale = inverse_power_of_two(largest);
+            for v in row.iter_mut() {
+                *v *= *scale;
             }
         }
         Ok(())
@@ -209,6 +257,13 @@ impl BandLu {
             b[j] = rest * self.inverse_diagonal[j];
         }
     }
+}
+
+/// `2^−e` for the binary exponent `e` of `x > 0` (so that `x 2^−e ∈ [1, 2)`): scaling
+/// by it is exact, and scaling `x` by a power of two scales it inversely.
+fn inverse_power_of_two(x: f64) -> f64 {
+    let exponent = ((x.to_bits() >> 52) & 0x7ff) as i64 - 1023;
+    f64::from_bits(((1023 - exponent.clamp(-1022, 1022)) as u64) << 52)
 }
 
 /// `y ← y − a x` (over `y`'s length; the compiler vectorises it).
@@ -321,6 +376,54 @@ mod tests {
         // SAFETY: as above.
         unsafe { avx2.solve_avx2(&mut y) };
         assert_eq!(bits(&x), bits(&y));
+    }
+
+    /// Rows are equilibrated by powers of two before elimination, so writing a row in
+    /// other units (scaling it by 2^k, as a constraint row is against a momentum row)
+    /// changes neither the row exchanges nor, to the bit, the solution.
+    #[test]
+    fn row_units_change_neither_exchanges_nor_solutions() {
+        let values: Vec<f64> = (0..997).map(|k| (k as f64 * 0.7).sin()).collect();
+        let (_, mut plain) = random_matrix(150, 22, 20, &values);
+        let mut scaled = plain.clone();
+        let b: Vec<f64> = (0..150).map(|i| (i as f64).cos()).collect();
+        let mut scaled_b = b.clone();
+        for r in (0..150).step_by(3) {
+            let k = [-30, 12, 3, -7][r % 4];
+            let factor = 2f64.powi(k);
+            for v in &mut scaled.rows[r * scaled.width..(r + 1) * scaled.width] {
+                *v *= factor;
+            }
+            scaled_b[r] *= factor;
+        }
+        plain.factorize().expect("nonsingular");
+        scaled.factorize().expect("nonsingular");
+        assert!(plain.pivots.iter().enumerate().any(|(j, &p)| p != j));
+        assert_eq!(plain.pivots, scaled.pivots);
+        let (mut x, mut y) = (b, scaled_b);
+        plain.solve_in_place(&mut x);
+        scaled.solve_in_place(&mut y);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&x), bits(&y));
+    }
+
+    #[test]
+    fn inverse_powers_of_two_are_exact_and_scale_inversely() {
+        for x in [1.0, 1.5, 0.75, 3e-300, 7e300, 123.456] {
+            let s = inverse_power_of_two(x);
+            assert_eq!(
+                s.to_bits() & ((1 << 52) - 1),
+                0,
+                "{x}: {s} is a power of two"
+            );
+            assert!((1.0..2.0).contains(&(x * s)), "{x} · {s}");
+            assert_eq!(inverse_power_of_two(x * 8.0), s / 8.0, "{x}");
+        }
+        // Beyond the normal range the scale saturates but stays finite and nonzero.
+        for x in [2f64.powi(-1060), f64::MAX] {
+            let s = inverse_power_of_two(x);
+            assert!(s.is_finite() && s > 0.0, "{x}: {s}");
+        }
     }
 
     #[test]

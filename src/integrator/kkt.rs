@@ -152,7 +152,7 @@ impl KktSolver {
                 // Threshold partial pivoting meets an exactly zero pivot only if the matrix is
                 // singular.
                 lu.factorize().map_err(|k| StepError::SingularMatrix {
-                    detail: format!("zero pivot in column {k} of the band LU"),
+                    detail: format!("zero row or pivot at {k} of the band LU"),
                 })?;
             }
             Backend::Sparse { pattern, numeric } => factorize_sparse(pattern, numeric, &self.vals)?,
