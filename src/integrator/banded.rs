@@ -25,10 +25,14 @@
 //! multipliers of `L` apart: every inner loop — the row exchange, the elimination of a
 //! row, the forward and the backward substitution — then runs over contiguous memory,
 //! which is what lets it vectorise (a rod's band is only ~20 wide, so loop overhead
-//! and strided access, not arithmetic, set the cost). Each finished row of `U` is also
-//! copied, packed, into an array of its own: the solves, which on long rods stream the
-//! factors from main memory once per Newton iteration, then read only what they use
-//! (about a third of each stored row).
+//! and strided access, not arithmetic, set the cost). Each finished row of `U` and
+//! each column of multipliers is also copied into an array of its own, packed up to its
+//! last nonzero entry, with 32-bit offsets and the row exchanges as 8-bit offsets: the
+//! solves, which on long rods stream the factors from memory once per Newton iteration,
+//! then read only what they use. On a ring in a large transient that is 17 of `L`'s 19
+//! multipliers and 16 of `U`'s 22 entries per row (of the 58 each row stores), and the
+//! solves read 281 bytes per row instead of the 423 of 19 multipliers, 31 entries of
+//! `U` and three 64-bit values before the rows were equilibrated and packed.
 //!
 //! On x86-64 processors with AVX2 the factorisation and the solve run in a build of the
 //! same code for AVX2, chosen at run time: four lanes instead of SSE2's two, and the
@@ -59,25 +63,32 @@ pub(crate) struct BandLu {
     /// `(r, c)` at `r·width + c + kl − r` (the last `kl` places per row take the fill of
     /// row exchanges). After factorising, rows hold `U` from their diagonal on.
     rows: Vec<f64>,
-    /// Multipliers of `L`: those of elimination step `j` (rows `j + 1 ..= j + kl`) at
-    /// `j·kl ..`.
+    /// Multipliers of `L`, packed: those of elimination step `j` (rows `j + 1 ..`, up to
+    /// the last nonzero one) at `lower_start[j]..lower_start[j + 1]`.
     lower: Vec<f64>,
-    pivots: Vec<usize>,
+    lower_start: Vec<u32>,
+    /// Step `j` exchanged row `j` with row `j + pivot_offsets[j]` (0: none).
+    pivot_offsets: Vec<u8>,
     /// The power of two each row was multiplied by before elimination (row
     /// equilibration), by the row's position as rows are exchanged.
     row_scale: Vec<f64>,
     /// `1 / U[j, j]` (a multiplication is several times faster than a division, and
     /// the backward substitution is a chain of them).
     inverse_diagonal: Vec<f64>,
-    /// The rows of `U` right of their diagonal, packed: row `j` (`ku ..= kl + ku`
-    /// entries, as row exchanges filled it) at `upper_start[j]..upper_start[j + 1]`.
+    /// The rows of `U` right of their diagonal, packed: row `j` (up to its last nonzero
+    /// entry, at most `kl + ku` entries as row exchanges filled it) at
+    /// `upper_start[j]..upper_start[j + 1]`.
     upper: Vec<f64>,
-    upper_start: Vec<usize>,
+    upper_start: Vec<u32>,
 }
 
 impl BandLu {
     /// A zero `n × n` matrix with `kl` sub- and `ku` super-diagonals.
     pub fn new(n: usize, kl: usize, ku: usize) -> Self {
+        assert!(
+            Self::fits(n, kl, ku),
+            "band too large for the band LU's indices"
+        );
         let width = 2 * kl + ku + 1;
         Self {
             n,
@@ -86,12 +97,20 @@ impl BandLu {
             width,
             rows: vec![0.0; width * n],
             lower: vec![0.0; kl * n],
-            pivots: vec![0; n],
+            lower_start: vec![0; n + 1],
+            pivot_offsets: vec![0; n],
             row_scale: vec![1.0; n],
             inverse_diagonal: vec![0.0; n],
             upper: vec![0.0; (kl + ku) * n],
             upper_start: vec![0; n + 1],
         }
+    }
+
+    /// Whether an `n × n` band with `kl` sub- and `ku` super-diagonals fits the packed
+    /// factors' indices (32-bit offsets and 8-bit row exchanges: over 100 million rows
+    /// with a ring's band).
+    pub fn fits(n: usize, kl: usize, ku: usize) -> bool {
+        kl <= u8::MAX as usize && (kl + ku).saturating_mul(n) <= u32::MAX as usize
     }
 
     /// The storage index of entry `(row, col)`, or `None` if it lies outside the band.
@@ -154,7 +173,7 @@ impl BandLu {
             if self.rows[below(j, 0)].abs() >= PIVOT_THRESHOLD * best {
                 p = 0;
             }
-            self.pivots[j] = j + p;
+            self.pivot_offsets[j] = p as u8;
             last_column = last_column.max((j + ku + p).min(n - 1));
             // Columns j ..= last_column of the pivot row and of the rows below it.
             let len = last_column - j + 1;
@@ -172,23 +191,28 @@ impl BandLu {
             let inverse = 1.0 / pivot_row[0];
             self.inverse_diagonal[j] = inverse * scale;
             let pivot_row = &pivot_row[1..];
-            let start = self.upper_start[j];
-            self.upper_start[j + 1] = start + pivot_row.len();
+            // Zeros after the row's last nonzero entry are not stored: an exchange widens
+            // the band of every row after it up to its reach, most of which stay short.
+            let used = nonzero_len(pivot_row);
+            let start = self.upper_start[j] as usize;
+            self.upper_start[j + 1] = (start + used) as u32;
             let unscale = 1.0 / scale;
-            for (u, v) in self.upper[start..].iter_mut().zip(pivot_row) {
+            for (u, v) in self.upper[start..start + used].iter_mut().zip(pivot_row) {
                 *u = v * unscale;
             }
-            let multipliers = &mut self.lower[j * kl..j * kl + km];
+            let start = self.lower_start[j] as usize;
+            let multipliers = &mut self.lower[start..start + km];
             let scales_below = &self.row_scale[j + 1..=j + km];
             // Row j + i holds column j at kl − i.
             let rows_below = tail.chunks_exact_mut(width).zip(scales_below);
-            for (((row, s), l), at) in rows_below.zip(multipliers).zip((0..kl).rev()) {
+            for (((row, s), l), at) in rows_below.zip(&mut *multipliers).zip((0..kl).rev()) {
                 let multiplier = row[at] * inverse;
                 if multiplier != 0.0 {
                     subtract_multiple(&mut row[at + 1..at + len], multiplier, pivot_row);
                 }
                 *l = multiplier * (scale / s);
             }
+            self.lower_start[j + 1] = (start + nonzero_len(multipliers)) as u32;
         }
         Ok(())
     }
@@ -233,20 +257,20 @@ impl BandLu {
         assert_eq!(b.len(), n, "right-hand side of the wrong length");
         // With kl = 0 there are no multipliers and no row exchanges: nothing to do.
         if kl > 0 {
-            for (j, &p) in self.pivots.iter().enumerate() {
-                if p != j {
-                    b.swap(j, p);
+            let steps = self.pivot_offsets.iter().zip(self.lower_start.windows(2));
+            for (j, (&offset, range)) in steps.enumerate() {
+                if offset != 0 {
+                    b.swap(j, j + offset as usize);
                 }
                 let bj = b[j];
                 if bj != 0.0 {
-                    let km = kl.min(n - 1 - j);
-                    let multipliers = &self.lower[j * kl..j * kl + km];
-                    subtract_multiple(&mut b[j + 1..j + 1 + km], bj, multipliers);
+                    let multipliers = &self.lower[range[0] as usize..range[1] as usize];
+                    subtract_multiple(&mut b[j + 1..j + 1 + multipliers.len()], bj, multipliers);
                 }
             }
         }
-        for j in (0..n).rev() {
-            let upper = &self.upper[self.upper_start[j]..self.upper_start[j + 1]];
+        for (j, range) in self.upper_start.windows(2).enumerate().rev() {
+            let upper = &self.upper[range[0] as usize..range[1] as usize];
             let after = &b[j + 1..j + 1 + upper.len()];
             // The term in x_{j+1}, solved for just before, is subtracted last: the rest
             // of the sum does not wait for it (the substitution is a chain of rows).
@@ -264,6 +288,11 @@ impl BandLu {
 fn inverse_power_of_two(x: f64) -> f64 {
     let exponent = ((x.to_bits() >> 52) & 0x7ff) as i64 - 1023;
     f64::from_bits(((1023 - exponent.clamp(-1022, 1022)) as u64) << 52)
+}
+
+/// The length of `v` up to and including its last nonzero entry.
+fn nonzero_len(v: &[f64]) -> usize {
+    v.iter().rposition(|&x| x != 0.0).map_or(0, |k| k + 1)
 }
 
 /// `y ← y − a x` (over `y`'s length; the compiler vectorises it).
@@ -361,8 +390,8 @@ mod tests {
         portable.factorize_portable().expect("nonsingular");
         // SAFETY: the CPU has AVX2, checked above.
         unsafe { avx2.factorize_avx2() }.expect("nonsingular");
-        assert!(portable.pivots.iter().enumerate().any(|(j, &p)| p != j));
-        assert_eq!(portable.pivots, avx2.pivots);
+        assert!(portable.pivot_offsets.iter().any(|&p| p != 0));
+        assert_eq!(portable.pivot_offsets, avx2.pivot_offsets);
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&portable.lower), bits(&avx2.lower));
         assert_eq!(bits(&portable.upper), bits(&avx2.upper));
@@ -398,8 +427,8 @@ mod tests {
         }
         plain.factorize().expect("nonsingular");
         scaled.factorize().expect("nonsingular");
-        assert!(plain.pivots.iter().enumerate().any(|(j, &p)| p != j));
-        assert_eq!(plain.pivots, scaled.pivots);
+        assert!(plain.pivot_offsets.iter().any(|&p| p != 0));
+        assert_eq!(plain.pivot_offsets, scaled.pivot_offsets);
         let (mut x, mut y) = (b, scaled_b);
         plain.solve_in_place(&mut x);
         scaled.solve_in_place(&mut y);
@@ -456,7 +485,7 @@ mod tests {
                 }
             }
             lu.factorize().expect("nonsingular");
-            let exchanged = lu.pivots.iter().enumerate().any(|(j, &p)| p != j);
+            let exchanged = lu.pivot_offsets.iter().any(|&p| p != 0);
             assert_eq!(exchanged, exchanges, "a = {a}");
             let filled = lu.upper_start.windows(2).any(|r| r[1] - r[0] > 1);
             assert_eq!(filled, exchanges, "a = {a}");

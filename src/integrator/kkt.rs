@@ -206,7 +206,7 @@ impl KktSolver {
             kl = kl.max(r.saturating_sub(c));
             ku = ku.max(c.saturating_sub(r));
         }
-        if kl > MAX_BANDWIDTH || ku > MAX_BANDWIDTH {
+        if kl > MAX_BANDWIDTH || ku > MAX_BANDWIDTH || !BandLu::fits(self.size, kl, ku) {
             return None;
         }
         let lu = BandLu::new(self.size, kl, ku);
