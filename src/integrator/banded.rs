@@ -218,15 +218,21 @@ impl BandLu {
     }
 
     /// Scales every row by the power of two that brings its largest entry into [1, 2),
-    /// recording the scale for the right-hand side. Fails with the index of a zero row.
+    /// found from the entries' binary exponents (which order them as their magnitudes
+    /// do, and whose maximum vectorises), and records the scale. Fails with the index of
+    /// a zero or non-finite row.
+    #[inline(always)]
     fn equilibrate_rows(&mut self) -> Result<(), usize> {
+        // The last kl places of each row are for fill, still zero.
+        let band = self.kl + self.ku + 1;
         let rows = self.rows.chunks_exact_mut(self.width);
         for (r, (row, scale)) in rows.zip(&mut self.row_scale).enumerate() {
-            let largest = row.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            if largest == 0.0 || !largest.is_finite() {
+            let row = &mut row[..band];
+            let top = largest_exponent(row);
+            if top == NON_FINITE_EXPONENT || (top == 0 && row.iter().all(|&v| v == 0.0)) {
                 return Err(r);
             }
-            *scale = inverse_power_of_two(largest);
+            *scale = inverse_power_of_two(top);
             for v in row.iter_mut() {
                 *v *= *scale;
             }
@@ -283,11 +289,39 @@ impl BandLu {
     }
 }
 
-/// `2^−e` for the binary exponent `e` of `x > 0` (so that `x 2^−e ∈ [1, 2)`): scaling
-/// by it is exact, and scaling `x` by a power of two scales it inversely.
-fn inverse_power_of_two(x: f64) -> f64 {
-    let exponent = ((x.to_bits() >> 52) & 0x7ff) as i64 - 1023;
-    f64::from_bits(((1023 - exponent.clamp(-1022, 1022)) as u64) << 52)
+/// The biased binary exponent of `x` (IEEE 754 bits 52–62): `⌊log₂|x|⌋ + 1023` for
+/// normal numbers, 0 for zero and subnormals, [`NON_FINITE_EXPONENT`] for infinities
+/// and NaN. It orders finite numbers as their magnitudes do.
+#[inline(always)]
+fn biased_exponent(x: f64) -> u32 {
+    ((x.to_bits() >> 52) & 0x7ff) as u32
+}
+
+/// The largest [`biased_exponent`] of `v`'s entries (0 for an empty `v`), from the
+/// magnitudes' bit patterns, which order as the magnitudes do: in four lanes, which
+/// the compiler keeps in a vector register.
+#[inline(always)]
+fn largest_exponent(v: &[f64]) -> u32 {
+    let magnitude = |x: &f64| x.to_bits() & !(1 << 63);
+    let mut lanes = [0u64; 4];
+    let chunks = v.chunks_exact(4);
+    let tail = chunks.remainder().iter().map(magnitude).max().unwrap_or(0);
+    for chunk in chunks {
+        for (lane, x) in lanes.iter_mut().zip(chunk) {
+            *lane = (*lane).max(magnitude(x));
+        }
+    }
+    let largest = lanes.into_iter().fold(tail, u64::max);
+    biased_exponent(f64::from_bits(largest))
+}
+
+/// The biased exponent of infinities and NaN.
+const NON_FINITE_EXPONENT: u32 = 0x7ff;
+
+/// `2^−e` for the binary exponent `e = biased − 1023` (clamped to normal numbers): a
+/// number with that exponent, scaled by it, lies in [1, 2). Scaling by it is exact.
+fn inverse_power_of_two(biased: u32) -> f64 {
+    f64::from_bits(u64::from(2046 - biased.clamp(1, 2045)) << 52)
 }
 
 /// The length of `v` up to and including its last nonzero entry.
@@ -438,21 +472,27 @@ mod tests {
 
     #[test]
     fn inverse_powers_of_two_are_exact_and_scale_inversely() {
-        for x in [1.0, 1.5, 0.75, 3e-300, 7e300, 123.456] {
-            let s = inverse_power_of_two(x);
+        for x in [1.0, 1.5, 0.75, -3e-300, 7e300, 123.456] {
+            let s = inverse_power_of_two(biased_exponent(x));
             assert_eq!(
                 s.to_bits() & ((1 << 52) - 1),
                 0,
                 "{x}: {s} is a power of two"
             );
-            assert!((1.0..2.0).contains(&(x * s)), "{x} · {s}");
-            assert_eq!(inverse_power_of_two(x * 8.0), s / 8.0, "{x}");
+            assert!((1.0..2.0).contains(&(x.abs() * s)), "{x} · {s}");
+            assert_eq!(
+                inverse_power_of_two(biased_exponent(x * 8.0)),
+                s / 8.0,
+                "{x}"
+            );
         }
         // Beyond the normal range the scale saturates but stays finite and nonzero.
         for x in [2f64.powi(-1060), f64::MAX] {
-            let s = inverse_power_of_two(x);
+            let s = inverse_power_of_two(biased_exponent(x));
             assert!(s.is_finite() && s > 0.0, "{x}: {s}");
         }
+        assert_eq!(biased_exponent(f64::NAN), NON_FINITE_EXPONENT);
+        assert_eq!(biased_exponent(f64::NEG_INFINITY), NON_FINITE_EXPONENT);
     }
 
     #[test]
