@@ -5,8 +5,8 @@
 //! Banded Gaussian elimination with threshold partial pivoting, the LAPACK `gbtf2`
 //! scheme except that a row exchange is made only when the diagonal entry is below
 //! [`PIVOT_THRESHOLD`] times the largest in its column. Each exchange widens `U` (by up
-//! to `kl` super-diagonals, over the next few rows); with a threshold they are rare in a
-//! rod's Newton matrix, whose natural diagonal is sound, so factorising costs about
+//! to `kl` super-diagonals, over the next few rows); with a threshold they are few in a
+//! rod's Newton matrix, whose natural diagonal is mostly sound, so factorising costs about
 //! `n kl ku` and solving `n (kl + ku)` multiply-adds — linear in the rod's length. All
 //! storage is allocated with the pattern, so refactorising allocates nothing.
 //!
@@ -70,7 +70,7 @@ pub(crate) struct BandLu {
     /// Step `j` exchanged row `j` with row `j + pivot_offsets[j]` (0: none).
     pivot_offsets: Vec<u8>,
     /// The power of two each row was multiplied by before elimination (row
-    /// equilibration), by the row's position as rows are exchanged.
+    /// equilibration), exchanged along with the rows during it.
     row_scale: Vec<f64>,
     /// `1 / U[j, j]` (a multiplication is several times faster than a division, and
     /// the backward substitution is a chain of them).
