@@ -399,6 +399,13 @@ mod tests {
                 .min();
             prop_assume!(smallest > 1e-3);
             lu.factorize().expect("nonsingular");
+            // Packed rows of U and columns of L end at their last nonzero entry.
+            for (values, starts) in [(&lu.upper, &lu.upper_start), (&lu.lower, &lu.lower_start)] {
+                for range in starts.windows(2) {
+                    let packed = &values[range[0] as usize..range[1] as usize];
+                    prop_assert!(packed.last().is_none_or(|&v| v != 0.0));
+                }
+            }
             let b: Vec<f64> = rhs[..n].to_vec();
             let mut x = b.clone();
             lu.solve_in_place(&mut x);
@@ -493,6 +500,27 @@ mod tests {
         }
         assert_eq!(biased_exponent(f64::NAN), NON_FINITE_EXPONENT);
         assert_eq!(biased_exponent(f64::NEG_INFINITY), NON_FINITE_EXPONENT);
+    }
+
+    /// A tridiagonal matrix stored with a wider band: the packed factors keep one entry
+    /// per row of `U` and column of `L`, not the band's width.
+    #[test]
+    fn packed_factors_stop_at_the_last_nonzero_entry() {
+        let n = 10;
+        let mut lu = BandLu::new(n, 3, 4);
+        for i in 0..n {
+            for (j, v) in [(i.wrapping_sub(1), -1.0), (i, 4.0), (i + 1, -1.0)] {
+                if let Some(slot) = lu.slot(i, j) {
+                    lu.add(slot, v);
+                }
+            }
+        }
+        lu.factorize().expect("nonsingular");
+        let lengths = |starts: &[u32]| starts.windows(2).map(|r| r[1] - r[0]).collect::<Vec<_>>();
+        let mut expected = vec![1; n];
+        expected[n - 1] = 0;
+        assert_eq!(lengths(&lu.upper_start), expected);
+        assert_eq!(lengths(&lu.lower_start), expected);
     }
 
     #[test]
