@@ -80,10 +80,7 @@ impl TravellingFrame {
         self.turning.resize(before.len(), 0.0);
         let values = [sigma - step, sigma, sigma + step].map(|s| {
             shift_periodic(before, s, &mut self.turning, padded_scalars);
-            now.iter()
-                .zip(&self.turning)
-                .map(|(a, b)| (a - b) * (a - b))
-                .sum::<f64>()
+            squared_distance(now, &self.turning)
         });
         let sigma = sigma + step * vertex_of_parabola(values[0], values[1], values[2]);
         self.shift = sigma;
@@ -254,12 +251,15 @@ impl MovingPredictor {
 /// `Σ_i (now_i − before_{i−k})²` on periodic sequences: how far `now` is from `before`
 /// moved on by `k` places.
 pub(super) fn shifted_mismatch(now: &[f64], before: &[f64], k: usize) -> f64 {
-    let squares =
-        |a: &[f64], b: &[f64]| -> f64 { a.iter().zip(b).map(|(a, b)| (a - b) * (a - b)).sum() };
     // now[i] against before[i − k]: the first k against the last k.
     let (first, rest) = now.split_at(k);
     let (head, tail) = before.split_at(before.len() - k);
-    squares(first, tail) + squares(rest, head)
+    squared_distance(first, tail) + squared_distance(rest, head)
+}
+
+/// `Σ_i (a_i − b_i)²`.
+fn squared_distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(a, b)| (a - b) * (a - b)).sum()
 }
 
 /// The turning angle at each vertex of a closed polygon.
