@@ -39,21 +39,24 @@ pub(super) fn best_order(columns: &[&[Vec2]]) -> (usize, f64) {
 /// The largest k-th backward difference at the latest value (k = 1 … L − 1) over the
 /// vertices. (Order k predicts the latest value from the k before it with binomial
 /// weights, so its error is that difference.) The history's length is a constant here,
-/// so that the difference table unrolls.
+/// so that the difference table unrolls; the largest magnitudes are kept per component
+/// and compared only at the end.
 fn backward_differences<const L: usize>(columns: &[&[Vec2]]) -> [f64; HISTORY] {
-    let columns: [&[Vec2]; L] = std::array::from_fn(|j| columns[j]);
-    let mut error = [0.0f64; HISTORY];
+    let n = columns[0].len();
+    // Cut to one length, so that indexing needs no bounds checks.
+    let columns: [&[Vec2]; L] = std::array::from_fn(|j| &columns[j][..n]);
+    let mut largest = [Vec2::zeros(); HISTORY];
     #[expect(clippy::needless_range_loop, reason = "vertex i of every column")]
-    for i in 0..columns[0].len() {
+    for i in 0..n {
         let mut d: [Vec2; L] = std::array::from_fn(|j| columns[j][i]);
-        for (k, error) in error.iter_mut().enumerate().take(L).skip(1) {
+        for (k, largest) in largest.iter_mut().enumerate().take(L).skip(1) {
             for j in 0..L - k {
                 d[j] -= d[j + 1];
             }
-            *error = error.max(d[0].amax());
+            *largest = largest.sup(&d[0].abs());
         }
     }
-    error
+    largest.map(|v| v.max())
 }
 
 /// `out = Σ_j weights_j columns_j` (the extrapolation with `EXTRAPOLATION[k]`).
