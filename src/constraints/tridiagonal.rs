@@ -1,8 +1,13 @@
-//! Tridiagonal and cyclic tridiagonal solves (Thomas algorithm, Sherman–Morrison for
-//! the periodic corners), O(m) with no allocation.
+//! Tridiagonal and cyclic tridiagonal solves (a twisted Thomas algorithm, Sherman–Morrison
+//! for the periodic corners), O(m) with no allocation.
 //!
 //! Used for the Gram matrix `G W Gᵀ` of the edge constraints, which is symmetric
 //! positive definite, so no pivoting is needed.
+//!
+//! The elimination runs from both ends at once and meets in the middle (a twisted
+//! factorisation, "burn at both ends"): each half is a chain of dependent operations —
+//! one division per row — and the two chains run side by side, so a solve takes about
+//! half the time of the one-ended Thomas algorithm for the same number of operations.
 
 /// Solves `A x = rhs` in place, where `A` has diagonal `diag`, `A[j][j−1] = sub[j]` and
 /// `A[j][j+1] = sup[j]`. If `cyclic`, also `A[0][m−1] = sub[0]` and `A[m−1][0] = sup[m−1]`
@@ -20,8 +25,8 @@ pub fn solve_tridiagonal(
     let (pivots, z) = rest.split_at_mut(m);
     pivots.copy_from_slice(diag);
     if !cyclic || m < 3 {
-        factorize(sub, sup, pivots, cprime);
-        substitute(sub, pivots, cprime, [rhs]);
+        let meeting = factorize(sub, sup, pivots, cprime);
+        substitute(sub, sup, pivots, cprime, meeting, [rhs]);
         return;
     }
     // A = T + u vᵀ, u = (γ, 0, …, 0, α), v = (1, 0, …, 0, β/γ), with α = A[m−1][0],
@@ -32,53 +37,104 @@ pub fn solve_tridiagonal(
     z.fill(0.0);
     z[0] = gamma;
     z[m - 1] = alpha;
-    factorize(sub, sup, pivots, cprime);
-    substitute(sub, pivots, cprime, [rhs, z]);
+    let meeting = factorize(sub, sup, pivots, cprime);
+    substitute(sub, sup, pivots, cprime, meeting, [rhs, z]);
     let factor = (rhs[0] + beta / gamma * rhs[m - 1]) / (1.0 + z[0] + beta / gamma * z[m - 1]);
     for (x, zi) in rhs.iter_mut().zip(z.iter()) {
         *x -= factor * zi;
     }
 }
 
-/// The Thomas algorithm's elimination: on return `pivots[i]` holds the inverse of the
-/// i-th pivot `d_i − sub_i c'_{i−1}` (`pivots` holds the diagonal on entry) and
-/// `cprime[i] = sup_i / pivot_i` — one division per row, shared by every right-hand side.
-fn factorize(sub: &[f64], sup: &[f64], pivots: &mut [f64], cprime: &mut [f64]) {
-    let mut previous = 0.0;
-    for ((inverse, c), (&s, &u)) in pivots
-        .iter_mut()
-        .zip(cprime.iter_mut())
-        .zip(sub.iter().zip(sup))
-    {
-        *inverse = 1.0 / (*inverse - s * previous);
-        *c = u * *inverse;
-        previous = *c;
+/// The rows `0 … t − 1` eliminated from the top and `t … m − 1` from the bottom, with
+/// `t = ⌊m/2⌋`: the bottom has one more row when `m` is odd.
+fn top_rows(m: usize) -> usize {
+    m / 2
+}
+
+/// The twisted elimination. The top rows become `x_i + c_i x_{i+1} = y_i` and the bottom
+/// ones `x_i + c_i x_{i−1} = y_i`: on return `pivots[i]` holds the inverse of row i's
+/// pivot (`pivots` holds the diagonal on entry) and `cprime[i] = c_i`, `sup_i` or `sub_i`
+/// over the pivot — one division per row, shared by every right-hand side. Returns the
+/// inverse of the meeting rows' pivot `1 − c_{t−1} c_t` (1 if there is no top row).
+fn factorize(sub: &[f64], sup: &[f64], pivots: &mut [f64], cprime: &mut [f64]) -> f64 {
+    let m = pivots.len();
+    let t = top_rows(m);
+    assert!(sub.len() >= m && sup.len() >= m && cprime.len() >= m);
+    // Row i, eliminated with the `c` of the row before it (above or below).
+    let mut eliminate = |i: usize, coupling: &[f64], off: &[f64], before: f64| {
+        pivots[i] = 1.0 / (pivots[i] - coupling[i] * before);
+        cprime[i] = off[i] * pivots[i];
+        cprime[i]
+    };
+    let (mut above, mut below) = (0.0, 0.0);
+    for s in 0..t {
+        above = eliminate(s, sub, sup, above);
+        below = eliminate(m - 1 - s, sup, sub, below);
+    }
+    if m > 2 * t {
+        eliminate(t, sup, sub, below);
+    }
+    if t == 0 {
+        1.0
+    } else {
+        1.0 / (1.0 - cprime[t - 1] * cprime[t])
     }
 }
 
-/// Forward and back substitution with the factors of [`factorize`], in place, for `K`
-/// right-hand sides at once: each substitution is a chain of dependent multiply-adds,
-/// and independent chains run side by side.
+/// Substitution with the factors of [`factorize`], in place, for `K` right-hand sides at
+/// once: inwards from both ends, the meeting rows' 2×2 system, then outwards. Each
+/// substitution is a chain of dependent multiply-adds, and independent chains (two ends,
+/// `K` right-hand sides) run side by side.
 fn substitute<const K: usize>(
     sub: &[f64],
+    sup: &[f64],
     inverse_pivots: &[f64],
     cprime: &[f64],
+    inverse_meeting: f64,
     mut xs: [&mut [f64]; K],
 ) {
     let m = inverse_pivots.len();
-    assert!(xs.iter().all(|x| x.len() == m) && sub.len() >= m && cprime.len() >= m);
-    let mut previous = [0.0; K];
-    for i in 0..m {
-        for (x, p) in xs.iter_mut().zip(&mut previous) {
-            x[i] = (x[i] - sub[i] * *p) * inverse_pivots[i];
-            *p = x[i];
+    let t = top_rows(m);
+    assert!(xs.iter().all(|x| x.len() == m));
+    assert!(sub.len() >= m && sup.len() >= m && cprime.len() >= m);
+    // Inwards: row i less its coupling to the row before it, over its pivot.
+    let inwards = |x: &mut [f64], i: usize, coupling: &[f64], before: usize| {
+        x[i] = (x[i] - coupling[i] * x[before]) * inverse_pivots[i];
+    };
+    for x in xs.iter_mut() {
+        x[0] *= inverse_pivots[0];
+        if t > 0 {
+            x[m - 1] *= inverse_pivots[m - 1];
         }
     }
-    let mut next = [0.0; K];
-    for i in (0..m).rev() {
-        for (x, n) in xs.iter_mut().zip(&mut next) {
-            x[i] -= cprime[i] * *n;
-            *n = x[i];
+    for s in 1..t {
+        for x in xs.iter_mut() {
+            inwards(x, s, sub, s - 1);
+            inwards(x, m - 1 - s, sup, m - s);
+        }
+    }
+    if t == 0 {
+        return;
+    }
+    for x in xs.iter_mut() {
+        if m > 2 * t {
+            inwards(x, t, sup, t + 1);
+        }
+        let top = (x[t - 1] - cprime[t - 1] * x[t]) * inverse_meeting;
+        x[t - 1] = top;
+        x[t] -= cprime[t] * top;
+    }
+    // Outwards: row i less its `c` times the row after it (towards the ends).
+    for s in 1..t {
+        for x in xs.iter_mut() {
+            let (up, down) = (t - 1 - s, t + s);
+            x[up] -= cprime[up] * x[up + 1];
+            x[down] -= cprime[down] * x[down - 1];
+        }
+    }
+    if m > 2 * t {
+        for x in xs.iter_mut() {
+            x[m - 1] -= cprime[m - 1] * x[m - 2];
         }
     }
 }
@@ -108,7 +164,7 @@ mod tests {
 
     #[test]
     fn solves_plain_and_cyclic_systems() {
-        for m in [1usize, 2, 3, 4, 7, 16] {
+        for m in [1usize, 2, 3, 4, 5, 7, 16, 33] {
             for cyclic in [false, true] {
                 if cyclic && m < 3 {
                     continue;
