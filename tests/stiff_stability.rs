@@ -333,7 +333,12 @@ fn the_velocity_update_matches_the_midpoint_force() {
         let mut expected: Vec<_> = (0..mid.len())
             .map(|i| big_v[i] + inverse_mass[i] * force[i] * (0.5 * h))
             .collect();
-        constraints.project_velocities(&rod.positions, &inverse_mass, &mut expected, &mut scratch);
+        constraints.project_velocities(
+            &rod.positions,
+            &inverse_mass[..],
+            &mut expected,
+            &mut scratch,
+        );
         let scale = expected.iter().fold(0.0f64, |m, v| m.max(v.amax()));
         let error = expected
             .iter()

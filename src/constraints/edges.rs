@@ -1,15 +1,17 @@
 //! Edge-length constraints `g_k(x) = (|e_k|² − ℓ⁰_k²) / (2 ℓ⁰_k) = 0`.
 
-use crate::ddg::Polyline;
 use crate::rod::RestShape;
 use crate::{Mat2, Vec2};
 
 /// The active edge-length constraints of a rod (edges with at least one free vertex).
 #[derive(Clone, Debug)]
 pub struct EdgeLengths {
-    polyline: Polyline,
-    /// Edge index of each active constraint, increasing.
-    edges: Vec<usize>,
+    /// The two vertices `(a, b)` of each active constraint's edge (from `a` to `b`), in
+    /// the order of the edges along the rod.
+    vertices: Vec<(usize, usize)>,
+    /// Whether constraint `j` shares its end vertex with the start of the next one
+    /// (`j + 1`, or the first after the last on a ring whose edges are all active).
+    linked: Vec<bool>,
     /// Rest length of each active constraint.
     rest: Vec<f64>,
     /// `1 / ℓ⁰` of each active constraint (the gradients and residuals are evaluated
@@ -30,9 +32,19 @@ impl EdgeLengths {
             .collect();
         let rest: Vec<f64> = edges.iter().map(|&k| rest.edge_lengths[k]).collect();
         let inverse_rest = rest.iter().map(|l| 1.0 / l).collect();
+        let vertices: Vec<(usize, usize)> =
+            edges.iter().map(|&k| polyline.edge_vertices(k)).collect();
+        let m = vertices.len();
+        let cyclic = polyline.is_closed() && m == polyline.edge_count();
+        let linked = (0..m)
+            .map(|j| {
+                let next = if j + 1 < m { j + 1 } else { 0 };
+                (next > j || cyclic) && vertices[j].1 == vertices[next].0
+            })
+            .collect();
         Self {
-            polyline,
-            edges,
+            vertices,
+            linked,
             rest,
             inverse_rest,
         }
@@ -40,12 +52,12 @@ impl EdgeLengths {
 
     /// Number of active constraints.
     pub fn len(&self) -> usize {
-        self.edges.len()
+        self.vertices.len()
     }
 
     /// Whether there are no active constraints.
     pub fn is_empty(&self) -> bool {
-        self.edges.is_empty()
+        self.vertices.is_empty()
     }
 
     /// Rest length `ℓ⁰` of constraint `j`.
@@ -62,7 +74,7 @@ impl EdgeLengths {
     /// The two vertices `(a, b)` of constraint `j` (its edge runs from `a` to `b`).
     #[inline]
     pub fn vertices(&self, j: usize) -> (usize, usize) {
-        self.polyline.edge_vertices(self.edges[j])
+        self.vertices[j]
     }
 
     /// `g_j(x)` (length).
@@ -103,13 +115,12 @@ impl EdgeLengths {
     }
 
     /// Projects `v` onto the velocity constraints `G(x) v = 0` in the metric of the
-    /// per-vertex inverse masses `w` (2×2: `I/m` for a free vertex, 0 for a fixed one,
-    /// `(I − n nᵀ)/m` for one held across `n`): `v ← v + W Gᵀ ν` with
+    /// per-vertex inverse masses `w` (see [`InverseMass`]): `v ← v + W Gᵀ ν` with
     /// `(G W Gᵀ) ν = −G v`. `G W Gᵀ` is (cyclic) tridiagonal, so this costs O(N).
-    pub fn project_velocities(
+    pub fn project_velocities<W: InverseMass + ?Sized>(
         &self,
         x: &[Vec2],
-        w: &[Mat2],
+        w: &W,
         v: &mut [Vec2],
         scratch: &mut ProjectionScratch,
     ) {
@@ -126,36 +137,56 @@ impl EdgeLengths {
             rhs,
             work,
         } = scratch;
-        let cyclic = self.polyline.is_closed() && m == self.polyline.edge_count();
-        for (j, (g, (d, r))) in gradients
+        let rows = self.vertices.iter().zip(&self.inverse_rest);
+        let unknowns = gradients
             .iter_mut()
-            .zip(diag.iter_mut().zip(rhs.iter_mut()))
-            .enumerate()
-        {
-            let (a, b) = self.vertices(j);
-            *g = self.gradient(j, x);
-            *d = g.dot(&((w[a] + w[b]) * *g));
+            .zip(diag.iter_mut().zip(rhs.iter_mut()));
+        for ((&(a, b), &inverse_rest), (g, (d, r))) in rows.zip(unknowns) {
+            *g = (x[b] - x[a]) * inverse_rest;
+            *d = g.dot(&(w.apply(a, *g) + w.apply(b, *g)));
             *r = -g.dot(&(v[b] - v[a]));
         }
         // Row j couples to the next constraint through their shared vertex, if they share
         // one (+g_j · −g_next); the last row wraps to the first on a ring.
-        sub.fill(0.0);
-        sup.fill(0.0);
         for j in 0..m {
             let next = if j + 1 < m { j + 1 } else { 0 };
-            let shared = self.vertices(j).1;
-            if (next > j || cyclic) && shared == self.vertices(next).0 {
-                sup[j] = -gradients[j].dot(&(w[shared] * gradients[next]));
-                sub[next] = sup[j];
-            }
+            sup[j] = if self.linked[j] {
+                -gradients[j].dot(&w.apply(self.vertices[j].1, gradients[next]))
+            } else {
+                0.0
+            };
+            sub[next] = sup[j];
         }
+        let cyclic = self.linked[m - 1];
         super::solve_tridiagonal(sub, diag, sup, rhs, work, cyclic);
-        for (j, (nu, g)) in rhs.iter().zip(gradients.iter()).enumerate() {
-            let (a, b) = self.vertices(j);
+        for (&(a, b), (nu, g)) in self.vertices.iter().zip(rhs.iter().zip(gradients.iter())) {
             let g = g * *nu;
-            v[b] += w[b] * g;
-            v[a] -= w[a] * g;
+            v[b] += w.apply(b, g);
+            v[a] -= w.apply(a, g);
         }
+    }
+}
+
+/// Per-vertex inverse masses `W_i`, 2×2: `I/m` for a free vertex, 0 for a fixed one,
+/// `(I − n nᵀ)/m` for one held across `n`. A slice of scalars holds them when every
+/// one is a multiple of the identity (no vertex held across a direction), a slice of
+/// matrices in general.
+pub trait InverseMass {
+    /// `W_i u`.
+    fn apply(&self, i: usize, u: Vec2) -> Vec2;
+}
+
+impl InverseMass for [f64] {
+    #[inline]
+    fn apply(&self, i: usize, u: Vec2) -> Vec2 {
+        u * self[i]
+    }
+}
+
+impl InverseMass for [Mat2] {
+    #[inline]
+    fn apply(&self, i: usize, u: Vec2) -> Vec2 {
+        self[i] * u
     }
 }
 
@@ -178,5 +209,70 @@ impl ProjectionScratch {
             v.resize(m, 0.0);
         }
         self.work.resize(3 * m, 0.0);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ddg::Polyline;
+
+    /// A wavy rod of `n` vertices and velocities that stretch its edges.
+    fn wavy(polyline: Polyline, n: usize) -> (RestShape, Vec<Vec2>, Vec<Vec2>) {
+        let x: Vec<Vec2> = (0..n)
+            .map(|i| {
+                let s = i as f64 / n as f64 * std::f64::consts::TAU;
+                Vec2::new(s.cos(), s.sin()) * (1.0 + 0.2 * (3.0 * s).sin())
+            })
+            .collect();
+        let v = (0..n)
+            .map(|i| Vec2::new((0.7 * i as f64).sin(), (1.3 * i as f64).cos()))
+            .collect();
+        (RestShape::from_points(polyline, &x), x, v)
+    }
+
+    /// The largest `|g_j'(x) v|` over the constraints.
+    fn largest_rate(c: &EdgeLengths, x: &[Vec2], v: &[Vec2]) -> f64 {
+        (0..c.len())
+            .map(|j| {
+                let (a, b) = c.vertices(j);
+                c.gradient(j, x).dot(&(v[b] - v[a])).abs()
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// Velocities projected with vertex 0 fixed (W = 0) and vertex 5 held across a
+    /// direction `n` (W = (I − n nᵀ)/m) meet every constraint, leave the fixed vertex
+    /// alone and move the held one only along its free direction; with scalar inverse
+    /// masses they match the matrix form of the same masses.
+    #[test]
+    fn projected_velocities_meet_the_constraints_in_the_inverse_mass_metric() {
+        for polyline in [Polyline::ring(12), Polyline::open(12)] {
+            let (rest, x, v0) = wavy(polyline, 12);
+            let constraints = EdgeLengths::new(&rest, &[]);
+            let mut scratch = ProjectionScratch::default();
+            let normal = Vec2::new(0.6, 0.8);
+            let masses: Vec<f64> = (0..12).map(|i| 1.0 + 0.1 * i as f64).collect();
+            let mut w: Vec<Mat2> = masses.iter().map(|m| Mat2::identity() / *m).collect();
+            w[0] = Mat2::zeros();
+            w[5] = (Mat2::identity() - normal * normal.transpose()) / masses[5];
+            let mut v = v0.clone();
+            constraints.project_velocities(&x, &w[..], &mut v, &mut scratch);
+            let scale = v0.iter().fold(0.0f64, |m, v| m.max(v.amax()));
+            assert!(largest_rate(&constraints, &x, &v0) > 0.1 * scale);
+            assert!(largest_rate(&constraints, &x, &v) < 1e-13 * scale);
+            assert_eq!(v[0], v0[0]);
+            assert!((v[5] - v0[5]).dot(&normal).abs() < 1e-15 * scale);
+
+            let scalars: Vec<f64> = masses.iter().map(|m| 1.0 / m).collect();
+            let matrices: Vec<Mat2> = scalars.iter().map(|w| Mat2::identity() * *w).collect();
+            let (mut a, mut b) = (v0.clone(), v0.clone());
+            constraints.project_velocities(&x, &scalars[..], &mut a, &mut scratch);
+            constraints.project_velocities(&x, &matrices[..], &mut b, &mut scratch);
+            assert!(largest_rate(&constraints, &x, &a) < 1e-13 * scale);
+            for (a, b) in a.iter().zip(&b) {
+                assert!((a - b).amax() < 1e-14 * scale, "{a} vs {b}");
+            }
+        }
     }
 }

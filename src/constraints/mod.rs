@@ -16,5 +16,5 @@ mod edges;
 mod tridiagonal;
 
 pub use boundary::{Boundary, EndCondition, EndSupport, Support};
-pub use edges::{EdgeLengths, ProjectionScratch};
+pub use edges::{EdgeLengths, InverseMass, ProjectionScratch};
 pub use tridiagonal::solve_tridiagonal;

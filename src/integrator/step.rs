@@ -48,7 +48,7 @@ use super::kkt::{BandLayout, KktSolver};
 use super::predictor::{EXTRAPOLATION, HISTORY, best_order, extrapolate};
 use super::travelling::{MovingPredictor, shifted_mismatch};
 use super::{IntegratorParams, Model, StepError, StepInfo};
-use crate::constraints::{EdgeLengths, ProjectionScratch, Support};
+use crate::constraints::{EdgeLengths, InverseMass, ProjectionScratch, Support};
 use crate::ddg::{CurveGeometry, Polyline, perp};
 use crate::forces::{JACOBIAN_BAND, JacobianBlocks, JacobianScale, RodState};
 use crate::{Mat2, Vec2};
@@ -385,7 +385,7 @@ pub struct Integrator {
     /// Which local (vertex-frame) directions each vertex has held.
     held: Vec<[bool; 2]>,
     /// Free projector over mass (`0` when overdamped).
-    inverse_mass: Vec<Mat2>,
+    inverse_mass: InverseMasses,
     /// Rigid motions pinned in the overdamped limit without friction (gauge modes).
     gauge: Vec<Vec<Vec2>>,
     /// Whether friction damped rigid motion when this integrator was built.
@@ -594,15 +594,18 @@ impl Integrator {
                 rod.density
             )));
         }
-        let inverse_mass = (0..n)
-            .map(|i| {
-                if scheme == Scheme::Overdamped {
-                    Mat2::zeros()
-                } else {
-                    free[i] / rod.mass(i)
-                }
-            })
-            .collect();
+        let inverse_mass = (0..n).map(|i| {
+            if scheme == Scheme::Overdamped {
+                Mat2::zeros()
+            } else {
+                free[i] / rod.mass(i)
+            }
+        });
+        let inverse_mass = if supports.iter().any(|s| matches!(s, Support::Across { .. })) {
+            InverseMasses::General(inverse_mass.collect())
+        } else {
+            InverseMasses::Isotropic(inverse_mass.map(|w| w[(0, 0)]).collect())
+        };
         let damped = model.forces.iter().any(|f| f.damps_rigid_motion());
         let gauge_count = if scheme == Scheme::Overdamped && !damped {
             free_rigid_motions(&supports, &rod.positions, rod.centroid()).len
@@ -1321,17 +1324,12 @@ impl Integrator {
                     ws.v0[i] =
                         self.free[i] * (ws.big_v[i] * 2.0 - ws.v0[i]) + support.velocity_at(t1);
                 }
-                let (v, inverse_mass) = (&mut ws.v0, &self.inverse_mass);
-                self.constraints
-                    .multiplier_forces(&ws.x0, &ws.lambda, |i, pull| {
-                        v[i] -= inverse_mass[i] * pull;
-                    });
-                self.constraints.project_velocities(
-                    &ws.x_end,
-                    &self.inverse_mass,
-                    &mut ws.v0,
-                    &mut ws.projection,
-                );
+                match &self.inverse_mass {
+                    InverseMasses::Isotropic(w) => {
+                        ws.constrain_velocities(&self.constraints, &w[..])
+                    }
+                    InverseMasses::General(w) => ws.constrain_velocities(&self.constraints, &w[..]),
+                }
                 rod.velocities.copy_from_slice(&ws.v0);
             }
             Scheme::Overdamped => rod.velocities.copy_from_slice(&ws.big_v),
@@ -1348,6 +1346,26 @@ impl Integrator {
         latest.multipliers.clear();
         latest.multipliers.extend_from_slice(&ws.lambda);
         self.history.insert(0, latest);
+    }
+}
+
+/// Per-vertex inverse masses `W_i` (see [`InverseMass`]).
+#[derive(Clone, Debug)]
+enum InverseMasses {
+    /// Multiples of the identity (every vertex free or fixed), the common case.
+    Isotropic(Vec<f64>),
+    /// Some vertex is held across a direction.
+    General(Vec<Mat2>),
+}
+
+impl Workspace {
+    /// `v_{n+1} ← v_{n+1} − W G(x_n)ᵀ λ`, then projected onto `G(x_{n+1}) v_{n+1} = 0`.
+    fn constrain_velocities<W: InverseMass + ?Sized>(&mut self, constraints: &EdgeLengths, w: &W) {
+        let v = &mut self.v0;
+        constraints.multiplier_forces(&self.x0, &self.lambda, |i, pull| {
+            v[i] -= w.apply(i, pull);
+        });
+        constraints.project_velocities(&self.x_end, w, v, &mut self.projection);
     }
 }
 
