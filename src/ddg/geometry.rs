@@ -1,6 +1,6 @@
 //! The geometry of one configuration, evaluated once and shared by every force.
 
-use super::{Polyline, turning_angle, turning_angle_gradient, turning_angle_hessian};
+use super::{Polyline, angle_gradient, turning_angle, turning_angle_hessian};
 use crate::{Mat2, Vec2};
 
 /// Edges, turning angles, curvatures and curvature gradients of a configuration.
@@ -20,6 +20,9 @@ pub struct CurveGeometry {
     pub curvature: Vec<f64>,
     /// `∇κ_i` with respect to `(x_{i−1}, x_i, x_{i+1})` (1/length²).
     pub curvature_gradient: Vec<[Vec2; 3]>,
+    /// `∇θ(e_k) = J e_k / |e_k|²`, the gradient of each edge's polar angle (1/length):
+    /// shared by the turning angles at its two ends.
+    edge_angle_gradients: Vec<Vec2>,
 }
 
 impl CurveGeometry {
@@ -32,6 +35,7 @@ impl CurveGeometry {
             turning: vec![0.0; n],
             curvature: vec![0.0; n],
             curvature_gradient: vec![[Vec2::zeros(); 3]; n],
+            edge_angle_gradients: vec![Vec2::zeros(); polyline.edge_count()],
         }
     }
 
@@ -41,22 +45,39 @@ impl CurveGeometry {
     }
 
     /// Re-evaluates everything at `points`, with curvature normalised by `voronoi`.
+    ///
+    /// `∇φ_i = (∇θ(a), −∇θ(a) − ∇θ(b), ∇θ(b))` (see [`super::turning_angle_gradient`])
+    /// from the edges' polar-angle gradients, each evaluated once.
     pub fn update(&mut self, points: &[Vec2], voronoi: &[f64]) {
         super::edges(self.polyline, points, &mut self.edges);
+        for (g, e) in self.edge_angle_gradients.iter_mut().zip(&self.edges) {
+            *g = angle_gradient(*e);
+        }
         for i in self.polyline.hinges() {
             let (a, b) = self.hinge_edges(i);
+            let (before, after) = self.hinge_edge_indices(i);
+            let (ga, gb) = (
+                self.edge_angle_gradients[before],
+                self.edge_angle_gradients[after],
+            );
             let phi = turning_angle(a, b);
-            self.turning[i] = phi;
-            self.curvature[i] = -phi / voronoi[i];
-            let g = turning_angle_gradient(a, b);
             let s = -1.0 / voronoi[i];
-            self.curvature_gradient[i] = [g[0] * s, g[1] * s, g[2] * s];
+            self.turning[i] = phi;
+            self.curvature[i] = phi * s;
+            self.curvature_gradient[i] = [ga * s, (-ga - gb) * s, gb * s];
         }
     }
 
     /// The edge vectors `(a, b) = (x_i − x_{i−1}, x_{i+1} − x_i)` meeting at hinge `i`.
     #[inline]
     pub fn hinge_edges(&self, i: usize) -> (Vec2, Vec2) {
+        let (before, after) = self.hinge_edge_indices(i);
+        (self.edges[before], self.edges[after])
+    }
+
+    /// The indices of the edges before and after hinge `i`.
+    #[inline]
+    fn hinge_edge_indices(&self, i: usize) -> (usize, usize) {
         let before = self
             .polyline
             .edge_before(i)
@@ -65,7 +86,7 @@ impl CurveGeometry {
             .polyline
             .edge_after(i)
             .expect("hinge has an edge after");
-        (self.edges[before], self.edges[after])
+        (before, after)
     }
 
     /// `∇²κ_i = −∇²φ_i / ℓ̄_i` as 3×3 blocks over `(x_{i−1}, x_i, x_{i+1})` (1/length³).
