@@ -972,10 +972,6 @@ impl Integrator {
             {
                 shift.follow(&self.ws.geometry.turning);
             }
-            let r = &mut self.ws.residual;
-            for x in r.iter_mut() {
-                *x = -*x;
-            }
             // The matrix lives in co-rotating vertex frames (see `update_frames`).
             update_frames(
                 model.rod.polyline(),
@@ -983,14 +979,13 @@ impl Integrator {
                 &self.supports,
                 &mut self.ws.frames,
             );
-            rotate_vertices(r, &self.ws.frames, true);
+            let r = &mut self.ws.residual;
+            negate_into_frames(r, &self.ws.frames);
             match &mut self.shift {
                 Some(shift) if shift.offset != 0 => shift.solve(&mut self.kkt, r),
                 _ => self.kkt.solve_in_place(r),
             }
-            rotate_vertices(r, &self.ws.frames, false);
-            let n = model.rod.positions.len();
-            let moved = r[..2 * n].iter().fold(0.0, |acc: f64, d| acc.max(d.abs())) * h;
+            let moved = rotate_out_of_frames(r, &self.ws.frames) * h;
             self.apply_correction();
             before_last = last;
             last = moved / shortest_edge;
@@ -1411,18 +1406,29 @@ fn update_frames(polyline: Polyline, edges: &[Vec2], supports: &[Support], frame
     }
 }
 
-/// Rotates the vertex components of a DOF vector into (`into = true`, `Rᵀ r`) or out of
-/// (`R r`) the vertex frames; multiplier components are scalars and stay.
-fn rotate_vertices(r: &mut [f64], frames: &[Mat2], into: bool) {
-    for (i, frame) in frames.iter().enumerate() {
-        let v = Vec2::new(r[2 * i], r[2 * i + 1]);
-        let w = if into {
-            frame.transpose() * v
-        } else {
-            frame * v
-        };
-        set_vertex(r, i, w);
+/// The Newton right-hand side `−r` in the vertex frames: `−R_iᵀ r_i` for each vertex's
+/// components of the residual `r`, the multiplier components negated (they are scalars).
+fn negate_into_frames(r: &mut [f64], frames: &[Mat2]) {
+    let (vertices, multipliers) = r.split_at_mut(2 * frames.len());
+    for (v, frame) in vertices.chunks_exact_mut(2).zip(frames) {
+        let w = frame.transpose() * -Vec2::new(v[0], v[1]);
+        (v[0], v[1]) = (w.x, w.y);
     }
+    for x in multipliers {
+        *x = -*x;
+    }
+}
+
+/// Rotates each vertex's components of a correction out of its frame (`R_i d_i`), and
+/// returns the largest of them in magnitude.
+fn rotate_out_of_frames(r: &mut [f64], frames: &[Mat2]) -> f64 {
+    let mut largest: f64 = 0.0;
+    for (v, frame) in r.chunks_exact_mut(2).zip(frames) {
+        let w = frame * Vec2::new(v[0], v[1]);
+        (v[0], v[1]) = (w.x, w.y);
+        largest = largest.max(w.amax());
+    }
+    largest
 }
 
 /// The local DOFs a support holds (in its vertex frame): both for a fixed vertex, the
