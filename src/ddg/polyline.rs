@@ -112,7 +112,7 @@ impl Polyline {
     }
 
     /// The vertices that carry a turning angle, in increasing order.
-    pub fn hinges(self) -> impl Iterator<Item = usize> {
+    pub fn hinges(self) -> std::ops::Range<usize> {
         let (start, end) = match self.closure {
             Closure::Closed => (0, self.vertices),
             Closure::Open => (1, self.vertices.saturating_sub(1)),

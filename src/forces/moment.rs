@@ -15,6 +15,8 @@
 //! over the hinges, one curvature Hessian and one outer product `∇κ_i (∂M_i)ᵀ` per hinge
 //! whatever their number.
 
+use std::ops::Range;
+
 use super::{JacobianBlocks, JacobianScale, RodState};
 use crate::{Mat2, Vec2};
 
@@ -30,6 +32,15 @@ pub type MomentGradient = [Vec2; 2 * MOMENT_REACH + 1];
 pub trait HingeMoment {
     /// The moment `M_i` at hinge `i` (energy).
     fn moment(&self, state: &RodState<'_>, i: usize) -> f64;
+
+    /// Adds the moments at hinges `hinges` into `moments` (entry `k` for hinge
+    /// `hinges.start + k`): one call per block of hinges rather than one per hinge, so
+    /// that [`moment`](Self::moment) is inlined into the loop.
+    fn add_moments(&self, state: &RodState<'_>, hinges: Range<usize>, moments: &mut [f64]) {
+        for (i, m) in hinges.zip(moments) {
+            *m += self.moment(state, i);
+        }
+    }
 
     /// Adds `scale.position · ∂M_i/∂x + scale.velocity · ∂M_i/∂v` into `dm`, given the
     /// curvature Hessian `∇²κ_i` over `(x_{i−1}, x_i, x_{i+1})`.
@@ -73,21 +84,34 @@ pub fn add_curvature_gradient(
     }
 }
 
-/// Adds `F = −Σ_i M_i ℓ̄_i ∇κ_i` into `out`, with `M_i` the sum of the `laws`' moments.
+/// Adds `F = −Σ_i M_i ℓ̄_i ∇κ_i` into `out`, with `M_i` the sum of the `laws`' moments
+/// (summed in the laws' order, hinge by hinge, in blocks of [`MOMENT_BLOCK`] hinges).
 pub fn add_moment_forces<'a>(
     laws: impl Iterator<Item = &'a dyn HingeMoment> + Clone,
     state: &RodState<'_>,
     out: &mut [Vec2],
 ) {
-    for i in state.rest.polyline.hinges() {
-        let moment: f64 = laws.clone().map(|law| law.moment(state, i)).sum();
-        let c = -moment * state.rest.voronoi[i];
-        let g = &state.geometry.curvature_gradient[i];
-        for (v, gv) in hinge_vertices(state, i).into_iter().zip(g) {
-            out[v] += gv * c;
+    let hinges = state.rest.polyline.hinges();
+    let mut moments = [0.0; MOMENT_BLOCK];
+    for start in hinges.clone().step_by(MOMENT_BLOCK) {
+        let block = start..(start + MOMENT_BLOCK).min(hinges.end);
+        let moments = &mut moments[..block.len()];
+        moments.fill(0.0);
+        for law in laws.clone() {
+            law.add_moments(state, block.clone(), moments);
+        }
+        for (i, &moment) in block.zip(moments.iter()) {
+            let c = -moment * state.rest.voronoi[i];
+            let g = &state.geometry.curvature_gradient[i];
+            for (v, gv) in hinge_vertices(state, i).into_iter().zip(g) {
+                out[v] += gv * c;
+            }
         }
     }
 }
+
+/// Hinges whose moments [`add_moment_forces`] gathers at once (on the stack).
+const MOMENT_BLOCK: usize = 64;
 
 /// Adds `scale.position · ∂F/∂x + scale.velocity · ∂F/∂v` of the `laws`' summed moment.
 pub fn add_moment_jacobians<'a>(
