@@ -181,7 +181,7 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
                     .map_err(Failure::bad_input)?,
             ],
         };
-        let time_sweep = |jobs: usize| -> Result<((), f64), Failure> {
+        let time_sweep = |jobs: usize| -> Result<f64, Failure> {
             let dir = std::env::temp_dir()
                 .join(format!("oddrod-bench-sweep-{}-{jobs}", std::process::id()));
             let _ = std::fs::remove_dir_all(&dir);
@@ -192,11 +192,15 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
                 .map_err(Failure::run_failed)?;
             let wall = clock.elapsed().as_secs_f64();
             let _ = std::fs::remove_dir_all(&dir);
-            Ok(((), wall))
+            Ok(wall)
         };
-        let mut times = Vec::new();
-        for jobs in [1, 2] {
-            times.push(fastest(repeat, || time_sweep(jobs))?.1);
+        // One- and two-thread sweeps alternate, so that a busy spell of a shared machine
+        // slows both alike; the fastest of each is kept.
+        let mut times = [f64::INFINITY; 2];
+        for _ in 0..repeat {
+            for (time, jobs) in times.iter_mut().zip([1, 2]) {
+                *time = time.min(time_sweep(jobs)?);
+            }
         }
         println!(
             "Sweep of 16 points (N = 64, 1000 steps each): 1 thread {:.2} s, 2 threads {:.2} s, speed-up {:.2}×",
