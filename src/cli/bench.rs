@@ -54,6 +54,15 @@ fn fastest<T>(
     Ok(best)
 }
 
+/// One step-cost run: its stepping wall time (s) and its counts.
+#[derive(Clone, Copy, Debug)]
+struct StepCost {
+    wall: f64,
+    steps: f64,
+    iterations: f64,
+    factorizations: f64,
+}
+
 /// Runs `scenario` to its end: the simulation and the wall time of its stepping.
 fn run(scenario: Scenario) -> Result<(Simulation, f64), Failure> {
     let mut sim = Simulation::new(scenario).map_err(Failure::bad_input)?;
@@ -98,21 +107,36 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
         "{:>7} {:>7} {:>11} {:>13} {:>10} {:>14}",
         "N", "steps", "µs/step", "ns/step/N", "Newton/it", "factor./step"
     );
+    // Rounds over all sizes, each size's fastest run kept: the sizes are compared with one
+    // another, so a busy spell of a shared machine should slow them alike, not only the
+    // sizes measured while it lasts.
+    let mut fastest_runs: Vec<Option<StepCost>> = vec![None; args.sizes.len()];
+    for _ in 0..repeat {
+        for (best, &n) in fastest_runs.iter_mut().zip(&args.sizes) {
+            let steps = (200_000 / n).clamp(200, 2000);
+            let (sim, wall) = run(step_cost_scenario(n, steps).map_err(Failure::bad_input)?)?;
+            if best.as_ref().is_none_or(|b| wall < b.wall) {
+                *best = Some(StepCost {
+                    wall,
+                    steps: sim.steps_taken as f64,
+                    iterations: sim.stats.newton_iterations as f64,
+                    factorizations: sim.stats.factorizations as f64,
+                });
+            }
+        }
+    }
     let mut costs = Vec::new();
-    for &n in &args.sizes {
-        let steps = (200_000 / n).clamp(200, 2000);
-        let (sim, wall) = fastest(repeat, || {
-            run(step_cost_scenario(n, steps).map_err(Failure::bad_input)?)
-        })?;
-        let per_step = wall / sim.steps_taken as f64;
+    for (run, &n) in fastest_runs.iter().zip(&args.sizes) {
+        let run = run.as_ref().expect("at least one round");
+        let per_step = run.wall / run.steps;
         costs.push((n, per_step));
         println!(
             "{n:>7} {:>7} {:>11.1} {:>13.1} {:>10.2} {:>14.3}",
-            sim.steps_taken,
+            run.steps,
             per_step * 1e6,
             per_step * 1e9 / n as f64,
-            sim.stats.newton_iterations as f64 / sim.steps_taken as f64,
-            sim.stats.factorizations as f64 / sim.steps_taken as f64
+            run.iterations / run.steps,
+            run.factorizations / run.steps
         );
     }
     let cost = |n: usize| costs.iter().find(|c| c.0 == n).map(|c| c.1);
