@@ -85,7 +85,7 @@ pub fn add_curvature_gradient(
 }
 
 /// Adds `F = −Σ_i M_i ℓ̄_i ∇κ_i` into `out`, with `M_i` the sum of the `laws`' moments
-/// (summed in the laws' order, hinge by hinge, in blocks of [`MOMENT_BLOCK`] hinges).
+/// (summed in the laws' order, hinge by hinge, in blocks of `MOMENT_BLOCK` = 64 hinges).
 pub fn add_moment_forces<'a>(
     laws: impl Iterator<Item = &'a dyn HingeMoment> + Clone,
     state: &RodState<'_>,
