@@ -1315,9 +1315,11 @@ impl Integrator {
                 // free directions; the prescribed velocity in the held ones.
                 let t1 = rod.time + h;
                 for i in 0..ws.v0.len() {
-                    let support = &self.supports[i];
-                    ws.v0[i] =
-                        self.free[i] * (ws.big_v[i] * 2.0 - ws.v0[i]) + support.velocity_at(t1);
+                    let v = ws.big_v[i] * 2.0 - ws.v0[i];
+                    ws.v0[i] = match &self.supports[i] {
+                        Support::Free => v,
+                        held => self.free[i] * v + held.velocity_at(t1),
+                    };
                 }
                 match &self.inverse_mass {
                     InverseMasses::Isotropic(w) => {
@@ -1398,10 +1400,13 @@ fn update_frames(polyline: Polyline, edges: &[Vec2], supports: &[Support], frame
         let before = polyline.edge_before(i).map(|k| edges[k]);
         let after = polyline.edge_after(i).map(|k| edges[k]);
         let mut t = before.unwrap_or_default() + after.unwrap_or_default();
-        if t.norm_squared() <= f64::MIN_POSITIVE {
+        let mut length_squared = t.norm_squared();
+        if length_squared <= f64::MIN_POSITIVE {
             t = after.or(before).unwrap_or_else(Vec2::x);
+            length_squared = t.norm_squared();
         }
-        let t = t.normalize();
+        // One division for both components.
+        let t = t * (1.0 / length_squared.sqrt());
         *frame = Mat2::new(t.x, -t.y, t.y, t.x);
     }
 }
