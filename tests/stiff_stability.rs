@@ -136,6 +136,50 @@ fn a_failed_step_leaves_the_rod_untouched() {
         .expect("a modest step converges");
 }
 
+/// A force that is NaN at one vertex, as a blown-up model's would be.
+#[derive(Debug)]
+struct NanForce;
+
+impl oddrod::forces::Force for NanForce {
+    fn name(&self) -> &'static str {
+        "NaN"
+    }
+
+    fn kind(&self) -> oddrod::forces::ForceKind {
+        oddrod::forces::ForceKind::Active
+    }
+
+    fn add_force(&self, _: &oddrod::forces::RodState<'_>, out: &mut [oddrod::Vec2]) {
+        out[3].x = f64::NAN;
+    }
+
+    fn add_jacobian(
+        &self,
+        _: &oddrod::forces::RodState<'_>,
+        _: oddrod::forces::JacobianScale,
+        _: &mut oddrod::forces::JacobianBlocks,
+    ) {
+    }
+}
+
+/// A step whose Newton correction is not finite fails as such and leaves the rod as it
+/// was (the convergence tests compare largest magnitudes, which pass NaN over: the
+/// correction must not reach them).
+#[test]
+fn a_non_finite_correction_fails_the_step() {
+    let mut model = model_from(LARGE_WAVE);
+    model.forces.push(Box::new(NanForce));
+    let mut integrator = integrator_for(&model);
+    let before = model.rod.clone();
+    let error = integrator.step(&mut model, 0.01).expect_err("a NaN force");
+    assert!(
+        matches!(error, oddrod::integrator::StepError::NonFinite { .. }),
+        "{error:?}"
+    );
+    assert_eq!(model.rod.positions, before.positions);
+    assert_eq!(model.rod.velocities, before.velocities);
+}
+
 /// Steps a ring of `vertices` carrying a large wave `steps` times at dt = 0.01 and
 /// asserts that every step converges at the full step, in at most 15 iterations, with
 /// exact edge lengths.

@@ -986,7 +986,7 @@ impl Integrator {
                 _ => self.kkt.solve_in_place(r),
             }
             let moved = rotate_out_of_frames(r, &self.ws.frames) * h;
-            self.apply_correction();
+            self.apply_correction()?;
             before_last = last;
             last = moved / shortest_edge;
             if first.is_nan() {
@@ -1113,16 +1113,19 @@ impl Integrator {
         }
     }
 
-    /// Adds the Newton correction held in the residual buffer to `(V, λ, μ)`.
-    fn apply_correction(&mut self) {
+    /// Adds the Newton correction held in the residual buffer to `(V, λ, μ)`, or fails,
+    /// leaving the iterate alone, if the correction is not finite (the largest-magnitude
+    /// tests of convergence pass NaN over, so it must not reach them).
+    fn apply_correction(&mut self) -> Result<(), StepError> {
         let ws = &mut self.ws;
         let n = ws.big_v.len();
         let m = ws.lambda.len();
         let delta = &ws.residual;
-        if !delta.iter().all(|d| d.is_finite()) {
-            // Leave the iterate alone; evaluate() will report the failure.
-            ws.big_v[0].x = f64::NAN;
-            return;
+        // Every entry tested, without stopping at the first: the test vectorises.
+        if !delta.iter().fold(true, |finite, d| finite & d.is_finite()) {
+            return Err(StepError::NonFinite {
+                quantity: "Newton correction",
+            });
         }
         for (i, v) in ws.big_v.iter_mut().enumerate() {
             // Held directions keep their prescribed values exactly.
@@ -1134,6 +1137,7 @@ impl Integrator {
         for (mu, d) in ws.mu.iter_mut().zip(&delta[2 * n + m..]) {
             *mu += d;
         }
+        Ok(())
     }
 
     /// The midpoint and end positions of the current iterate, and the midpoint geometry.
