@@ -136,23 +136,26 @@ fn a_failed_step_leaves_the_rod_untouched() {
         .expect("a modest step converges");
 }
 
-/// A force that is NaN at one vertex, as a blown-up model's would be.
-#[derive(Debug)]
-struct NanForce;
+/// A test force: `act` runs on the force output at every evaluation (and its Jacobian is
+/// zero).
+struct Probe<F>(F);
 
-impl oddrod::forces::Force for NanForce {
-    fn name(&self) -> &'static str {
-        "NaN"
+impl<F> std::fmt::Debug for Probe<F> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Probe")
     }
+}
 
+impl<F: Fn(&mut [oddrod::Vec2]) + Send + Sync> oddrod::forces::Force for Probe<F> {
+    fn name(&self) -> &'static str {
+        "probe"
+    }
     fn kind(&self) -> oddrod::forces::ForceKind {
         oddrod::forces::ForceKind::Active
     }
-
     fn add_force(&self, _: &oddrod::forces::RodState<'_>, out: &mut [oddrod::Vec2]) {
-        out[3].x = f64::NAN;
+        (self.0)(out);
     }
-
     fn add_jacobian(
         &self,
         _: &oddrod::forces::RodState<'_>,
@@ -168,7 +171,12 @@ impl oddrod::forces::Force for NanForce {
 #[test]
 fn a_non_finite_correction_fails_the_step() {
     let mut model = model_from(LARGE_WAVE);
-    model.forces.push(Box::new(NanForce));
+    // NaN at one vertex, as a blown-up model's force would be.
+    model
+        .forces
+        .push(Box::new(Probe(|out: &mut [oddrod::Vec2]| {
+            out[3].x = f64::NAN;
+        })));
     let mut integrator = integrator_for(&model);
     let before = model.rod.clone();
     let error = integrator.step(&mut model, 0.01).expect_err("a NaN force");
@@ -283,29 +291,6 @@ fn saturated_waves_are_predicted_in_their_own_frame() {
     assert!(iterations <= 1.2, "{iterations} iterations per step");
 }
 
-/// Exerts nothing; counts how often the forces are evaluated.
-#[derive(Debug)]
-struct EvaluationCounter(std::sync::Arc<std::sync::atomic::AtomicUsize>);
-
-impl oddrod::forces::Force for EvaluationCounter {
-    fn name(&self) -> &'static str {
-        "evaluation counter"
-    }
-    fn kind(&self) -> oddrod::forces::ForceKind {
-        oddrod::forces::ForceKind::Active
-    }
-    fn add_force(&self, _: &oddrod::forces::RodState<'_>, _: &mut [oddrod::Vec2]) {
-        self.0.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    }
-    fn add_jacobian(
-        &self,
-        _: &oddrod::forces::RodState<'_>,
-        _: oddrod::forces::JacobianScale,
-        _: &mut oddrod::forces::JacobianBlocks,
-    ) {
-    }
-}
-
 /// The Newton iteration evaluates the forces once per correction: the iterate its last
 /// correction leads to is not evaluated again (the velocity update takes `(h/2) F` from
 /// the momentum balance instead).
@@ -313,9 +298,12 @@ impl oddrod::forces::Force for EvaluationCounter {
 fn each_newton_iteration_evaluates_the_forces_once() {
     let mut model = model_from(include_str!("../examples/bench_reference.toml"));
     let count = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    let counter = count.clone();
     model
         .forces
-        .push(Box::new(EvaluationCounter(count.clone())));
+        .push(Box::new(Probe(move |_: &mut [oddrod::Vec2]| {
+            counter.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        })));
     let mut integrator = integrator_for(&model);
     let mut iterations = 0;
     for _ in 0..300 {

@@ -17,7 +17,7 @@ use crate::{Mat2, Vec2};
 /// twice as fast as glibc's correctly rounded one (measured: 14 vs 25 ns per call), and
 /// it gives the same angles on every platform, whatever its math library. Angles below
 /// atan(7/16) ≈ 24° — nearly every hinge of a resolved filament — take msun's own path
-/// for them inlined ([`small_atan2`]), with the same operations and so the same result,
+/// for them inlined (`small_atan2`), with the same operations and so the same result,
 /// without the call and the special-case tests; the rest call `libm::atan2`.
 #[inline]
 pub fn turning_angle(a: Vec2, b: Vec2) -> f64 {
