@@ -6,8 +6,9 @@
 //!
 //! The elimination runs from both ends at once and meets in the middle (a twisted
 //! factorisation, "burn at both ends"): each half is a chain of dependent operations —
-//! one division per row — and the two chains run side by side, so a solve takes about
-//! half the time of the one-ended Thomas algorithm for the same number of operations.
+//! one division per row — and the two chains run side by side: half as long a chain
+//! for the same operations (a 128-edge ring's projection solve, measured: 40% less time
+//! than the one-ended Thomas algorithm, for 20% more instructions).
 
 /// Solves `A x = rhs` in place, where `A` has diagonal `diag`, `A[j][j−1] = sub[j]` and
 /// `A[j][j+1] = sup[j]`. If `cyclic`, also `A[0][m−1] = sub[0]` and `A[m−1][0] = sup[m−1]`
