@@ -54,13 +54,12 @@ impl CurveGeometry {
             *g = angle_gradient(*e);
         }
         for i in self.polyline.hinges() {
-            let (a, b) = self.hinge_edges(i);
             let (before, after) = self.hinge_edge_indices(i);
             let (ga, gb) = (
                 self.edge_angle_gradients[before],
                 self.edge_angle_gradients[after],
             );
-            let phi = turning_angle(a, b);
+            let phi = turning_angle(self.edges[before], self.edges[after]);
             let s = -1.0 / voronoi[i];
             self.turning[i] = phi;
             self.curvature[i] = phi * s;
