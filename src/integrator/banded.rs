@@ -34,6 +34,10 @@
 //! solves read 281 bytes per row instead of the 423 of 19 multipliers, 31 entries of
 //! `U` and three 64-bit values before the rows were equilibrated and packed.
 //!
+//! Factors larger than a core's L2 cache are prefetched ahead of their use in the
+//! solves (see [`PREFETCHED_FACTOR_BYTES`]): on long rods the solves are the step's one
+//! large stream from memory, once per Newton iteration.
+//!
 //! On x86-64 processors with AVX2 the factorisation and the solve run in a build of the
 //! same code for AVX2, chosen at run time: four lanes instead of SSE2's two, and the
 //! same operations in the same order (Rust never fuses a multiply and an add), so the
@@ -242,23 +246,41 @@ impl BandLu {
 
     /// Solves `A x = b` in place with the LU factors.
     pub fn solve_in_place(&self, b: &mut [f64]) {
+        if self.factor_bytes() > PREFETCHED_FACTOR_BYTES {
+            self.solve::<true>(b)
+        } else {
+            self.solve::<false>(b)
+        }
+    }
+
+    /// Bytes the solves read: the packed factors, their offsets, row exchanges and
+    /// inverse diagonal.
+    fn factor_bytes(&self) -> usize {
+        let entries = self.lower_start[self.n] as usize + self.upper_start[self.n] as usize;
+        8 * entries + self.n * (8 + 4 + 4 + 1)
+    }
+
+    /// [`solve_in_place`](Self::solve_in_place), with the factors prefetched ahead of
+    /// their use if `PREFETCH` (which changes no result, only where the entries are
+    /// read from).
+    fn solve<const PREFETCH: bool>(&self, b: &mut [f64]) {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has AVX2, checked just above.
-            return unsafe { self.solve_avx2(b) };
+            return unsafe { self.solve_avx2::<PREFETCH>(b) };
         }
-        self.solve_portable(b)
+        self.solve_portable::<PREFETCH>(b)
     }
 
-    /// [`solve_in_place`](Self::solve_in_place) compiled for AVX2.
+    /// [`solve`](Self::solve) compiled for AVX2.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn solve_avx2(&self, b: &mut [f64]) {
-        self.solve_portable(b)
+    fn solve_avx2<const PREFETCH: bool>(&self, b: &mut [f64]) {
+        self.solve_portable::<PREFETCH>(b)
     }
 
     #[inline(always)]
-    fn solve_portable(&self, b: &mut [f64]) {
+    fn solve_portable<const PREFETCH: bool>(&self, b: &mut [f64]) {
         let (n, kl) = (self.n, self.kl);
         assert_eq!(b.len(), n, "right-hand side of the wrong length");
         // With kl = 0 there are no multipliers and no row exchanges: nothing to do.
@@ -268,6 +290,9 @@ impl BandLu {
                 if offset != 0 {
                     b.swap(j, j + offset as usize);
                 }
+                if PREFETCH {
+                    prefetch_lines(&self.lower, range[1] as usize + PREFETCH_AHEAD);
+                }
                 let bj = b[j];
                 if bj != 0.0 {
                     let multipliers = &self.lower[range[0] as usize..range[1] as usize];
@@ -276,6 +301,10 @@ impl BandLu {
             }
         }
         for (j, range) in self.upper_start.windows(2).enumerate().rev() {
+            if PREFETCH {
+                let ahead = PREFETCH_AHEAD + PREFETCHED_LINES * 8;
+                prefetch_lines(&self.upper, (range[0] as usize).wrapping_sub(ahead));
+            }
             let upper = &self.upper[range[0] as usize..range[1] as usize];
             let after = &b[j + 1..j + 1 + upper.len()];
             // The term in x_{j+1}, solved for just before, is subtracted last: the rest
@@ -327,6 +356,47 @@ fn inverse_power_of_two(biased: u32) -> f64 {
 /// The length of `v` up to and including its last nonzero entry.
 fn nonzero_len(v: &[f64]) -> usize {
     v.iter().rposition(|&x| x != 0.0).map_or(0, |k| k + 1)
+}
+
+/// Factors (as counted by `BandLu::factor_bytes`) larger than this are prefetched
+/// during the solves: about a core's L2 cache, beyond which each solve streams them from
+/// the shared L3 cache or memory.
+///
+/// The backward substitution is a chain of rows, and the forward one nearly so; a row
+/// of a ring's factors is ~18 entries of `L` and ~16 of `U`, two to three cache lines
+/// each, used within ~40 cycles, which the hardware prefetchers (which stop at every
+/// 4 KiB page) do not keep up with. Prefetching ahead on a 2-core Xeon (2 MB L2, 35.8 MB
+/// L3), step-cost workload, two runs each: 16384 vertices 34.4 → 29.1–29.6 ms per step,
+/// 8192 15.9–16.2 → 14.0–14.2 ms, 4096 unchanged within noise; at 1024 vertices, whose
+/// factors stay in L2, it only added instructions (3% of the near-linear workload's).
+const PREFETCHED_FACTOR_BYTES: usize = 2 << 20;
+
+/// How far ahead of the entries in use the solves prefetch, in entries: 4 KiB, about
+/// 28 rows of a ring's factors (256 and 1024 entries were no better).
+const PREFETCH_AHEAD: usize = 512;
+
+/// Cache lines prefetched per row: 3 lines (192 bytes) from [`PREFETCH_AHEAD`] entries
+/// on cover each row's ~2.2 lines of `L` or ~2 of `U` with overlap (1 or 2 left gaps, and
+/// were slower).
+const PREFETCHED_LINES: usize = 3;
+
+/// Asks the processor to fetch into its caches the [`PREFETCHED_LINES`] cache lines from
+/// `v[at]` on: only a hint, with no effect on results, and harmless where `at` lies
+/// outside `v` (a prefetch never faults).
+#[inline(always)]
+fn prefetch_lines(v: &[f64], at: usize) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        let first = v.as_ptr().wrapping_add(at).cast::<i8>();
+        for line in 0..PREFETCHED_LINES {
+            // SAFETY: a prefetch does not access memory architecturally, whatever the
+            // address; the pointer is never dereferenced.
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(first.wrapping_add(64 * line)) };
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (v, at);
 }
 
 /// `y ← y − a x` (over `y`'s length; the compiler vectorises it).
@@ -418,7 +488,8 @@ mod tests {
 
     /// The AVX2 build of the kernels makes the same floating-point operations as the
     /// portable one (wider lanes, no fused multiply-adds): bit-identical factors and
-    /// solutions, on a matrix of a ring's band width with some row exchanges.
+    /// solutions, on a matrix of a ring's band width with some row exchanges (and the
+    /// solve with prefetching against the one without).
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn the_avx2_kernels_compute_exactly_the_portable_result() {
@@ -442,9 +513,9 @@ mod tests {
         );
         let b: Vec<f64> = (0..150).map(|i| (i as f64).cos()).collect();
         let (mut x, mut y) = (b.clone(), b);
-        portable.solve_portable(&mut x);
+        portable.solve_portable::<false>(&mut x);
         // SAFETY: as above.
-        unsafe { avx2.solve_avx2(&mut y) };
+        unsafe { avx2.solve_avx2::<true>(&mut y) };
         assert_eq!(bits(&x), bits(&y));
     }
 
