@@ -9,8 +9,9 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::linear::Grid;
@@ -212,7 +213,14 @@ impl Sweep {
 
     /// Runs the points of `shard` (all if `None`) in parallel on `jobs` threads: points
     /// already completed are skipped, interrupted ones resumed from their checkpoint.
-    /// `done(point, outcome)` is called as each point finishes.
+    /// `done(point, outcome)` is called as each point finishes; the outcomes are returned
+    /// in point order.
+    ///
+    /// Points start in order of decreasing [`estimated_work`](Self::estimated_work),
+    /// each thread taking the next when it is free (the longest-processing-time rule):
+    /// a sweep over rod lengths or time steps then ends on its cheapest points, not with
+    /// one thread left running the longest while the others idle. Points of equal
+    /// estimates start in index order.
     pub fn run(
         &self,
         dir: &Path,
@@ -220,26 +228,38 @@ impl Sweep {
         jobs: usize,
         done: impl Fn(&Point, &PointOutcome) + Sync,
     ) -> Result<Vec<(Point, PointOutcome)>, String> {
-        let points: Vec<Point> = self
+        let mut points: Vec<(f64, Point)> = self
             .points()
             .into_iter()
             .filter(|p| shard.is_none_or(|s| p.index % s.count == s.index))
+            .map(|p| (self.estimated_work(&p), p))
             .collect();
+        points.sort_by(|(a, _), (b, _)| b.total_cmp(a));
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(jobs.max(1))
             .build()
             .map_err(|e| e.to_string())?;
-        let outcomes = pool.install(|| {
-            points
-                .par_iter()
-                .map(|p| {
-                    let outcome = self.run_point(dir, p);
-                    done(p, &outcome);
-                    (p.clone(), outcome)
-                })
-                .collect()
+        let next = AtomicUsize::new(0);
+        let outcomes = Mutex::new(Vec::with_capacity(points.len()));
+        pool.broadcast(|_| {
+            while let Some((_, p)) = points.get(next.fetch_add(1, Ordering::Relaxed)) {
+                let outcome = self.run_point(dir, p);
+                done(p, &outcome);
+                let mut outcomes = outcomes.lock().unwrap_or_else(|e| e.into_inner());
+                outcomes.push((p.clone(), outcome));
+            }
         });
+        let mut outcomes = outcomes.into_inner().unwrap_or_else(|e| e.into_inner());
+        outcomes.sort_by_key(|(p, _)| p.index);
         Ok(outcomes)
+    }
+
+    /// The work of a point estimated before it runs: vertices × steps (a step costs
+    /// O(N); see the README's performance section), 0 for a point whose scenario does
+    /// not parse (it fails at once).
+    pub fn estimated_work(&self, point: &Point) -> f64 {
+        self.scenario(point)
+            .map_or(0.0, |s| s.filament.vertices as f64 * s.steps() as f64)
     }
 
     fn run_point(&self, dir: &Path, point: &Point) -> PointOutcome {

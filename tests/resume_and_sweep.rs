@@ -4,10 +4,15 @@
 //!   uninterrupted run's (frames included), with a ramp protocol in flight.
 //! * An interrupted sweep, run again, skips the points already finished.
 //! * A sweep split into shards and merged gives the same table as one unsharded sweep.
+//! * A sweep's points start longest first (vertices × steps), equal estimates in index
+//!   order, and its outcomes come back in point order.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
+use std::sync::Mutex;
 use std::time::{Duration, Instant};
+
+use oddrod::sweep::{PointOutcome, Sweep};
 
 const SCENARIO: &str = "[filament]\nshape = \"ring\"\nradius = 1.0\nvertices = 64\n\
     perturbation = [{ mode = 2, amplitude = 1e-2 }, { mode = 3, amplitude = 5e-3 }]\n\
@@ -207,4 +212,27 @@ fn an_interrupted_sweep_skips_finished_points() {
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn sweep_points_start_longest_first() {
+    let sweep = Sweep {
+        scenario: SWEEP.into(),
+        overrides: vec!["time.duration=0.05".into()],
+        parameters: vec![
+            "vertices=16:48:3".parse().unwrap(),
+            "zeta=1:2:2".parse().unwrap(),
+        ],
+    };
+    let dir = scratch("longest-first");
+    sweep.prepare(&dir).unwrap();
+    let finished = Mutex::new(Vec::new());
+    let outcomes = sweep
+        .run(&dir, None, 1, |p, _| finished.lock().unwrap().push(p.index))
+        .unwrap();
+    // Point 2 i + k has 16 (i + 1) vertices; one thread finishes points as it starts them.
+    assert_eq!(finished.into_inner().unwrap(), [4, 5, 2, 3, 0, 1]);
+    let indices: Vec<usize> = outcomes.iter().map(|(p, _)| p.index).collect();
+    assert_eq!(indices, [0, 1, 2, 3, 4, 5]);
+    assert!(outcomes.iter().all(|(_, o)| *o == PointOutcome::Completed));
 }
