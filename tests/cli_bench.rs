@@ -34,6 +34,14 @@ fn prints_the_step_cost_table_and_the_near_linear_rate() {
             .unwrap_or_else(|| panic!("no row for N = {n}:\n{stdout}"));
         let cost: f64 = row.split_whitespace().nth(2).unwrap().parse().unwrap();
         assert!(cost > 0.0 && cost.is_finite(), "{row}");
+        // The slowest of the repeated runs against the fastest, never below it.
+        let spread = row.split_whitespace().last().unwrap();
+        let percent: f64 = spread
+            .strip_prefix('+')
+            .and_then(|s| s.strip_suffix('%'))
+            .and_then(|s| s.parse().ok())
+            .unwrap_or_else(|| panic!("no spread in {row}"));
+        assert!(percent >= 0.0, "{row}");
     }
     let rate = stdout
         .lines()

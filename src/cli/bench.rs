@@ -38,26 +38,56 @@ pub struct BenchArgs {
     repeat: usize,
 }
 
+/// The fastest and slowest wall times (s) of repeated runs of one workload.
+#[derive(Clone, Copy, Debug)]
+struct Spread {
+    fastest: f64,
+    slowest: f64,
+}
+
+impl Spread {
+    /// No run yet.
+    const NONE: Self = Self {
+        fastest: f64::INFINITY,
+        slowest: 0.0,
+    };
+
+    /// Adds a run's wall time; whether it is the fastest so far.
+    fn add(&mut self, wall: f64) -> bool {
+        self.slowest = self.slowest.max(wall);
+        let faster = wall < self.fastest;
+        self.fastest = self.fastest.min(wall);
+        faster
+    }
+
+    /// How much slower the slowest run was than the fastest, as text (`+12%`): the
+    /// stepping is deterministic, so the spread is the machine's.
+    fn text(&self) -> String {
+        format!("+{:.0}%", 100.0 * (self.slowest / self.fastest - 1.0))
+    }
+}
+
 /// The fastest of `repeat` runs of `measure`, which returns its result and its wall time
-/// in seconds (the results of repeated runs are identical: the stepping is deterministic).
+/// in seconds (the results of repeated runs are identical: the stepping is
+/// deterministic), and the spread of their times.
 fn fastest<T>(
     repeat: usize,
     mut measure: impl FnMut() -> Result<(T, f64), Failure>,
-) -> Result<(T, f64), Failure> {
-    let mut best = measure()?;
-    for _ in 1..repeat {
-        let run = measure()?;
-        if run.1 < best.1 {
-            best = run;
+) -> Result<(T, Spread), Failure> {
+    let (mut best, mut spread) = (None, Spread::NONE);
+    for _ in 0..repeat {
+        let (run, wall) = measure()?;
+        if spread.add(wall) {
+            best = Some(run);
         }
     }
-    Ok(best)
+    Ok((best.expect("at least one run"), spread))
 }
 
-/// One step-cost run: its stepping wall time (s) and its counts.
+/// The fastest step-cost run of a size: its stepping wall times (s) and its counts.
 #[derive(Clone, Copy, Debug)]
 struct StepCost {
-    wall: f64,
+    wall: Spread,
     steps: f64,
     iterations: f64,
     factorizations: f64,
@@ -96,7 +126,8 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
         Some((text, base))
     };
     println!(
-        "oddrod {} bench — one core per run, release build, fastest of {repeat} runs",
+        "oddrod {} bench — one core per run, release build, fastest of {repeat} runs \
+         (spread: how much slower the slowest was)",
         env!("CARGO_PKG_VERSION")
     );
     println!();
@@ -104,39 +135,42 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
         "Step cost: ring r = 1, ζ = 2, β = 0, dt = {STEP_COST_DT}, large m = 2 wave (amplitude 0.3)"
     );
     println!(
-        "{:>7} {:>7} {:>11} {:>13} {:>10} {:>14}",
-        "N", "steps", "µs/step", "ns/step/N", "Newton/it", "factor./step"
+        "{:>7} {:>7} {:>11} {:>13} {:>10} {:>14} {:>8}",
+        "N", "steps", "µs/step", "ns/step/N", "Newton/it", "factor./step", "spread"
     );
     // Rounds over all sizes, each size's fastest run kept: the sizes are compared with one
     // another, so a busy spell of a shared machine should slow them alike, not only the
     // sizes measured while it lasts.
-    let mut fastest_runs: Vec<Option<StepCost>> = vec![None; args.sizes.len()];
+    let none = StepCost {
+        wall: Spread::NONE,
+        steps: 0.0,
+        iterations: 0.0,
+        factorizations: 0.0,
+    };
+    let mut fastest_runs = vec![none; args.sizes.len()];
     for _ in 0..repeat {
         for (best, &n) in fastest_runs.iter_mut().zip(&args.sizes) {
             let steps = (200_000 / n).clamp(200, 2000);
             let (sim, wall) = run(step_cost_scenario(n, steps).map_err(Failure::bad_input)?)?;
-            if best.as_ref().is_none_or(|b| wall < b.wall) {
-                *best = Some(StepCost {
-                    wall,
-                    steps: sim.steps_taken as f64,
-                    iterations: sim.stats.newton_iterations as f64,
-                    factorizations: sim.stats.factorizations as f64,
-                });
+            if best.wall.add(wall) {
+                best.steps = sim.steps_taken as f64;
+                best.iterations = sim.stats.newton_iterations as f64;
+                best.factorizations = sim.stats.factorizations as f64;
             }
         }
     }
     let mut costs = Vec::new();
     for (run, &n) in fastest_runs.iter().zip(&args.sizes) {
-        let run = run.as_ref().expect("at least one round");
-        let per_step = run.wall / run.steps;
+        let per_step = run.wall.fastest / run.steps;
         costs.push((n, per_step));
         println!(
-            "{n:>7} {:>7} {:>11.1} {:>13.1} {:>10.2} {:>14.3}",
+            "{n:>7} {:>7} {:>11.1} {:>13.1} {:>10.2} {:>14.3} {:>8}",
             run.steps,
             per_step * 1e6,
             per_step * 1e9 / n as f64,
             run.iterations / run.steps,
-            run.factorizations / run.steps
+            run.factorizations / run.steps,
+            run.wall.text()
         );
     }
     let cost = |n: usize| costs.iter().find(|c| c.0 == n).map(|c| c.1);
@@ -149,10 +183,11 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
     })?;
     println!(
         "Near the linear regime ({NEAR_LINEAR_VERTICES} vertices, ζ = 1.5, dt = {NEAR_LINEAR_DT}, small m = 2 seed): \
-         {:.0} steps/s over {steps} steps ({:.2} Newton iterations per step, {} factorisation(s) in all)",
-        sim.steps_taken as f64 / wall,
+         {:.0} steps/s over {steps} steps ({:.2} Newton iterations per step, {} factorisation(s) in all; spread {})",
+        sim.steps_taken as f64 / wall.fastest,
         sim.stats.newton_iterations as f64 / sim.steps_taken as f64,
-        sim.stats.factorizations
+        sim.stats.factorizations,
+        wall.text()
     );
 
     if let Some((text, base)) = reference {
@@ -179,8 +214,8 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
         let ((converged, _), _) = measure(&[format!("time.dt={fine}")])?;
         println!("converged saturated amplitude (dt = {fine}): {converged:.6}");
         println!(
-            "{:>7} {:>8} {:>7} {:>12} {:>12}",
-            "N", "dt", "steps", "wall s", "amp. error"
+            "{:>7} {:>8} {:>7} {:>12} {:>12} {:>8}",
+            "N", "dt", "steps", "wall s", "amp. error", "spread"
         );
         for n in [base.filament.vertices, 1024] {
             let ((amp, steps), wall) =
@@ -190,7 +225,11 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
             } else {
                 "—".into()
             };
-            println!("{n:>7} {dt:>8} {steps:>7} {wall:>12.2} {error:>12}");
+            println!(
+                "{n:>7} {dt:>8} {steps:>7} {:>12.2} {error:>12} {:>8}",
+                wall.fastest,
+                wall.text()
+            );
         }
     }
 
@@ -220,17 +259,21 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
         };
         // One- and two-thread sweeps alternate, so that a busy spell of a shared machine
         // slows both alike; the fastest of each is kept.
-        let mut times = [f64::INFINITY; 2];
+        let mut times = [Spread::NONE; 2];
         for _ in 0..repeat {
             for (time, jobs) in times.iter_mut().zip([1, 2]) {
-                *time = time.min(time_sweep(jobs)?);
+                time.add(time_sweep(jobs)?);
             }
         }
+        let [one, two] = times;
         println!(
-            "Sweep of 16 points (N = 64, 1000 steps each): 1 thread {:.2} s, 2 threads {:.2} s, speed-up {:.2}×",
-            times[0],
-            times[1],
-            times[0] / times[1]
+            "Sweep of 16 points (N = 64, 1000 steps each): 1 thread {:.2} s, 2 threads {:.2} s, \
+             speed-up {:.2}× (spreads {} and {})",
+            one.fastest,
+            two.fastest,
+            one.fastest / two.fastest,
+            one.text(),
+            two.text()
         );
     }
     Ok(())
