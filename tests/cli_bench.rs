@@ -56,6 +56,38 @@ fn prints_the_step_cost_table_and_the_near_linear_rate() {
     assert!(steps_per_second > 0.0, "{rate}");
 }
 
+/// The sweep line: a speed-up, and what it lost to the machine and to the sweep itself.
+#[test]
+fn prints_the_sweep_speed_up_and_its_losses() {
+    let output = bench(&["--sizes", "16", "--no-reference", "--repeat", "1"]);
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(output.status.success(), "{stdout}");
+    let line = stdout
+        .lines()
+        .find(|l| l.starts_with("Sweep of 16 points"))
+        .unwrap_or_else(|| panic!("no sweep line:\n{stdout}"));
+    let speed_up: f64 = line
+        .split("speed-up ")
+        .nth(1)
+        .and_then(|r| r.split('×').next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("{line}"));
+    assert!(speed_up > 0.0 && speed_up.is_finite(), "{line}");
+    let losses = stdout
+        .lines()
+        .find(|l| l.contains("stepping filled"))
+        .unwrap_or_else(|| panic!("no line of the sweep's losses:\n{stdout}"));
+    let fills: Vec<f64> = losses
+        .split("filled ")
+        .nth(1)
+        .unwrap()
+        .split('%')
+        .filter_map(|part| part.split_whitespace().last()?.parse().ok())
+        .collect();
+    assert_eq!(fills.len(), 2, "{losses}");
+    assert!(fills.iter().all(|&f| f > 0.0 && f <= 100.0), "{losses}");
+}
+
 #[test]
 fn refuses_bad_arguments_with_one_line() {
     for (args, mentions) in [

@@ -84,6 +84,17 @@ fn fastest<T>(
     Ok((best.expect("at least one run"), spread))
 }
 
+/// The seconds a run directory's run spent stepping (its summary's `wall_seconds`).
+fn stepping_seconds(dir: &std::path::Path) -> Result<f64, Failure> {
+    let path = dir.join("summary.json");
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| Failure::run_failed(format!("{}: {e}", path.display())))?;
+    serde_json::from_str::<serde_json::Value>(&text)
+        .ok()
+        .and_then(|v| v["wall_seconds"].as_f64())
+        .ok_or_else(|| Failure::run_failed(format!("{}: no wall_seconds", path.display())))
+}
+
 /// The fastest step-cost run of a size: its stepping wall times (s) and its counts.
 #[derive(Clone, Copy, Debug)]
 struct StepCost {
@@ -244,7 +255,9 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
                     .map_err(Failure::bad_input)?,
             ],
         };
-        let time_sweep = |jobs: usize| -> Result<f64, Failure> {
+        // A sweep's wall time, and the time its points spent stepping (their summaries'
+        // wall_seconds).
+        let time_sweep = |jobs: usize| -> Result<(f64, f64), Failure> {
             let dir = std::env::temp_dir()
                 .join(format!("oddrod-bench-sweep-{}-{jobs}", std::process::id()));
             let _ = std::fs::remove_dir_all(&dir);
@@ -254,15 +267,23 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
                 .run(&dir, None, jobs, |_, _| {})
                 .map_err(Failure::run_failed)?;
             let wall = clock.elapsed().as_secs_f64();
+            let stepping = sweep
+                .points()
+                .iter()
+                .map(|p| stepping_seconds(&Sweep::point_dir(&dir, p)))
+                .sum::<Result<f64, Failure>>()?;
             let _ = std::fs::remove_dir_all(&dir);
-            Ok(wall)
+            Ok((wall, stepping))
         };
         // One- and two-thread sweeps alternate, so that a busy spell of a shared machine
         // slows both alike; the fastest of each is kept.
-        let mut times = [Spread::NONE; 2];
+        let (mut times, mut stepping) = ([Spread::NONE; 2], [0.0; 2]);
         for _ in 0..repeat {
-            for (time, jobs) in times.iter_mut().zip([1, 2]) {
-                time.add(time_sweep(jobs)?);
+            for ((time, busy), jobs) in times.iter_mut().zip(&mut stepping).zip([1, 2]) {
+                let (wall, seconds) = time_sweep(jobs)?;
+                if time.add(wall) {
+                    *busy = seconds;
+                }
             }
         }
         let [one, two] = times;
@@ -274,6 +295,15 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
             one.fastest / two.fastest,
             one.text(),
             two.text()
+        );
+        // What the speed-up lost: the machine (points slower side by side than alone) or
+        // the sweep (threads not stepping: set-up, output, the tail).
+        println!(
+            "  side by side its points stepped {:+.0}% longer than one at a time; stepping filled \
+             {:.0}% of one thread's time and {:.0}% of two threads'",
+            100.0 * (stepping[1] / stepping[0] - 1.0),
+            100.0 * stepping[0] / one.fastest,
+            100.0 * stepping[1] / (2.0 * two.fastest)
         );
     }
     Ok(())
