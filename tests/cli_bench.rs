@@ -43,17 +43,25 @@ fn prints_the_step_cost_table_and_the_near_linear_rate() {
             .unwrap_or_else(|| panic!("no spread in {row}"));
         assert!(percent >= 0.0, "{row}");
     }
-    let rate = stdout
+    let rate = line(&stdout, "Near the linear regime");
+    assert!(number_after(rate, ": ") > 0.0, "{rate}");
+}
+
+/// The first line of `stdout` that starts with `start`.
+fn line<'a>(stdout: &'a str, start: &str) -> &'a str {
+    stdout
         .lines()
-        .find(|l| l.starts_with("Near the linear regime"))
-        .unwrap_or_else(|| panic!("no near-linear line:\n{stdout}"));
-    let steps_per_second: f64 = rate
-        .split(": ")
+        .find(|l| l.starts_with(start))
+        .unwrap_or_else(|| panic!("no line starting {start:?}:\n{stdout}"))
+}
+
+/// The number right after `marker` in `line` (up to a space or a `×`).
+fn number_after(line: &str, marker: &str) -> f64 {
+    line.split(marker)
         .nth(1)
-        .and_then(|r| r.split_whitespace().next())
+        .and_then(|rest| rest.split([' ', '×']).next())
         .and_then(|v| v.parse().ok())
-        .unwrap_or_else(|| panic!("{rate}"));
-    assert!(steps_per_second > 0.0, "{rate}");
+        .unwrap_or_else(|| panic!("no number after {marker:?} in {line}"))
 }
 
 /// The sweep line: a speed-up, and what it lost to the machine and to the sweep itself.
@@ -62,21 +70,10 @@ fn prints_the_sweep_speed_up_and_its_losses() {
     let output = bench(&["--sizes", "16", "--no-reference", "--repeat", "1"]);
     let stdout = String::from_utf8_lossy(&output.stdout);
     assert!(output.status.success(), "{stdout}");
-    let line = stdout
-        .lines()
-        .find(|l| l.starts_with("Sweep of 16 points"))
-        .unwrap_or_else(|| panic!("no sweep line:\n{stdout}"));
-    let speed_up: f64 = line
-        .split("speed-up ")
-        .nth(1)
-        .and_then(|r| r.split('×').next())
-        .and_then(|v| v.parse().ok())
-        .unwrap_or_else(|| panic!("{line}"));
-    assert!(speed_up > 0.0 && speed_up.is_finite(), "{line}");
-    let losses = stdout
-        .lines()
-        .find(|l| l.contains("stepping filled"))
-        .unwrap_or_else(|| panic!("no line of the sweep's losses:\n{stdout}"));
+    let sweep = line(&stdout, "Sweep of 16 points");
+    let speed_up = number_after(sweep, "speed-up ");
+    assert!(speed_up > 0.0 && speed_up.is_finite(), "{sweep}");
+    let losses = line(&stdout, "  side by side");
     let fills: Vec<f64> = losses
         .split("filled ")
         .nth(1)
