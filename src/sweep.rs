@@ -15,7 +15,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use serde::{Deserialize, Serialize};
 
 use crate::linear::Grid;
-use crate::output::run_files::names;
+use crate::output::run_files::{names, read_summary};
 use crate::output::{Checkpoint, RunFiles, Summary};
 use crate::scenario::{RunStatus, Scenario, ScenarioError, Simulation};
 
@@ -306,9 +306,7 @@ impl Sweep {
         );
         for p in self.points() {
             let values: Vec<String> = p.values.iter().map(|v| format!("{v}")).collect();
-            let summary = std::fs::read_to_string(Self::point_dir(dir, &p).join(names::SUMMARY))
-                .ok()
-                .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok());
+            let summary = read_summary(&Self::point_dir(dir, &p));
             let _ = write!(csv, "{},{},", p.index, values.join(","));
             match summary {
                 None => csv.push_str("pending,,,,,,,,,\n"),
@@ -346,9 +344,7 @@ impl Sweep {
 
 /// The `status` of a run directory's summary, if it has one.
 fn point_status(dir: &Path) -> Option<String> {
-    let text = std::fs::read_to_string(dir.join(names::SUMMARY)).ok()?;
-    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
-    v["status"].as_str().map(String::from)
+    read_summary(dir)?["status"].as_str().map(String::from)
 }
 
 fn finish(mut sim: Simulation, mut files: RunFiles) -> PointOutcome {

@@ -8,7 +8,7 @@ use oddrod::bench::{
     NEAR_LINEAR_DT, NEAR_LINEAR_VERTICES, STEP_COST_DT, near_linear_text, step_cost_scenario,
     step_cost_text,
 };
-use oddrod::output::run_files::names;
+use oddrod::output::run_files::read_summary;
 use oddrod::output::{Recorder, limit_cycle};
 use oddrod::scenario::{RunStatus, Scenario, Simulation};
 use oddrod::sweep::{Sweep, SweptParameter};
@@ -87,13 +87,11 @@ fn fastest<T>(
 
 /// The seconds a run directory's run spent stepping (its summary's `wall_seconds`).
 fn stepping_seconds(dir: &std::path::Path) -> Result<f64, Failure> {
-    let path = dir.join(names::SUMMARY);
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| Failure::run_failed(format!("{}: {e}", path.display())))?;
-    serde_json::from_str::<serde_json::Value>(&text)
-        .ok()
+    read_summary(dir)
         .and_then(|v| v["wall_seconds"].as_f64())
-        .ok_or_else(|| Failure::run_failed(format!("{}: no wall_seconds", path.display())))
+        .ok_or_else(|| {
+            Failure::run_failed(format!("{}: no summary with wall_seconds", dir.display()))
+        })
 }
 
 /// The fastest step-cost run of a size: its stepping wall times (s) and its counts.

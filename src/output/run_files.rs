@@ -22,6 +22,13 @@ use super::{
 };
 use crate::scenario::{Observer, RunStatus, Simulation, SimulationState};
 
+/// A run directory's summary as JSON, if it has a readable one (a run not started yet
+/// has none).
+pub fn read_summary(dir: &std::path::Path) -> Option<serde_json::Value> {
+    let text = std::fs::read_to_string(dir.join(names::SUMMARY)).ok()?;
+    serde_json::from_str(&text).ok()
+}
+
 /// File names inside a run directory.
 pub mod names {
     /// Run summary.
