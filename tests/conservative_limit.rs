@@ -10,8 +10,8 @@ const RING: &str = "[filament]\nshape = \"ring\"\nradius = 1.0\nvertices = 32\n\
     perturbation = [{ mode = 2, amplitude = 0.05 }, { mode = 3, amplitude = 0.02 }]\n\
     [material]\nviscosity = 0.0\nzeta = 0.0\n[time]\ndt = 1e-3\nduration = 1\noutput_interval = 1\n";
 
-/// A longer ring (512 vertices), on which the Newton iteration stops at the noise floor
-/// of the bending operator (16 ulps) rather than at one ulp.
+/// A longer ring (512 vertices), on which the lagged Newton iteration stops on a
+/// prediction of its next correction against the noise floor (an ulp).
 const LONG_RING: &str = "[filament]\nshape = \"ring\"\nradius = 1.0\nvertices = 512\n\
     perturbation = [{ mode = 2, amplitude = 0.1 }]\n\
     [material]\nviscosity = 0.0\nzeta = 0.0\n[time]\ndt = 2e-3\nduration = 1\noutput_interval = 1\n";
@@ -64,10 +64,11 @@ fn energy_error_is_bounded_without_drift() {
 
 #[test]
 fn long_rods_stopping_at_the_noise_floor_do_not_drift() {
-    // 10⁴ steps (t = 20, about 3 periods of the m = 2 oscillation).
-    let errors = energy_errors(LONG_RING, 2e-3, 10_000, 20);
-    // Measured: the mean moves by 0.013 of the band; stopping at 10⁵ times the noise
-    // floor instead (predicted corrections of ~10⁻⁹ edge lengths) moves it by 0.11.
+    // 4·10⁴ steps (t = 80, about 12 periods of the m = 2 oscillation).
+    let errors = energy_errors(LONG_RING, 2e-3, 40_000, 20);
+    // Measured: the mean moves by 0.012 of the band (0.003 with a fresh factorisation at
+    // every correction); stopping the lagged iteration at a noise floor of 16 ulps
+    // instead of one moves it by 0.29, and at 160 ulps by 2.
     let e0 = model_from(LONG_RING).energy_budget().total();
     assert_bounded_without_drift(&errors, e0, 0.05);
 }

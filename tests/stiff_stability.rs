@@ -316,10 +316,12 @@ fn each_newton_iteration_evaluates_the_forces_once() {
     assert_eq!(evaluations, iterations);
 }
 
-/// The velocity update `v_{n+1} = 2 V − v_n − M⁻¹ G(x_n)ᵀ λ` (projected) is the force form
-/// `V + (h/2) M⁻¹ F(x_*, V)` (projected) of DESIGN §3, with the force evaluated afresh at
-/// the converged midpoint: checked in the saturated wave of the reference problem, where
-/// the last Newton corrections stop well above round-off.
+/// The velocity update `v_{n+1} = 2 V − v_n` is the force form
+/// `V + M⁻¹ ((h/2) F(x_*, V) + G(x_*)ᵀ λ)` of the scheme, with the force evaluated afresh
+/// at the converged midpoint: `M (v_{n+1} − V) − (h/2) F` is a constraint force
+/// `G(x_*)ᵀ λ` (nothing is left once its normal multipliers are removed). Checked in the
+/// saturated wave of the reference problem, where the last Newton corrections stop well
+/// above round-off.
 #[test]
 fn the_velocity_update_matches_the_midpoint_force() {
     use oddrod::constraints::{EdgeLengths, ProjectionScratch};
@@ -359,23 +361,19 @@ fn the_velocity_update_matches_the_midpoint_force() {
             geometry: &geometry,
         };
         add_forces(&model.forces, &state, &mut force);
-        let inverse_mass: Vec<_> = (0..mid.len())
-            .map(|i| oddrod::Mat2::identity() / rod.mass(i))
+        let inverse_mass: Vec<f64> = (0..mid.len()).map(|i| 1.0 / rod.mass(i)).collect();
+        let impulse: Vec<_> = (0..mid.len())
+            .map(|i| (rod.velocities[i] - big_v[i]) * rod.mass(i) - force[i] * (0.5 * h))
             .collect();
-        let mut expected: Vec<_> = (0..mid.len())
-            .map(|i| big_v[i] + inverse_mass[i] * force[i] * (0.5 * h))
-            .collect();
-        constraints.project_velocities(
-            &rod.positions,
-            &inverse_mass[..],
-            &mut expected,
-            &mut scratch,
-        );
-        let scale = expected.iter().fold(0.0f64, |m, v| m.max(v.amax()));
-        let error = expected
-            .iter()
-            .zip(&rod.velocities)
-            .fold(0.0f64, |m, (a, b)| m.max((a - b).amax()));
+        let lambda = constraints
+            .normal_multipliers(&mid, &inverse_mass[..], |i| impulse[i], &mut scratch)
+            .to_vec();
+        let mut left = impulse.clone();
+        constraints.multiplier_forces(&mid, &lambda, |i, pull| left[i] -= pull);
+        let scale = (0..mid.len()).fold(0.0f64, |m, i| {
+            m.max((rod.velocities[i] * rod.mass(i)).amax())
+        });
+        let error = left.iter().fold(0.0f64, |m, v| m.max(v.amax()));
         worst = worst.max(error / scale);
     }
     println!("largest relative difference over t ∈ [12, 16]: {worst:.2e}");

@@ -114,9 +114,29 @@ impl EdgeLengths {
         }
     }
 
+    /// The multipliers `μ` whose forces `G(x)ᵀ μ` remove the part of the per-vertex
+    /// forces `f` that acts along the constraints, in the metric of the inverse masses
+    /// `w` (see [`InverseMass`]): `(G W Gᵀ) μ = G W f`, so that `G W (f − Gᵀ μ) = 0`.
+    /// `G W Gᵀ` is (cyclic) tridiagonal, so this costs O(N). The result lives in
+    /// `scratch` until its next use.
+    pub fn normal_multipliers<'s, W: InverseMass + ?Sized>(
+        &self,
+        x: &[Vec2],
+        w: &W,
+        f: impl Fn(usize) -> Vec2,
+        scratch: &'s mut ProjectionScratch,
+    ) -> &'s [f64] {
+        self.solve_normal_system(
+            x,
+            w,
+            |(a, b), g| g.dot(&(w.apply(b, f(b)) - w.apply(a, f(a)))),
+            scratch,
+        )
+    }
+
     /// Projects `v` onto the velocity constraints `G(x) v = 0` in the metric of the
     /// per-vertex inverse masses `w` (see [`InverseMass`]): `v ← v + W Gᵀ ν` with
-    /// `(G W Gᵀ) ν = −G v`. `G W Gᵀ` is (cyclic) tridiagonal, so this costs O(N).
+    /// `(G W Gᵀ) ν = −G v`, in O(N).
     pub fn project_velocities<W: InverseMass + ?Sized>(
         &self,
         x: &[Vec2],
@@ -124,11 +144,35 @@ impl EdgeLengths {
         v: &mut [Vec2],
         scratch: &mut ProjectionScratch,
     ) {
-        let m = self.len();
-        if m == 0 {
-            return;
+        let velocities = &*v;
+        self.solve_normal_system(
+            x,
+            w,
+            |(a, b), g| -g.dot(&(velocities[b] - velocities[a])),
+            scratch,
+        );
+        let rows = scratch.rhs.iter().zip(&scratch.gradients);
+        for (&(a, b), (nu, g)) in self.vertices.iter().zip(rows) {
+            let g = g * *nu;
+            v[b] += w.apply(b, g);
+            v[a] -= w.apply(a, g);
         }
+    }
+
+    /// Solves `(G W Gᵀ) ν = r` with `r_j = rhs((a, b), ∂g_j/∂x_b)` for constraint `j`
+    /// between vertices `a` and `b`, leaving the gradients in `scratch`.
+    fn solve_normal_system<'s, W: InverseMass + ?Sized>(
+        &self,
+        x: &[Vec2],
+        w: &W,
+        rhs_of: impl Fn((usize, usize), Vec2) -> f64,
+        scratch: &'s mut ProjectionScratch,
+    ) -> &'s [f64] {
+        let m = self.len();
         scratch.resize(m);
+        if m == 0 {
+            return &scratch.rhs;
+        }
         let ProjectionScratch {
             gradients,
             sub,
@@ -144,7 +188,7 @@ impl EdgeLengths {
         for ((&(a, b), &inverse_rest), (g, (d, r))) in rows.zip(unknowns) {
             *g = (x[b] - x[a]) * inverse_rest;
             *d = g.dot(&(w.apply(a, *g) + w.apply(b, *g)));
-            *r = -g.dot(&(v[b] - v[a]));
+            *r = rhs_of((a, b), *g);
         }
         // Row j couples to the next constraint through their shared vertex, if they share
         // one (+g_j · −g_next); the last row wraps to the first on a ring.
@@ -159,11 +203,7 @@ impl EdgeLengths {
         }
         let cyclic = self.linked[m - 1];
         super::solve_tridiagonal(sub, diag, sup, rhs, work, cyclic);
-        for (&(a, b), (nu, g)) in self.vertices.iter().zip(rhs.iter().zip(gradients.iter())) {
-            let g = g * *nu;
-            v[b] += w.apply(b, g);
-            v[a] -= w.apply(a, g);
-        }
+        rhs
     }
 }
 
@@ -190,7 +230,7 @@ impl InverseMass for [Mat2] {
     }
 }
 
-/// Reusable storage for [`EdgeLengths::project_velocities`].
+/// Reusable storage for [`EdgeLengths::normal_multipliers`].
 #[derive(Clone, Debug, Default)]
 pub struct ProjectionScratch {
     /// `∂g_j/∂x_b` of each constraint.
@@ -217,7 +257,7 @@ mod tests {
     use super::*;
     use crate::ddg::Polyline;
 
-    /// A wavy rod of `n` vertices and velocities that stretch its edges.
+    /// A wavy rod of `n` vertices and vectors (velocities, forces) that stretch its edges.
     fn wavy(polyline: Polyline, n: usize) -> (RestShape, Vec<Vec2>, Vec<Vec2>) {
         let x: Vec<Vec2> = (0..n)
             .map(|i| {
@@ -272,6 +312,46 @@ mod tests {
             assert!(largest_rate(&constraints, &x, &a) < 1e-13 * scale);
             for (a, b) in a.iter().zip(&b) {
                 assert!((a - b).amax() < 1e-14 * scale, "{a} vs {b}");
+            }
+        }
+    }
+
+    /// Forces less those of the normal multipliers, with vertex 0 fixed (W = 0) and
+    /// vertex 5 held across a direction `n` (W = (I − n nᵀ)/m), have no component along
+    /// the constraints in the inverse-mass metric (`G W (f − Gᵀ μ) = 0`), and scalar
+    /// inverse masses give the multipliers of the same masses as matrices.
+    #[test]
+    fn normal_multipliers_cancel_the_constraint_part_of_a_force() {
+        for polyline in [Polyline::ring(12), Polyline::open(12)] {
+            let (rest, x, f) = wavy(polyline, 12);
+            let constraints = EdgeLengths::new(&rest, &[]);
+            let mut scratch = ProjectionScratch::default();
+            let normal = Vec2::new(0.6, 0.8);
+            let masses: Vec<f64> = (0..12).map(|i| 1.0 + 0.1 * i as f64).collect();
+            let mut w: Vec<Mat2> = masses.iter().map(|m| Mat2::identity() / *m).collect();
+            w[0] = Mat2::zeros();
+            w[5] = (Mat2::identity() - normal * normal.transpose()) / masses[5];
+            let mu = constraints
+                .normal_multipliers(&x, &w[..], |i| f[i], &mut scratch)
+                .to_vec();
+            let mut rest_force = f.clone();
+            constraints.multiplier_forces(&x, &mu, |i, pull| rest_force[i] -= pull);
+            let accelerations: Vec<Vec2> = (0..12).map(|i| w[i] * rest_force[i]).collect();
+            let before: Vec<Vec2> = (0..12).map(|i| w[i] * f[i]).collect();
+            let scale = before.iter().fold(0.0f64, |m, v| m.max(v.amax()));
+            assert!(largest_rate(&constraints, &x, &before) > 0.1 * scale);
+            assert!(largest_rate(&constraints, &x, &accelerations) < 1e-13 * scale);
+
+            let scalars: Vec<f64> = masses.iter().map(|m| 1.0 / m).collect();
+            let matrices: Vec<Mat2> = scalars.iter().map(|w| Mat2::identity() * *w).collect();
+            let a = constraints
+                .normal_multipliers(&x, &scalars[..], |i| f[i], &mut scratch)
+                .to_vec();
+            let b = constraints
+                .normal_multipliers(&x, &matrices[..], |i| f[i], &mut scratch)
+                .to_vec();
+            for (a, b) in a.iter().zip(&b) {
+                assert!((a - b).abs() < 1e-14 * scale, "{a} vs {b}");
             }
         }
     }

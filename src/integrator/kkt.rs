@@ -119,6 +119,16 @@ impl KktSolver {
         matches!(self.backend, Some(Backend::Band { .. }))
     }
 
+    /// The assembled matrix as a dense one (repeated positions summed).
+    #[cfg(test)]
+    pub fn dense(&self) -> nalgebra::DMatrix<f64> {
+        let mut m = nalgebra::DMatrix::zeros(self.size, self.size);
+        for ((&r, &c), &v) in self.rows.iter().zip(&self.cols).zip(&self.vals) {
+            m[(r, c)] += v;
+        }
+        m
+    }
+
     /// Discards the factorisation (the next solve needs a new assembly).
     pub fn invalidate(&mut self) {
         self.factorized = false;

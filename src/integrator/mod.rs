@@ -9,11 +9,11 @@ mod travelling;
 
 pub use step::{Integrator, IntegratorState};
 
-use crate::Vec2;
-use crate::constraints::Support;
+use crate::constraints::{EdgeLengths, ProjectionScratch, Support};
 use crate::ddg::CurveGeometry;
 use crate::forces::{Force, ForceKind, RodState, power};
 use crate::rod::Rod;
+use crate::{Mat2, Vec2};
 
 /// Everything that is integrated: the rod, the forces acting on it, its boundary.
 #[derive(Debug)]
@@ -63,8 +63,11 @@ impl Model {
             velocities: &self.rod.velocities,
             geometry: &geometry,
         };
+        let velocities = self.tangential_velocities();
         let mut budget = EnergyBudget {
-            kinetic: self.rod.kinetic_energy(),
+            kinetic: (0..velocities.len())
+                .map(|i| 0.5 * self.rod.mass(i) * velocities[i].norm_squared())
+                .sum(),
             ..Default::default()
         };
         let mut f = vec![Vec2::zeros(); self.rod.positions.len()];
@@ -84,6 +87,37 @@ impl Model {
             }
         }
         budget
+    }
+
+    /// The velocities without their component across the edge constraints: `v`
+    /// projected onto `G(x) v = 0` in the metric of the inverse masses (held directions
+    /// keep their prescribed values), in O(N).
+    ///
+    /// The implicit midpoint rule carries, from step to step, a component of the
+    /// velocities across the constraints of order `h²` that alternates in sign (see
+    /// [`Integrator`]): it is not motion (the positions move with the midpoint velocity,
+    /// which meets the constraints exactly) and it does no work, so it is not counted in
+    /// the kinetic energy. It has no momentum or angular momentum.
+    pub fn tangential_velocities(&self) -> Vec<Vec2> {
+        let rod = &self.rod;
+        let mut v = rod.velocities.clone();
+        if rod.density == 0.0 {
+            return v;
+        }
+        let fixed: Vec<usize> = (0..v.len())
+            .filter(|&i| matches!(self.supports[i], Support::Fixed { .. }))
+            .collect();
+        let constraints = EdgeLengths::new(&rod.rest, &fixed);
+        let inverse_mass: Vec<Mat2> = (0..v.len())
+            .map(|i| self.supports[i].free_projector() / rod.mass(i))
+            .collect();
+        constraints.project_velocities(
+            &rod.positions,
+            &inverse_mass[..],
+            &mut v,
+            &mut ProjectionScratch::default(),
+        );
+        v
     }
 
     /// The value of a named parameter (from the first force that owns it).
@@ -112,10 +146,6 @@ pub struct IntegratorParams {
     /// Newton iterations allowed per step before it is halved (up to five times, then the
     /// step fails). Default 30.
     pub max_iterations: usize,
-    /// The Newton matrix is refactorised when one iteration shrinks the residual by less
-    /// than this factor (a reused factorisation is otherwise kept across steps). Default 0.1;
-    /// at N = 128 a factorisation costs about fifteen Newton iterations.
-    pub refresh_contraction: f64,
 }
 
 impl Default for IntegratorParams {
@@ -123,7 +153,6 @@ impl Default for IntegratorParams {
         Self {
             tolerance: 1e-12,
             max_iterations: 30,
-            refresh_contraction: 0.1,
         }
     }
 }

@@ -1,5 +1,5 @@
-//! One time step: RATTLE with midpoint-evaluated forces (inertial rods, `ρ > 0`) and the
-//! overdamped midpoint stepper (`ρ = 0`), sharing one Newton solve.
+//! One time step: the implicit midpoint rule with edge-length constraints (inertial rods,
+//! `ρ > 0`) and the overdamped midpoint stepper (`ρ = 0`), sharing one Newton solve.
 //!
 //! With `h` the time step, `V` the velocity over the step (so `x_{n+1} = x_n + h V`),
 //! `x_* = x_n + (h/2) V` the midpoint and `F(x, v)` the sum of all forces, a step is:
@@ -10,45 +10,50 @@
 //!    predicted better (see [`super::travelling`]).
 //! 2. **Solve** for `V`, the edge multipliers `λ` (and, overdamped without friction, the
 //!    rigid-motion multipliers `μ`) by Newton's method:
-//!    * `R_v = M (V − v_n) − (h/2) F(x_*, V) − G(x_a)ᵀ λ − Pᵀ μ = 0`,
+//!    * `R_v = M (V − v_n) − (h/2) F(x_*, V) − G(x_*)ᵀ λ − Pᵀ μ = 0`,
 //!    * `R_g = g(x_n + h V) / h = 0` (every edge length to the tolerance),
-//!    * `R_p = P V = 0`,
+//!    * `R_p = P V = 0`.
 //!
-//!    where the multiplier acts at `x_a = x_n` (inertial, RATTLE) or `x_a = x_*`
-//!    (overdamped). The Newton matrix `[[M − (h²/4) ∂F/∂x − (h/2) ∂F/∂v, −G(x_a)ᵀ],
+//!    The Newton matrix `[[M − (h²/4) ∂F/∂x − (h/2) ∂F/∂v − (h/2) Σ λ_j ∇²g_j, −G(x_*)ᵀ],
 //!    [G(x_{n+1}), 0]]` is sparse and banded; its LU factorisation is reused across
 //!    iterations and steps (in co-rotating vertex frames and, on rings, under the cyclic
 //!    shift by which a travelling wave has moved since) and refreshed only when
 //!    convergence slows; the iteration converges to the exact residual, to round-off.
 //!
+//!    2a. (Inertial.) After the first evaluation the predicted multipliers are replaced
+//!    by those consistent with the predicted `V` (one tridiagonal solve).
 //!    2b. (Inertial, no held vertices.) The residual's net force and torque are removed
 //!    by a rigid motion of `V`, so momentum and angular momentum are exact.
 //! 3. **Move**: `x_{n+1} = x_n + h V`.
-//! 4. **Velocity** (inertial): `v_{n+1} = V + (h/2) M⁻¹ F(x_*, V) + M⁻¹ G(x_{n+1})ᵀ ν` with
-//!    `ν` such that `G(x_{n+1}) v_{n+1} = 0` exactly (an O(N) tridiagonal solve).
-//!    Overdamped: `v_{n+1} = V`.
+//! 4. **Velocity** (inertial): `v_{n+1} = 2 V − v_n`, which by `R_v = 0` is
+//!    `V + M⁻¹ ((h/2) F(x_*, V) + G(x_*)ᵀ λ)`. Overdamped: `v_{n+1} = V`.
 //!
-//!    By `R_v = 0` the force term is `V − v_n − M⁻¹ G(x_n)ᵀ λ`, which is what is
-//!    computed: the converged iterate needs no force evaluation of its own (the
-//!    iteration stops right after its last correction), and the iteration's error in `V`
-//!    enters `v_{n+1}` twice instead of multiplied by the stiff `(h/2) M⁻¹ ∂F/∂V`.
+//! The edge constraints `g_j = (|e_j|² − ℓ_j²)/(2ℓ_j)` are quadratic, so their midpoint
+//! gradient is exact across the step, `g(x_{n+1}) − g(x_n) = G(x_*) (x_{n+1} − x_n)`:
+//! the constraint forces `G(x_*)ᵀ λ` do no work, and they are implicit — a filament under
+//! tension `T` carries transverse waves of speed `√(T/ρ)`, which constraint forces taken
+//! at `x_n` (RATTLE) step explicitly, stable only for `√(T/ρ) h/Δs ≲ 1`; at the midpoint
+//! there is no such limit. `v_{n+1}` is not projected onto `G(x_{n+1}) v = 0`: its normal
+//! component is of order `h²` and alternates in sign from step to step (bounded, never
+//! growing), and projecting it away would make the scheme dissipative and asymmetric.
 //!
-//! With `η = β = ζ = 0` this is a constrained variational integrator (RATTLE with the
-//! midpoint quadrature of the potential): symplectic, time-reversible and second order,
-//! with bounded energy error. The midpoint quadrature, rather than Störmer–Verlet's
-//! trapezoid, is what makes the scheme stiffly stable: with the trapezoid, elastic
-//! forces at the step ends and viscosity at the midpoint, the overdamped high modes grow
-//! by `e^{+hA/η}` per step instead of decaying. Dissipative and active forces enter as
-//! generalized forces at the midpoint (discrete Lagrange–d'Alembert), split equally
-//! between the two half steps. Since every internal force is force- and torque-free
-//! about the configuration it is evaluated at, the scheme conserves linear and angular
-//! momentum exactly when `β = 0`.
+//! With `η = β = ζ = 0` the scheme is the implicit midpoint rule on the constraint
+//! manifold: time-reversible and second order, with constraint forces that do no work and
+//! a bounded energy error (not exactly symplectic: the constraint forces at the midpoint
+//! are not those of a discrete variational principle). The midpoint quadrature, rather
+//! than the trapezoid, is also what makes the scheme stiffly stable: with the trapezoid,
+//! elastic forces at the step ends and viscosity at the midpoint, the overdamped high
+//! modes grow by `e^{+hA/η}` per step instead of decaying. Dissipative and active forces
+//! enter as generalized forces at the midpoint (discrete Lagrange–d'Alembert). Since every
+//! internal force, and every constraint force, is force- and torque-free about the
+//! configuration it is evaluated at, the scheme conserves linear and angular momentum
+//! exactly when `β = 0`.
 
 use super::kkt::{BandLayout, KktSolver};
 use super::predictor::{EXTRAPOLATION, HISTORY, best_order, extrapolate};
 use super::travelling::{MovingPredictor, shifted_mismatch};
 use super::{IntegratorParams, Model, StepError, StepInfo};
-use crate::constraints::{EdgeLengths, InverseMass, ProjectionScratch, Support};
+use crate::constraints::{EdgeLengths, ProjectionScratch, Support};
 use crate::ddg::{CurveGeometry, Polyline, perp};
 use crate::forces::{JACOBIAN_BAND, JacobianBlocks, JacobianScale, RodState};
 use crate::{Mat2, Vec2};
@@ -58,12 +63,17 @@ use num_complex::Complex64;
 /// coordinate are at round-off: the iteration has converged as far as it can.
 const ROUNDOFF_ULPS: f64 = 8.0;
 
-/// Corrections that stop shrinking (by at least half) below `N / NOISE_VERTICES_PER_ULP`
-/// ulps (N vertices) are noise: the stiff bending operator (∝ Δs⁻⁴) amplifies round-off
-/// in the residual, so fine rods polish to a floor above [`ROUNDOFF_ULPS`] that grows
-/// with N (measured: 10–110 ulps at N = 4096, 13–35 at 8192, 50–150 at 16384). Below
-/// N ≈ 4000 the edge tolerance is the larger bound.
-const NOISE_VERTICES_PER_ULP: f64 = 32.0;
+/// Corrections that stop shrinking (by at least half) below `(N / NOISE_VERTICES)^{3/2}`
+/// ulps (N vertices, at least one) are noise: the stiff bending operator (∝ Δs⁻⁴)
+/// amplifies round-off in the residual, so fine rods polish to a floor above an ulp that
+/// grows with N. Measured with a fresh factorisation at every correction on a ring
+/// released from rest with a large wave (ζ = 2, dt = 0.01): 1.5 ulps at N = 1024, 7.5 at
+/// 4096, 60 at 16384; 1.5 ulps at N = 512 in the conservative limit (dt = 0.002). A floor
+/// above the noise stops the chord iteration of a lagged factorisation with an error of
+/// one sign in every step: at 16 ulps on that 512-vertex conservative ring, the energy
+/// error's mean moved by 0.3 of its band in 4·10⁴ steps (at 1 ulp: 0.01, as with a fresh
+/// factorisation at every correction).
+const NOISE_VERTICES: f64 = 512.0;
 
 /// A step's third Newton correction, predicted from the ratio of the first two, must be
 /// below the noise floor by this factor for the iteration to stop without computing it:
@@ -86,9 +96,37 @@ const RATE_RANGE: f64 = 64.0;
 /// converge (with a fresh factorisation) rather than fail.
 const FRESH_NOISE_ULPS: f64 = 1e4;
 
-/// A factorisation made during the current step is refreshed again only if a correction
-/// shrinks by less than this factor.
-const FRESH_CONTRACTION: f64 = 0.5;
+/// Corrections shrinking at the rate of the last two need `ln(floor/last) / ln(rate)`
+/// more to reach the noise floor; a factorisation of an earlier step is refreshed when
+/// that is more than this many. A factorisation costs about ten corrections at 128
+/// vertices (measured on a tension-dominated chain: 1.5 M instructions against 0.16 M),
+/// and a refreshed one also serves the steps after, hence fewer.
+const LAGGED_REFRESH_AFTER: f64 = 6.0;
+
+/// The same for a factorisation made in this step, which serves only its own remaining
+/// corrections (and, if kept, the next steps').
+const FRESH_REFRESH_AFTER: f64 = 12.0;
+
+/// Whether corrections `before_last`, `last` shrink so slowly that refactorising is
+/// cheaper than continuing to the noise `floor` (see [`LAGGED_REFRESH_AFTER`]), or would
+/// not get there within the `budget` of iterations left.
+fn slower_than(last: f64, before_last: f64, floor: f64, fresh: bool, budget: usize) -> bool {
+    if !before_last.is_finite() || last <= floor {
+        return false;
+    }
+    let rate = last / before_last;
+    let remaining = if rate >= 1.0 {
+        f64::INFINITY
+    } else {
+        (floor / last).ln() / rate.ln()
+    };
+    let worth = if fresh {
+        FRESH_REFRESH_AFTER
+    } else {
+        LAGGED_REFRESH_AFTER
+    };
+    remaining > worth.min(budget as f64)
+}
 
 /// After this many consecutive steps in which the lagged factorisation converged too
 /// slowly and was refreshed anyway, steps refresh it after their first correction (see
@@ -885,14 +923,14 @@ impl Integrator {
     /// shortest edge) and no longer shrinks, or the next one, predicted from the last two
     /// (after a step's first correction on a lagged factorisation: from the rates observed
     /// in the last steps, see [`ObservedRate`]), would be below the noise floor (an ulp on
-    /// short rods, see [`NOISE_VERTICES_PER_ULP`]).
+    /// short rods, see [`NOISE_VERTICES`]).
     /// Solving to round-off rather than to the tolerance is what keeps energy in the
     /// conservative limit free of drift. (A test on the force residual cannot be scaled
     /// honestly: for a nearly relaxed rod the forces are tiny while the round-off of the
     /// constraint rows, `ε |x| / h`, is not.)
     ///
-    /// The factorisation is refreshed when a correction above the tolerance shrinks by
-    /// less than `refresh_contraction`.
+    /// The factorisation is refreshed when corrections above the tolerance shrink too
+    /// slowly to reach the noise floor in a few more (see [`LAGGED_REFRESH_AFTER`]).
     fn newton(&mut self, model: &Model, h: f64) -> Result<StepInfo, StepError> {
         let tol = self.params.tolerance;
         let shortest_edge = model
@@ -908,9 +946,9 @@ impl Integrator {
         let ulp = f64::EPSILON * extent.max(shortest_edge) / shortest_edge;
         let vertices = model.rod.positions.len() as f64;
         let roundoff = ROUNDOFF_ULPS * ulp;
-        // The noise floor of the stiff bending operator: an ulp on short rods, N / 32
-        // ulps on long ones.
-        let floor = (vertices / NOISE_VERTICES_PER_ULP).max(1.0) * ulp;
+        // The noise floor of the stiff bending operator: an ulp on rods of up to
+        // NOISE_VERTICES vertices, more on longer ones.
+        let floor = (vertices / NOISE_VERTICES).powf(1.5).max(1.0) * ulp;
         let noise = tol.max(floor);
         self.started_stale = self.kkt.is_factorized();
         let mut refresh = !self.kkt.is_factorized();
@@ -926,6 +964,9 @@ impl Integrator {
         self.rate = self.rate.filter(|r| r.age <= RATE_LIFETIME);
         loop {
             let residual = self.evaluate(model, h)?;
+            if iterations == 0 {
+                self.consistent_multipliers();
+            }
             let diverging = !first.is_nan() && last > 1e8 * first.max(1.0);
             if iterations >= self.params.max_iterations || diverging {
                 return Err(StepError::NotConverged {
@@ -935,16 +976,12 @@ impl Integrator {
                     force_residual: residual.force,
                 });
             }
-            // Refresh when a lagged matrix converges too slowly — but not while polishing
-            // within the tolerance, where the ratio of tiny corrections is mostly noise. A
-            // matrix already refreshed in this step is kept unless it nearly fails: its
-            // slow start is the nonlinearity, which a newer matrix barely improves.
-            let limit = if factorizations > 0 {
-                FRESH_CONTRACTION
-            } else {
-                self.params.refresh_contraction
-            };
-            if last > noise && last > limit * before_last {
+            // Refresh when the corrections shrink too slowly to be worth continuing on
+            // this matrix — but not while polishing within the tolerance, where the ratio
+            // of tiny corrections is mostly noise.
+            let budget = self.params.max_iterations - iterations;
+            let slow = slower_than(last, before_last, floor, factorizations > 0, budget);
+            if last > noise && slow {
                 refresh = true;
                 if factorizations == 0
                     && let Some(shift) = &mut self.shift
@@ -1050,6 +1087,45 @@ impl Integrator {
         }
     }
 
+    /// Step 2a (inertial): replaces the predicted multipliers by those consistent with
+    /// the predicted `V`, `λ ← λ + μ` with `G(x_*) M⁻¹ (R_v − G(x_*)ᵀ μ) = 0` (one O(N)
+    /// tridiagonal solve), and updates the residual to match.
+    ///
+    /// The midpoint multipliers carry the velocity's alternating normal component (see
+    /// [`finish_step`](Self::finish_step)), which no extrapolation predicts: left to the
+    /// Newton iteration, its error is corrected through a lagged factorisation that has
+    /// drifted from the current one in exactly those directions, and a near-linear ring
+    /// needs two corrections per step instead of one.
+    fn consistent_multipliers(&mut self) {
+        if self.scheme != Scheme::Inertial {
+            return;
+        }
+        let ws = &mut self.ws;
+        let r = &mut ws.residual;
+        let residual = |i: usize| Vec2::new(r[2 * i], r[2 * i + 1]);
+        let mu = match &self.inverse_mass {
+            InverseMasses::Isotropic(w) => {
+                self.constraints
+                    .normal_multipliers(&ws.x_mid, &w[..], residual, &mut ws.projection)
+            }
+            InverseMasses::General(w) => {
+                self.constraints
+                    .normal_multipliers(&ws.x_mid, &w[..], residual, &mut ws.projection)
+            }
+        };
+        for (l, d) in ws.lambda.iter_mut().zip(mu) {
+            *l += d;
+        }
+        self.constraints
+            .multiplier_forces(&ws.x_mid, mu, |i, pull| add_vertex(r, i, -pull));
+        for (i, support) in self.supports.iter().enumerate() {
+            if *support != Support::Free {
+                let held = Vec2::new(r[2 * i], r[2 * i + 1]);
+                set_vertex(r, i, self.free[i] * held);
+            }
+        }
+    }
+
     /// The end positions `x_{n+1} = x_n + h V` of the current iterate, and their largest
     /// relative edge error.
     fn end_edge_error(&mut self, h: f64) -> f64 {
@@ -1065,17 +1141,18 @@ impl Integrator {
     ///
     /// With the velocity update of step 4, a step changes the momentum by exactly
     /// `2 Σ_i R_{v,i}` and the angular momentum by `2 Σ_i x_{*,i} × R_{v,i}` beyond the
-    /// physical impulses (friction, loads), since every force is force- and torque-free
-    /// about the configuration it acts at and the multipliers' forces about theirs. The
-    /// residual of the converged iterate is not evaluated: its net force and torque are
-    /// those of `Q = M (V − v_n) − G(x_n)ᵀ λ` less those of `(h/2) F`, which are the
-    /// physical ones and are taken from the last evaluation (about its own midpoint).
+    /// physical impulses (friction, loads), since every internal force is force- and
+    /// torque-free about the configuration it acts at, and the multipliers' forces
+    /// `G(x_*)ᵀ λ` (pairs along each edge) about `x_*`, whatever `V` is. The residual of
+    /// the converged iterate is not evaluated: its net force and torque are those of
+    /// `Q = M (V − v_n)` less those of `(h/2) F`, which are the physical ones and are
+    /// taken from the last evaluation (about its own midpoint).
     /// Adding the rigid motion `u + ω J (x_n − c)` to `V` (c the centre of mass) changes
     /// both linearly — net force by `(Σ m) u`, torque by
     /// `(h/2) (Σ m V − Σ Q) × u + ω [Σ m (x_* − c)·(x_n − c) + (h/2) Σ J (x_n − c) × Q]` —
     /// so one such motion cancels them, and momentum and angular momentum are conserved
     /// to round-off whatever the Newton iteration left. The change is of the size of the
-    /// residual; it keeps the edge lengths.
+    /// residual, and so is the change it makes to the edge lengths.
     fn remove_residual_impulse(&mut self, model: &Model, h: f64) {
         if self.scheme != Scheme::Inertial || self.supports.iter().any(|s| *s != Support::Free) {
             return;
@@ -1089,8 +1166,6 @@ impl Integrator {
         for i in 0..n {
             set_vertex(q, i, (ws.big_v[i] - ws.v0[i]) * rod.mass(i));
         }
-        self.constraints
-            .multiplier_forces(&ws.x0, &ws.lambda, |i, pull| add_vertex(q, i, -pull));
         let (mut net, mut torque, mut q_sum, mut p) =
             (Vec2::zeros(), 0.0, Vec2::zeros(), Vec2::zeros());
         let (mut mass, mut inertia) = (0.0, 0.0);
@@ -1171,10 +1246,7 @@ impl Integrator {
         // R_v = M (V − v_n) − (h/2) F − G(x_a)ᵀ λ − Pᵀ μ, zero in held directions.
         let mut scale: f64 = 0.0;
         let ws = &mut self.ws;
-        let anchor = match self.scheme {
-            Scheme::Inertial => &ws.x0,
-            Scheme::Overdamped => &ws.x_mid,
-        };
+        let anchor = &ws.x_mid;
         let r = &mut ws.residual;
         for i in 0..n {
             let inertia = (ws.big_v[i] - ws.v0[i]) * rod.mass(i);
@@ -1275,11 +1347,11 @@ impl Integrator {
         for (a, b, block) in ws.blocks.iter() {
             kkt.block(a, b, block);
         }
-        let anchor = anchor(self.scheme, ws);
+        let anchor = &ws.x_mid;
         for j in 0..m {
             let (a, b) = self.constraints.vertices(j);
             let col = 2 * n + j;
-            if self.scheme == Scheme::Overdamped {
+            {
                 // −∂(G(x_*)ᵀ λ)/∂V = −(h/2) λ_j ∇²g_j, ∇²g_j = (1/ℓ⁰) [[I, −I], [−I, I]].
                 let c = 0.5 * h * ws.lambda[j] / self.constraints.rest_length(j);
                 for (row, other) in [(a, b), (b, a)] {
@@ -1315,23 +1387,16 @@ impl Integrator {
         let rod = &mut model.rod;
         match self.scheme {
             Scheme::Inertial => {
-                // v_{n+1} = V + (h/2) M⁻¹ F = 2 V − v_n − M⁻¹ G(x_n)ᵀ λ by R_v = 0, in the
+                // v_{n+1} = V + M⁻¹ ((h/2) F + G(x_*)ᵀ λ) = 2 V − v_n by R_v = 0, in the
                 // free directions; the prescribed velocity in the held ones.
                 let t1 = rod.time + h;
-                for i in 0..ws.v0.len() {
-                    let v = ws.big_v[i] * 2.0 - ws.v0[i];
-                    ws.v0[i] = match &self.supports[i] {
-                        Support::Free => v,
-                        held => self.free[i] * v + held.velocity_at(t1),
+                for (i, v) in rod.velocities.iter_mut().enumerate() {
+                    let update = ws.big_v[i] * 2.0 - ws.v0[i];
+                    *v = match &self.supports[i] {
+                        Support::Free => update,
+                        held => self.free[i] * update + held.velocity_at(t1),
                     };
                 }
-                match &self.inverse_mass {
-                    InverseMasses::Isotropic(w) => {
-                        ws.constrain_velocities(&self.constraints, &w[..])
-                    }
-                    InverseMasses::General(w) => ws.constrain_velocities(&self.constraints, &w[..]),
-                }
-                rod.velocities.copy_from_slice(&ws.v0);
             }
             Scheme::Overdamped => rod.velocities.copy_from_slice(&ws.big_v),
         }
@@ -1357,25 +1422,6 @@ enum InverseMasses {
     Isotropic(Vec<f64>),
     /// Some vertex is held across a direction.
     General(Vec<Mat2>),
-}
-
-impl Workspace {
-    /// `v_{n+1} ← v_{n+1} − W G(x_n)ᵀ λ`, then projected onto `G(x_{n+1}) v_{n+1} = 0`.
-    fn constrain_velocities<W: InverseMass + ?Sized>(&mut self, constraints: &EdgeLengths, w: &W) {
-        let v = &mut self.v0;
-        constraints.multiplier_forces(&self.x0, &self.lambda, |i, pull| {
-            v[i] -= w.apply(i, pull);
-        });
-        constraints.project_velocities(&self.x_end, w, v, &mut self.projection);
-    }
-}
-
-/// Positions at which the edge multipliers act: `x_n` (RATTLE) or the midpoint (overdamped).
-fn anchor(scheme: Scheme, ws: &Workspace) -> &[Vec2] {
-    match scheme {
-        Scheme::Inertial => &ws.x0,
-        Scheme::Overdamped => &ws.x_mid,
-    }
 }
 
 /// Per-vertex frames `R_i = [t_i, J t_i]` with `t_i` the unit bisector of the edges at
@@ -1504,6 +1550,85 @@ fn add_vertex(r: &mut [f64], i: usize, v: Vec2) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The residual of the Newton unknowns `z = (V, λ)` of a step of `h` from the
+    /// model's state.
+    fn residual_at(it: &mut Integrator, model: &Model, h: f64, z: &[f64]) -> Vec<f64> {
+        let n = model.rod.positions.len();
+        for i in 0..n {
+            it.ws.big_v[i] = Vec2::new(z[2 * i], z[2 * i + 1]);
+        }
+        it.ws.lambda.copy_from_slice(&z[2 * n..]);
+        it.evaluate(model, h).expect("finite");
+        it.ws.residual.clone()
+    }
+
+    /// The Newton matrix is the derivative of the residual with respect to `(V, λ)`
+    /// (in the vertex frames), against central differences, for an inertial and an
+    /// overdamped ring with tension in its multipliers, at a large step.
+    #[test]
+    fn the_newton_matrix_is_the_derivative_of_the_residual() {
+        for density in [1.0, 0.0] {
+            let text = format!(
+                "[filament]\nshape = \"ring\"\nradius = 1.0\nvertices = 16\n\
+                 perturbation = [{{ mode = 2, amplitude = 0.1 }}, {{ mode = 3, amplitude = 0.05 }}]\n\
+                 [material]\nzeta = 1.5\ndensity = {density}\n[environment]\nfriction = 0.5\n\
+                 [time]\ndt = 0.05\nduration = 1\noutput_interval = 1\n"
+            );
+            let scenario = crate::scenario::Scenario::parse(&text, &[]).expect("scenario");
+            let mut model = crate::scenario::build(&scenario).expect("model");
+            let n = model.rod.positions.len();
+            for (i, v) in model.rod.velocities.iter_mut().enumerate() {
+                *v = Vec2::new((0.7 * i as f64).sin(), (1.3 * i as f64).cos()) * 0.3;
+            }
+            let mut it = Integrator::new(&model, IntegratorParams::default()).expect("integrator");
+            let h = 0.05;
+            it.begin_step(&model);
+            let m = it.constraints.len();
+            let z: Vec<f64> = (0..2 * n + m)
+                .map(|k| {
+                    if k < 2 * n {
+                        0.2 * (0.37 * k as f64).sin()
+                    } else {
+                        0.02 * (1.0 + 0.3 * (0.91 * k as f64).cos())
+                    }
+                })
+                .collect();
+            residual_at(&mut it, &model, h, &z);
+            it.assemble(&model, h);
+            let local = it.kkt.dense();
+            let size = 2 * n + m;
+            let mut fd = nalgebra::DMatrix::zeros(size, size);
+            for k in 0..size {
+                let eps = 1e-6 * z[k].abs().max(1e-3);
+                let (mut up, mut down) = (z.clone(), z.clone());
+                up[k] += eps;
+                down[k] -= eps;
+                let (a, b) = (
+                    residual_at(&mut it, &model, h, &up),
+                    residual_at(&mut it, &model, h, &down),
+                );
+                for r in 0..size {
+                    fd[(r, k)] = (a[r] - b[r]) / (2.0 * eps);
+                }
+            }
+            residual_at(&mut it, &model, h, &z);
+            // Into the frames: rows and columns of vertex i rotated by its frame.
+            let mut d = nalgebra::DMatrix::identity(size, size);
+            for (i, f) in it.ws.frames.iter().enumerate() {
+                for (r, c) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+                    d[(2 * i + r, 2 * i + c)] = f[(r, c)];
+                }
+            }
+            let expected = d.transpose() * &fd * &d;
+            let scale = expected.amax();
+            let error = (&local - &expected).amax();
+            assert!(
+                error < 1e-6 * scale,
+                "density {density}: {error:e} of {scale:e}"
+            );
+        }
+    }
 
     /// A ring's turning-angle pattern (modes 2 and 3) moved by `k` vertices.
     fn pattern(n: usize, k: usize) -> Vec<f64> {

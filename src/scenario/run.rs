@@ -291,6 +291,5 @@ fn integrator_params(s: &Scenario) -> IntegratorParams {
     IntegratorParams {
         tolerance: s.solver.tolerance,
         max_iterations: s.solver.max_iterations,
-        ..Default::default()
     }
 }
