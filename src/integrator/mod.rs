@@ -1,13 +1,19 @@
-//! Time integration: a RATTLE scheme for inertial rods and an overdamped stepper for
-//! `ρ = 0`, sharing one implicit-midpoint Newton solve (see [`Integrator`]).
+//! Time integration: the implicit midpoint rule with exact edge-length constraints for
+//! inertial rods and an overdamped stepper for `ρ = 0`, sharing one Newton solve (see
+//! [`Integrator`] and the stage list of its module, `stepper`).
 
 mod banded;
+mod frames;
+mod gauge;
 mod kkt;
+mod layout;
+mod newton;
 mod predictor;
-mod step;
-mod travelling;
+mod residual;
+mod reuse;
+mod stepper;
 
-pub use step::{Integrator, IntegratorState};
+pub use stepper::{Integrator, IntegratorState};
 
 use crate::constraints::{EdgeLengths, ProjectionScratch, Support};
 use crate::ddg::CurveGeometry;
@@ -146,6 +152,10 @@ pub struct IntegratorParams {
     /// Newton iterations allowed per step before it is halved (up to five times, then the
     /// step fails). Default 30.
     pub max_iterations: usize,
+    /// How the factorisation of the Newton matrix is reused. Default [`Reuse::Shifted`].
+    pub reuse: Reuse,
+    /// How the Newton iteration's start is predicted. Default [`Predictor::Travelling`].
+    pub predictor: Predictor,
 }
 
 impl Default for IntegratorParams {
@@ -153,8 +163,38 @@ impl Default for IntegratorParams {
         Self {
             tolerance: 1e-12,
             max_iterations: 30,
+            reuse: Reuse::Shifted,
+            predictor: Predictor::Travelling,
         }
     }
+}
+
+/// How the LU factorisation of the Newton matrix is reused. Every setting converges each
+/// step to the same tolerance and round-off; they differ only in the work it takes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Reuse {
+    /// A fresh factorisation at every Newton iteration (Newton's method proper).
+    Off,
+    /// A factorisation kept across iterations and steps (in co-rotating vertex frames)
+    /// while the corrections it gives shrink fast enough to be worth it.
+    Lagged,
+    /// As `Lagged`, and on a uniform ring applied under the cyclic shift by which a
+    /// travelling wave has moved since it was made.
+    #[default]
+    Shifted,
+}
+
+/// How the start of each step's Newton iteration is predicted.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Predictor {
+    /// Polynomial extrapolation (order 1–5) through the last steps' values.
+    Polynomial,
+    /// As `Polynomial`, and on a uniform ring whose travelling waves are followed, also
+    /// in the frame that moves and turns with the wave, whichever predicted better.
+    #[default]
+    Travelling,
 }
 
 /// Statistics of one step.

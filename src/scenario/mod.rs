@@ -232,6 +232,13 @@ pub struct Solver {
     pub tolerance: f64,
     /// Newton iterations per step before giving up (default 30).
     pub max_iterations: usize,
+    /// How the Newton matrix's factorisation is reused: `"off"`, `"lagged"` or
+    /// `"shifted"` (default); see [`crate::integrator::Reuse`]. The answer does not depend
+    /// on it, only the work.
+    pub reuse: crate::integrator::Reuse,
+    /// How each step's Newton iteration starts: `"polynomial"` or `"travelling"`
+    /// (default); see [`crate::integrator::Predictor`].
+    pub predictor: crate::integrator::Predictor,
 }
 
 impl Default for Solver {
@@ -240,6 +247,8 @@ impl Default for Solver {
         Self {
             tolerance: p.tolerance,
             max_iterations: p.max_iterations,
+            reuse: p.reuse,
+            predictor: p.predictor,
         }
     }
 }

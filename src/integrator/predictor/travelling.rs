@@ -10,7 +10,7 @@
 //! velocities hardly change, and the same extrapolation of the aligned history
 //! `B_j = (R(θ) S_σ)^j V_{n−j}` predicts them to round-off.
 
-use super::predictor::{EXTRAPOLATION, HISTORY, best_order, extrapolate};
+use super::{EXTRAPOLATION, HISTORY, best_order, extrapolate};
 use crate::Vec2;
 use crate::ddg::{cross, turning_angle};
 
@@ -130,7 +130,7 @@ const FIT_INTERVAL: usize = 8;
 /// (and `S_σ^j λ_{n−j}` for the multipliers) extrapolated to the next step in the frame of
 /// the latest, then moved on by one step.
 #[derive(Clone, Debug)]
-pub(super) struct MovingPredictor {
+pub(in crate::integrator) struct MovingPredictor {
     frame: TravellingFrame,
     /// Predictions since the frame was last fitted (`None`: not fitted).
     since_fit: Option<usize>,
@@ -250,7 +250,7 @@ impl MovingPredictor {
 
 /// `Σ_i (now_i − before_{i−k})²` on periodic sequences: how far `now` is from `before`
 /// moved on by `k` places.
-pub(super) fn shifted_mismatch(now: &[f64], before: &[f64], k: usize) -> f64 {
+pub(in crate::integrator) fn shifted_mismatch(now: &[f64], before: &[f64], k: usize) -> f64 {
     // now[i] against before[i − k]: the first k against the last k.
     let (first, rest) = now.split_at(k);
     let (head, tail) = before.split_at(before.len() - k);

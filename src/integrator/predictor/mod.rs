@@ -1,14 +1,17 @@
 //! Polynomial extrapolation of the Newton unknowns from the last steps (the predictor of
-//! step 1, see [`super::Integrator`]), and the choice of its order.
+//! step 1, see [`super::Integrator`]), and the choice of its order; the frame of a
+//! travelling wave, in which it also extrapolates, in [`travelling`].
 
 use crate::Vec2;
 
+pub(super) mod travelling;
+
 /// Number of past midpoint velocities kept for the predictor.
-pub(super) const HISTORY: usize = 6;
+pub(in crate::integrator) const HISTORY: usize = 6;
 
 /// Weights of the polynomial extrapolation through the last k values (most recent first),
 /// for k = 0 … 5.
-pub(super) const EXTRAPOLATION: [&[f64]; HISTORY] = [
+pub(in crate::integrator) const EXTRAPOLATION: [&[f64]; HISTORY] = [
     &[],
     &[1.0],
     &[2.0, -1.0],
@@ -22,7 +25,7 @@ pub(super) const EXTRAPOLATION: [&[f64]; HISTORY] = [
 /// recent first) from those before it, or all the history there is while it is too short
 /// to compare (error ∞). High orders win on smooth motion; low ones where stiff modes
 /// ring, which the large weights of high orders amplify.
-pub(super) fn best_order(columns: &[&[Vec2]]) -> (usize, f64) {
+pub(in crate::integrator) fn best_order(columns: &[&[Vec2]]) -> (usize, f64) {
     let error = match columns.len() {
         len @ 0..=2 => return (len, f64::INFINITY),
         3 => backward_differences::<3>(columns),
@@ -60,7 +63,7 @@ fn backward_differences<const L: usize>(columns: &[&[Vec2]]) -> [f64; HISTORY] {
 }
 
 /// `out = Σ_j weights_j columns_j` (the extrapolation with `EXTRAPOLATION[k]`).
-pub(super) fn extrapolate<T>(columns: &[&[T]], weights: &[f64], out: &mut [T])
+pub(in crate::integrator) fn extrapolate<T>(columns: &[&[T]], weights: &[f64], out: &mut [T])
 where
     T: Copy + std::ops::Mul<f64, Output = T> + std::ops::AddAssign,
 {

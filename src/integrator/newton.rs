@@ -1,0 +1,293 @@
+//! The Newton iteration of a step (stage 2 of [`super::stepper`]), and its stopping rule
+//! as one object, [`Convergence`], that judges the sizes of the corrections.
+
+use super::frames::{negate_into_frames, rotate_out_of_frames, update_frames};
+use super::reuse::lagged::{ObservedRate, RATE_LIFETIME, RATE_RANGE, worth_refreshing};
+use super::stepper::Integrator;
+use super::{IntegratorParams, Model, Reuse, StepError, StepInfo};
+
+/// Newton corrections that move positions by less than this many ulps of the largest
+/// coordinate are at round-off: the iteration has converged as far as it can.
+const ROUNDOFF_ULPS: f64 = 8.0;
+
+/// Corrections that stop shrinking (by at least half) below `(N / NOISE_VERTICES)^{3/2}`
+/// ulps (N vertices, at least one) are noise: the stiff bending operator (∝ Δs⁻⁴)
+/// amplifies round-off in the residual, so fine rods polish to a floor above an ulp that
+/// grows with N. Measured with a fresh factorisation at every correction on a ring
+/// released from rest with a large wave (ζ = 2, dt = 0.01): 1.5 ulps at N = 1024, 7.5 at
+/// 4096, 60 at 16384; 1.5 ulps at N = 512 in the conservative limit (dt = 0.002). A floor
+/// above the noise stops the chord iteration of a lagged factorisation with an error of
+/// one sign in every step: at 16 ulps on that 512-vertex conservative ring, the energy
+/// error's mean moved by 0.3 of its band in 4·10⁴ steps (at 1 ulp: 0.01, as with a fresh
+/// factorisation at every correction).
+const NOISE_VERTICES: f64 = 512.0;
+
+/// A step's third Newton correction, predicted from the ratio of the first two, must be
+/// below the noise floor by this factor for the iteration to stop without computing it:
+/// that first ratio can be smaller than the iteration's rate (the predictor's error lies
+/// mostly in quickly contracting directions), and an underestimate leaves an error of one
+/// sign in every step, which shows as energy drift in the conservative limit.
+const PREDICTION_MARGIN: f64 = 4.0;
+
+/// Corrections from a matrix factorised in this step (with which Newton converges
+/// quadratically down to the floor) that stop shrinking below this many ulps are noise:
+/// a generous bound, so that still finer rods converge rather than fail.
+const FRESH_NOISE_ULPS: f64 = 1e4;
+
+/// A correction this many times larger than the step's first (or than 1) diverges.
+const DIVERGENCE: f64 = 1e8;
+
+/// The stopping rule of one step's Newton iteration, from the sizes of its corrections:
+/// the largest component by which each moved the end positions, in units of the shortest
+/// edge.
+///
+/// The iteration has converged (if every edge length is also within the tolerance) when
+/// the corrections have reached round-off: the last one moved the end positions by less
+/// than a few ulps of the coordinates, or by less than the noise floor or the tolerance
+/// and no longer shrinks, or the next one, predicted from the last two (after a step's
+/// first correction on a lagged factorisation: from the rates observed in the last steps,
+/// see [`ObservedRate`]), would be below the noise floor (an ulp on short rods, see
+/// [`NOISE_VERTICES`]). Solving to round-off rather than to the tolerance is what keeps
+/// energy in the conservative limit free of drift. (A test on the force residual cannot
+/// be scaled honestly: for a nearly relaxed rod the forces are tiny while the round-off
+/// of the constraint rows, `ε |x| / h`, is not.)
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Convergence {
+    /// The relative edge-length tolerance.
+    tolerance: f64,
+    /// One ulp of the largest coordinate, in units of the shortest edge.
+    ulp: f64,
+    /// The noise floor of the stiff bending operator (see [`NOISE_VERTICES`]).
+    floor: f64,
+    /// Corrections allowed.
+    max_iterations: usize,
+    /// Corrections taken in this step.
+    iterations: usize,
+    /// Factorisations made in this step.
+    factorizations: usize,
+    /// Corrections taken with the current matrix in this step.
+    on_matrix: usize,
+    /// The step's first correction, the one before the last, and the last.
+    first: f64,
+    before_last: f64,
+    last: f64,
+}
+
+impl Convergence {
+    /// The rule for a step from positions `x` of a rod with `vertices` vertices and
+    /// shortest edge `shortest_edge`.
+    fn new(params: &IntegratorParams, x: &[crate::Vec2], shortest_edge: f64) -> Self {
+        let extent = x.iter().fold(0.0f64, |m, p| m.max(p.amax()));
+        let ulp = f64::EPSILON * extent.max(shortest_edge) / shortest_edge;
+        let vertices = x.len() as f64;
+        Self {
+            tolerance: params.tolerance,
+            ulp,
+            floor: (vertices / NOISE_VERTICES).powf(1.5).max(1.0) * ulp,
+            max_iterations: params.max_iterations,
+            iterations: 0,
+            factorizations: 0,
+            on_matrix: 0,
+            first: f64::NAN,
+            before_last: f64::INFINITY,
+            last: f64::INFINITY,
+        }
+    }
+
+    /// The larger of the tolerance and the noise floor: below it, ratios of corrections
+    /// are mostly noise.
+    fn noise(&self) -> f64 {
+        self.tolerance.max(self.floor)
+    }
+
+    /// Whether the iteration has failed: out of corrections, or diverging.
+    fn failed(&self) -> bool {
+        let diverging = !self.first.is_nan() && self.last > DIVERGENCE * self.first.max(1.0);
+        self.iterations >= self.max_iterations || diverging
+    }
+
+    /// Whether the corrections shrink too slowly to be worth continuing on the current
+    /// matrix (see [`worth_refreshing`]) — never while polishing within the tolerance,
+    /// where the ratio of tiny corrections is mostly noise.
+    fn slow(&self) -> bool {
+        self.last > self.noise()
+            && worth_refreshing(
+                self.last,
+                self.before_last,
+                self.floor,
+                self.factorizations > 0,
+                self.max_iterations - self.iterations,
+            )
+    }
+
+    /// Whether the step's first correction was made with a lagged factorisation and is
+    /// above the noise.
+    fn first_lagged_above_noise(&self) -> bool {
+        self.iterations == 1 && self.factorizations == 0 && self.last > self.noise()
+    }
+
+    /// A fresh factorisation.
+    fn refactorized(&mut self) {
+        self.factorizations += 1;
+        self.on_matrix = 0;
+    }
+
+    /// A correction of size `moved` (in units of the shortest edge).
+    fn record(&mut self, moved: f64) {
+        self.before_last = self.last;
+        self.last = moved;
+        if self.first.is_nan() {
+            self.first = moved;
+        }
+        self.iterations += 1;
+        self.on_matrix += 1;
+    }
+
+    /// The contraction of the last two corrections on one matrix, when they are near
+    /// enough to the floor to show the chord iteration's rate (see [`RATE_RANGE`]).
+    fn observed_rate(&self) -> Option<f64> {
+        (self.on_matrix >= 2 && self.before_last <= RATE_RANGE * self.floor)
+            .then(|| self.last / self.before_last)
+    }
+
+    /// Whether the corrections have reached round-off, given the rate observed on a
+    /// lagged factorisation in the last steps.
+    fn at_roundoff(&self, known_rate: Option<f64>) -> bool {
+        let (last, before_last) = (self.last, self.before_last);
+        // A correction that stops shrinking is noise below the noise floor, or below a
+        // generous bound under a matrix factorised in this step.
+        let stalled = last > 0.5 * before_last
+            && (last <= self.noise()
+                || (self.factorizations > 0 && last <= FRESH_NOISE_ULPS * self.ulp));
+        // Newton's corrections shrink at least as fast as the last two did (a chord
+        // iteration's at the same rate, Newton's faster): once the next one, so
+        // predicted, is below the noise floor, it need not be computed — on long rods it
+        // would be noise, and the one after it too, to show the stall. (On short rods the
+        // floor is an ulp: stopping on a prediction of a few ulps leaves an error of one
+        // sign every step, which shows as energy drift in the conservative limit.)
+        let margin = if self.iterations == 2 {
+            PREDICTION_MARGIN
+        } else {
+            1.0
+        };
+        let next_below_floor = before_last.is_finite()
+            && last < 0.5 * before_last
+            && margin * last / before_last * last <= self.floor;
+        // The first correction on a lagged factorisation whose rate is known.
+        let second_below_floor = self.iterations == 1
+            && self.factorizations == 0
+            && last <= RATE_RANGE * self.floor
+            && known_rate.is_some_and(|rate| rate < 0.5 && rate * last <= self.floor);
+        last <= ROUNDOFF_ULPS * self.ulp || stalled || next_below_floor || second_below_floor
+    }
+}
+
+impl Integrator {
+    /// Step 2: the Newton iteration on `(V, λ, μ)`, until [`Convergence`] says it has
+    /// converged and every edge is within the tolerance.
+    ///
+    /// The factorisation is refreshed when corrections above the tolerance shrink too
+    /// slowly to reach the noise floor in a few more (see [`worth_refreshing`]), and, in
+    /// a regime of steps that all refresh, after a step's first correction (see
+    /// [`super::reuse::lagged::LaggedFactorization`]); with [`Reuse::Off`], at every
+    /// correction.
+    pub(super) fn newton(&mut self, model: &Model, h: f64) -> Result<StepInfo, StepError> {
+        let shortest_edge = model
+            .rod
+            .rest
+            .edge_lengths
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        let mut convergence = Convergence::new(&self.params, &self.ws.x0, shortest_edge);
+        let reuse = self.params.reuse != Reuse::Off;
+        self.started_stale = reuse && self.kkt.is_factorized();
+        let mut refresh = !self.started_stale;
+        let refresh_early = self.started_stale && self.lagging.begin_step();
+        if let Some(rate) = &mut self.rate {
+            rate.age += 1;
+        }
+        self.rate = self.rate.filter(|r| r.age <= RATE_LIFETIME);
+        loop {
+            let residual = self.evaluate(model, h)?;
+            if convergence.iterations == 0 {
+                self.consistent_multipliers();
+            }
+            if convergence.failed() {
+                return Err(StepError::NotConverged {
+                    time_step: h,
+                    iterations: convergence.iterations,
+                    edge_error: residual.edge,
+                    force_residual: residual.force,
+                });
+            }
+            if convergence.slow() {
+                refresh = true;
+                if convergence.factorizations == 0 && self.uniform_ring {
+                    // A lagged factorisation too far from this step: follow waves.
+                    self.follows_waves = true;
+                }
+            }
+            refresh |= refresh_early && convergence.first_lagged_above_noise();
+            refresh |= !reuse;
+            if refresh {
+                self.assemble(model, h);
+                self.kkt.factorize()?;
+                convergence.refactorized();
+                self.spent.1 += 1;
+                refresh = false;
+                self.rate = None;
+                if let Some(shift) = &mut self.shift {
+                    shift.factorized(&self.ws.geometry.turning);
+                }
+            } else if convergence.iterations == 0
+                && self.follows_waves
+                && let Some(shift) = &mut self.shift
+            {
+                shift.follow(&self.ws.geometry.turning);
+            }
+            // The matrix lives in co-rotating vertex frames (see `update_frames`).
+            update_frames(
+                model.rod.polyline(),
+                &self.ws.geometry.edges,
+                &self.supports,
+                &mut self.ws.frames,
+            );
+            let r = &mut self.ws.residual;
+            negate_into_frames(r, &self.ws.frames);
+            match &mut self.shift {
+                Some(shift) if shift.offset != 0 => shift.solve(&mut self.kkt, r),
+                _ => self.kkt.solve_in_place(r),
+            }
+            let moved = rotate_out_of_frames(r, &self.ws.frames) * h;
+            self.apply_correction()?;
+            convergence.record(moved / shortest_edge);
+            self.spent.0 += 1;
+            if let Some(observed) = convergence.observed_rate() {
+                let rate = self.rate.get_or_insert(ObservedRate {
+                    rate: observed,
+                    age: 0,
+                });
+                rate.rate = rate.rate.max(observed);
+            }
+            if convergence.at_roundoff(self.rate.map(|r| r.rate)) {
+                // Converged if the edges are within the tolerance: the forces at this
+                // iterate are not needed (see `finish_step`).
+                let edge = self.end_edge_error(h);
+                if edge <= self.params.tolerance {
+                    if self.started_stale && !refresh_early {
+                        self.lagging.record(convergence.factorizations > 0);
+                    }
+                    self.remove_residual_impulse(model, h);
+                    return Ok(StepInfo {
+                        substeps: 1,
+                        iterations: convergence.iterations,
+                        factorizations: convergence.factorizations,
+                        edge_error: edge,
+                        force_residual: residual.force,
+                    });
+                }
+            }
+        }
+    }
+}

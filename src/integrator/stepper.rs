@@ -1,0 +1,492 @@
+//! The integrator and its step: the implicit midpoint rule with edge-length constraints
+//! (inertial rods, `ρ > 0`) and the overdamped midpoint stepper (`ρ = 0`), sharing one
+//! Newton solve.
+//!
+//! With `h` the time step, `V` the velocity over the step (so `x_{n+1} = x_n + h V`),
+//! `x_* = x_n + (h/2) V` the midpoint and `F(x, v)` the sum of all forces, a step is:
+//!
+//! 1. **Predict** `V` and the multipliers by polynomial extrapolation through the last
+//!    steps' values, of the order (1–5) that best predicted the previous step — on a ring
+//!    carrying a travelling wave, in the frame that moves and turns with the wave, if that
+//!    predicted better (see [`super::predictor::travelling`]; [`Predictor`]).
+//! 2. **Solve** for `V`, the edge multipliers `λ` (and, overdamped without friction, the
+//!    rigid-motion multipliers `μ`) by Newton's method:
+//!    * `R_v = M (V − v_n) − (h/2) F(x_*, V) − G(x_*)ᵀ λ − Pᵀ μ = 0`,
+//!    * `R_g = g(x_n + h V) / h = 0` (every edge length to the tolerance),
+//!    * `R_p = P V = 0`.
+//!
+//!    The Newton matrix `[[M − (h²/4) ∂F/∂x − (h/2) ∂F/∂v − (h/2) Σ λ_j ∇²g_j, −G(x_*)ᵀ],
+//!    [G(x_{n+1}), 0]]` ([`super::residual`]) is sparse and banded
+//!    ([`super::layout`]); its LU factorisation is reused across iterations and steps (in
+//!    co-rotating vertex frames, [`super::frames`], and on rings under the cyclic shift by
+//!    which a travelling wave has moved since; [`Reuse`]) and refreshed only when
+//!    convergence slows; the iteration ([`super::newton`]) converges to the exact
+//!    residual, to round-off.
+//!
+//!    2a. (Inertial.) After the first evaluation the predicted multipliers are replaced
+//!    by those consistent with the predicted `V` (one tridiagonal solve).
+//!    2b. (Inertial, no held vertices.) The residual's net force and torque are removed
+//!    by a rigid motion of `V`, so momentum and angular momentum are exact
+//!    ([`super::gauge`], which also holds the overdamped rigid-motion gauge `P`).
+//! 3. **Move**: `x_{n+1} = x_n + h V`.
+//! 4. **Velocity** (inertial): `v_{n+1} = 2 V − v_n`, which by `R_v = 0` is
+//!    `V + M⁻¹ ((h/2) F(x_*, V) + G(x_*)ᵀ λ)`. Overdamped: `v_{n+1} = V`.
+//!
+//! A step whose Newton iteration fails is halved, up to [`MAX_SPLITS`] times.
+//!
+//! The edge constraints `g_j = (|e_j|² − ℓ_j²)/(2ℓ_j)` are quadratic, so their midpoint
+//! gradient is exact across the step, `g(x_{n+1}) − g(x_n) = G(x_*) (x_{n+1} − x_n)`:
+//! the constraint forces `G(x_*)ᵀ λ` do no work, and they are implicit — a filament under
+//! tension `T` carries transverse waves of speed `√(T/ρ)`, which constraint forces taken
+//! at `x_n` (RATTLE) step explicitly, stable only for `√(T/ρ) h/Δs ≲ 1`; at the midpoint
+//! there is no such limit. `v_{n+1}` is not projected onto `G(x_{n+1}) v = 0`: its normal
+//! component is of order `h²` and alternates in sign from step to step (bounded, never
+//! growing), and projecting it away would make the scheme dissipative and asymmetric.
+//!
+//! With `η = β = ζ = 0` the scheme is the implicit midpoint rule on the constraint
+//! manifold: time-reversible and second order, with constraint forces that do no work and
+//! a bounded energy error (not exactly symplectic: the constraint forces at the midpoint
+//! are not those of a discrete variational principle). The midpoint quadrature, rather
+//! than the trapezoid, is also what makes the scheme stiffly stable: with the trapezoid,
+//! elastic forces at the step ends and viscosity at the midpoint, the overdamped high
+//! modes grow by `e^{+hA/η}` per step instead of decaying. Dissipative and active forces
+//! enter as generalized forces at the midpoint (discrete Lagrange–d'Alembert). Since every
+//! internal force, and every constraint force, is force- and torque-free about the
+//! configuration it is evaluated at, the scheme conserves linear and angular momentum
+//! exactly when `β = 0`.
+
+use super::frames::held_local_dofs;
+use super::gauge::free_rigid_motions;
+use super::kkt::KktSolver;
+use super::layout::band_layout;
+use super::predictor::travelling::MovingPredictor;
+use super::predictor::{EXTRAPOLATION, HISTORY, best_order, extrapolate};
+use super::residual::Workspace;
+use super::reuse::lagged::{LaggedFactorization, ObservedRate};
+use super::reuse::shift::CyclicShift;
+use super::{IntegratorParams, Model, Predictor, Reuse, StepError, StepInfo};
+use crate::constraints::{EdgeLengths, ProjectionScratch, Support};
+use crate::ddg::CurveGeometry;
+use crate::forces::JacobianBlocks;
+use crate::{Mat2, Vec2};
+
+/// How many times a step that fails to converge is halved before the failure is reported
+/// (down to `dt / 32`).
+const MAX_SPLITS: u32 = 5;
+
+/// The solution of one step, kept for the predictor.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Snapshot {
+    velocity: Vec<Vec2>,
+    multipliers: Vec<f64>,
+}
+
+/// The two integration schemes; they differ in the mass and the velocity update.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Scheme {
+    /// `ρ > 0`: masses, `v_{n+1} = 2 V − v_n`.
+    Inertial,
+    /// `ρ = 0`: no mass, no velocity state (`v_{n+1} = V`).
+    Overdamped,
+}
+
+/// The integrator of a [`Model`]: parameters, and the reusable workspace of its steps.
+#[derive(Debug)]
+pub struct Integrator {
+    pub(super) params: IntegratorParams,
+    pub(super) scheme: Scheme,
+    pub(super) constraints: EdgeLengths,
+    /// How each vertex is held.
+    pub(super) supports: Vec<Support>,
+    /// Projector onto each vertex's free directions (`I`, `0`, or `I − n nᵀ`).
+    pub(super) free: Vec<Mat2>,
+    /// Which local (vertex-frame) directions each vertex has held.
+    pub(super) held: Vec<[bool; 2]>,
+    /// Free projector over mass (`0` when overdamped), for the consistent multipliers.
+    pub(super) inverse_mass: InverseMasses,
+    /// Rigid motions pinned in the overdamped limit without friction (gauge modes).
+    pub(super) gauge: Vec<Vec<Vec2>>,
+    /// Whether friction damped rigid motion when this integrator was built.
+    pub(super) damped: bool,
+    pub(super) ws: Workspace,
+    pub(super) kkt: KktSolver,
+    /// Time step of the predictor history and of the current factorisation.
+    pub(super) factorized_dt: f64,
+    /// `V` of the last steps (most recent first, at most [`HISTORY`]), for the
+    /// predictor; cleared when the time step changes.
+    pub(super) history: Vec<Snapshot>,
+    /// Whether the current Newton solve started from a factorisation of an earlier step.
+    pub(super) started_stale: bool,
+    /// When steps refresh a lagged factorisation.
+    pub(super) lagging: LaggedFactorization,
+    /// Whether the model is a ring that cyclic shifts leave unchanged (see
+    /// [`CyclicShift::applies`]), on which travelling waves can be followed.
+    pub(super) uniform_ring: bool,
+    /// Whether the ring's travelling waves are followed: from the first refresh of a
+    /// lagged factorisation for slow convergence on (a ring whose factorisation serves
+    /// anyway, as in the conservative limit or near equilibrium, is left as it is). Kept
+    /// across checkpoints ([`IntegratorState::follows_waves`]).
+    pub(super) follows_waves: bool,
+    /// Rings, [`Reuse::Shifted`]: the index shift under which a lagged factorisation is
+    /// applied.
+    pub(super) shift: Option<CyclicShift>,
+    /// Rings, [`Predictor::Travelling`]: the predictor in the frame of a travelling wave.
+    pub(super) moving: Option<MovingPredictor>,
+    /// The contraction rate of the current factorisation, once observed.
+    pub(super) rate: Option<ObservedRate>,
+    /// Newton iterations and factorisations spent on the current step, failed tries and
+    /// sub-steps included.
+    pub(super) spent: (usize, usize),
+}
+
+/// The resumable state of an [`Integrator`] (serialisable; see [`Integrator::state`]):
+/// the predictor's history and whether waves are followed. (A reused factorisation is not
+/// part of it: checkpoints discard it, see [`Integrator::invalidate`].)
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct IntegratorState {
+    /// The time step of the history (NaN before the first step).
+    pub time_step: f64,
+    /// Midpoint velocities and multipliers of the last steps, most recent first.
+    pub history: Vec<(Vec<[f64; 2]>, Vec<f64>)>,
+    /// Whether the ring's travelling waves are followed: the lagged factorisation applied
+    /// under the cyclic shift the wave has travelled, the predictor in its frame. Without
+    /// it every checkpoint (every 50 steps of the reference problem) cost a factorisation
+    /// to find the wave again. (Absent in older checkpoints: not followed.)
+    #[serde(default)]
+    pub follows_waves: bool,
+}
+
+impl Integrator {
+    /// An integrator for `model` (its topology, boundary and density fix the scheme).
+    pub fn new(model: &Model, params: IntegratorParams) -> Result<Self, StepError> {
+        let rod = &model.rod;
+        let n = rod.positions.len();
+        let polyline = rod.polyline();
+        if model.supports.len() != n {
+            return Err(StepError::IllPosed(format!(
+                "{} supports for {n} vertices",
+                model.supports.len()
+            )));
+        }
+        let supports = model.supports.clone();
+        let fixed_list: Vec<usize> = (0..n)
+            .filter(|&i| matches!(supports[i], Support::Fixed { .. }))
+            .collect();
+        let constraints = EdgeLengths::new(&rod.rest, &fixed_list);
+        let free: Vec<Mat2> = supports.iter().map(Support::free_projector).collect();
+        let scheme = if rod.density > 0.0 {
+            Scheme::Inertial
+        } else {
+            Scheme::Overdamped
+        };
+        if !(rod.density >= 0.0 && rod.density.is_finite()) {
+            return Err(StepError::IllPosed(format!(
+                "density must be ≥ 0, got {}",
+                rod.density
+            )));
+        }
+        let inverse_mass = (0..n).map(|i| {
+            if scheme == Scheme::Overdamped {
+                Mat2::zeros()
+            } else {
+                free[i] / rod.mass(i)
+            }
+        });
+        let inverse_mass = if supports.iter().any(|s| matches!(s, Support::Across { .. })) {
+            InverseMasses::General(inverse_mass.collect())
+        } else {
+            InverseMasses::Isotropic(inverse_mass.map(|w| w[(0, 0)]).collect())
+        };
+        let damped = model.forces.iter().any(|f| f.damps_rigid_motion());
+        let gauge_count = if scheme == Scheme::Overdamped && !damped {
+            free_rigid_motions(&supports, &rod.positions, rod.centroid()).len
+        } else {
+            0
+        };
+        if gauge_count > 0 && model.forces.iter().any(|f| f.exerts_net_load()) {
+            return Err(StepError::IllPosed(
+                "an overdamped filament (density 0) under an external load needs friction or a held end"
+                    .into(),
+            ));
+        }
+        let m = constraints.len();
+        let ws = Workspace {
+            x0: vec![Vec2::zeros(); n],
+            v0: vec![Vec2::zeros(); n],
+            big_v: vec![Vec2::zeros(); n],
+            lambda: vec![0.0; m],
+            mu: vec![0.0; gauge_count],
+            x_mid: vec![Vec2::zeros(); n],
+            x_end: vec![Vec2::zeros(); n],
+            geometry: CurveGeometry::new(polyline),
+            force: vec![Vec2::zeros(); n],
+            residual: vec![0.0; 2 * n + m + gauge_count],
+            frames: vec![Mat2::identity(); n],
+            blocks: JacobianBlocks::new(polyline),
+            projection: ProjectionScratch::default(),
+        };
+        let kkt = match band_layout(polyline, &constraints, gauge_count) {
+            Some(layout) => KktSolver::with_layout(layout),
+            None => KktSolver::default(),
+        };
+        let uniform_ring = CyclicShift::applies(model, gauge_count);
+        let shifted = uniform_ring && params.reuse == Reuse::Shifted;
+        let travelling = uniform_ring && params.predictor == Predictor::Travelling;
+        Ok(Self {
+            params,
+            scheme,
+            constraints,
+            held: supports.iter().map(held_local_dofs).collect(),
+            supports,
+            free,
+            inverse_mass,
+            gauge: vec![vec![Vec2::zeros(); n]; gauge_count],
+            damped,
+            ws,
+            kkt,
+            factorized_dt: f64::NAN,
+            history: Vec::with_capacity(HISTORY),
+            started_stale: false,
+            lagging: LaggedFactorization::default(),
+            uniform_ring,
+            follows_waves: false,
+            shift: shifted.then(|| CyclicShift::new(n)),
+            moving: travelling.then(|| MovingPredictor::new(n, m)),
+            rate: None,
+            spent: (0, 0),
+        })
+    }
+
+    /// The integrator's parameters.
+    pub fn params(&self) -> IntegratorParams {
+        self.params
+    }
+
+    /// Forgets the reused factorisation (call after changing a model parameter; the
+    /// Newton iteration would also notice by itself, at the cost of iterations).
+    pub fn invalidate(&mut self) {
+        self.kkt.invalidate();
+        self.lagging = LaggedFactorization::default();
+        self.rate = None;
+        if let Some(shift) = &mut self.shift {
+            shift.forget();
+        }
+        if let Some(moving) = &mut self.moving {
+            moving.forget();
+        }
+    }
+
+    /// Whether this integrator still fits `model` after a parameter change (switching
+    /// friction on or off changes the rigid-motion gauge of the overdamped stepper).
+    pub fn fits(&self, model: &Model) -> bool {
+        self.damped == model.forces.iter().any(|f| f.damps_rigid_motion())
+    }
+
+    /// The predictor's history, from which [`restore`](Self::restore) continues. Together
+    /// with a fresh factorisation (see [`invalidate`](Self::invalidate)) it makes the next
+    /// steps bit-for-bit what they would have been.
+    pub fn state(&self) -> IntegratorState {
+        let vec = |v: &[Vec2]| v.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>();
+        IntegratorState {
+            time_step: self.factorized_dt,
+            history: self
+                .history
+                .iter()
+                .map(|s| (vec(&s.velocity), s.multipliers.clone()))
+                .collect(),
+            follows_waves: self.follows_waves,
+        }
+    }
+
+    /// An integrator for `model` continuing from `state` with a fresh factorisation: it
+    /// steps exactly as the saved integrator would have after [`invalidate`](Self::invalidate).
+    pub fn restore(
+        model: &Model,
+        params: IntegratorParams,
+        state: &IntegratorState,
+    ) -> Result<Self, StepError> {
+        let mut it = Self::new(model, params)?;
+        let n = model.rod.positions.len();
+        for (velocity, multipliers) in &state.history {
+            if velocity.len() != n || multipliers.len() != it.ws.lambda.len() {
+                return Err(StepError::IllPosed(
+                    "the saved integrator state does not fit this model".into(),
+                ));
+            }
+            let velocity = velocity.iter().map(|p| Vec2::new(p[0], p[1])).collect();
+            it.history.push(Snapshot {
+                velocity,
+                multipliers: multipliers.clone(),
+            });
+        }
+        it.factorized_dt = state.time_step;
+        it.follows_waves = state.follows_waves && it.uniform_ring;
+        Ok(it)
+    }
+
+    /// Advances `model` by one step of size `dt`. On error the rod is left unchanged.
+    pub fn step(&mut self, model: &mut Model, dt: f64) -> Result<StepInfo, StepError> {
+        if !(dt > 0.0 && dt.is_finite()) {
+            return Err(StepError::IllPosed(format!(
+                "time step must be > 0, got {dt}"
+            )));
+        }
+        self.spent = (0, 0);
+        let mut info = self.split_step(model, dt, 0)?;
+        (info.iterations, info.factorizations) = self.spent;
+        Ok(info)
+    }
+
+    /// One step of `dt`, halved recursively (at most [`MAX_SPLITS`] times) while the
+    /// Newton iteration fails to converge. A failure leaves the rod and the predictor
+    /// as they were before the step.
+    fn split_step(
+        &mut self,
+        model: &mut Model,
+        dt: f64,
+        depth: u32,
+    ) -> Result<StepInfo, StepError> {
+        match self.single_step(model, dt) {
+            Err(StepError::NotConverged { .. }) if depth < MAX_SPLITS => {
+                let rod = &model.rod;
+                let saved = (rod.positions.clone(), rod.velocities.clone(), rod.time);
+                let (history, factorized_dt) = (self.history.clone(), self.factorized_dt);
+                // The halves start afresh (no predictor history at dt/2), from the last
+                // converged multipliers rather than the failed iterate's.
+                if let Some(last) = history.first() {
+                    self.ws.lambda.copy_from_slice(&last.multipliers);
+                }
+                let halves = self
+                    .split_step(model, 0.5 * dt, depth + 1)
+                    .and_then(|first| {
+                        let second = self.split_step(model, 0.5 * dt, depth + 1)?;
+                        Ok(first.then(second))
+                    });
+                if halves.is_err() {
+                    let rod = &mut model.rod;
+                    (rod.positions, rod.velocities, rod.time) = saved;
+                    (self.history, self.factorized_dt) = (history, factorized_dt);
+                    self.invalidate();
+                } else {
+                    // Two halves need not add up to `dt` in floating point.
+                    model.rod.time = saved.2 + dt;
+                }
+                halves
+            }
+            result => result,
+        }
+    }
+
+    /// One unsplit step of `dt`.
+    fn single_step(&mut self, model: &mut Model, dt: f64) -> Result<StepInfo, StepError> {
+        if dt != self.factorized_dt {
+            self.invalidate();
+            self.history.clear();
+            self.factorized_dt = dt;
+        }
+        self.begin_step(model);
+        let info = match self.newton(model, dt) {
+            Ok(info) => info,
+            Err(StepError::NotConverged { .. }) if self.started_stale => {
+                // A lagged factorisation can fail where a fresh one converges: retry once.
+                self.kkt.invalidate();
+                self.begin_step(model);
+                self.newton(model, dt)?
+            }
+            Err(e) => return Err(e),
+        };
+        self.finish_step(model, dt);
+        Ok(info)
+    }
+}
+
+impl Integrator {
+    /// Step 1: copies the start state, predicts `V`, updates the gauge modes.
+    pub(super) fn begin_step(&mut self, model: &Model) {
+        let rod = &model.rod;
+        let ws = &mut self.ws;
+        ws.x0.copy_from_slice(&rod.positions);
+        ws.v0.copy_from_slice(&rod.velocities);
+        // Polynomial extrapolation of V and λ through the last steps' values. (Not
+        // through v_n: for stiff, overdamped modes the midpoint rule makes the end-point
+        // velocity ring, v_{n+1} + v_n ≈ 2V, while V itself stays smooth.)
+        let history = &self.history;
+        let len = history.len();
+        let velocities: [&[Vec2]; HISTORY] =
+            std::array::from_fn(|j| history.get(j).map_or(&[][..], |s| s.velocity.as_slice()));
+        let multipliers: [&[f64]; HISTORY] =
+            std::array::from_fn(|j| history.get(j).map_or(&[][..], |s| s.multipliers.as_slice()));
+        let (order, error) = best_order(&velocities[..len]);
+        // A travelling wave (once followed) is predicted in the frame that moves with it,
+        // if that predicts better.
+        let moving = self.follows_waves
+            && self.moving.as_mut().is_some_and(|p| {
+                p.predict(
+                    &ws.x0,
+                    self.factorized_dt,
+                    &velocities[..len],
+                    &multipliers[..len],
+                    error,
+                    &mut ws.big_v,
+                    &mut ws.lambda,
+                )
+            });
+        if len == 0 {
+            ws.big_v.copy_from_slice(&ws.v0);
+        } else if !moving {
+            let weights = EXTRAPOLATION[order];
+            extrapolate(&velocities[..order], weights, &mut ws.big_v);
+            extrapolate(&multipliers[..order], weights, &mut ws.lambda);
+        }
+        let (t0, t1) = (model.rod.time, model.rod.time + self.factorized_dt);
+        for ((v, support), free) in ws.big_v.iter_mut().zip(&self.supports).zip(&self.free) {
+            if *support != Support::Free {
+                *v = free * *v + support.mean_velocity(t0, t1);
+            }
+        }
+        ws.mu.fill(0.0);
+        self.update_gauge(model);
+    }
+
+    /// Steps 3 and 4: moves the rod and sets its new velocities.
+    pub(super) fn finish_step(&mut self, model: &mut Model, h: f64) {
+        let ws = &mut self.ws;
+        let rod = &mut model.rod;
+        match self.scheme {
+            Scheme::Inertial => {
+                // v_{n+1} = V + M⁻¹ ((h/2) F + G(x_*)ᵀ λ) = 2 V − v_n by R_v = 0, in the
+                // free directions; the prescribed velocity in the held ones.
+                let t1 = rod.time + h;
+                for (i, v) in rod.velocities.iter_mut().enumerate() {
+                    let update = ws.big_v[i] * 2.0 - ws.v0[i];
+                    *v = match &self.supports[i] {
+                        Support::Free => update,
+                        held => self.free[i] * update + held.velocity_at(t1),
+                    };
+                }
+            }
+            Scheme::Overdamped => rod.velocities.copy_from_slice(&ws.big_v),
+        }
+        rod.positions.copy_from_slice(&ws.x_end);
+        rod.time += h;
+        let mut latest = if self.history.len() == HISTORY {
+            self.history.pop().expect("full history")
+        } else {
+            Snapshot::default()
+        };
+        latest.velocity.clear();
+        latest.velocity.extend_from_slice(&ws.big_v);
+        latest.multipliers.clear();
+        latest.multipliers.extend_from_slice(&ws.lambda);
+        self.history.insert(0, latest);
+    }
+}
+
+/// Per-vertex inverse masses `W_i` (see [`crate::constraints::InverseMass`]).
+#[derive(Clone, Debug)]
+pub(super) enum InverseMasses {
+    /// Multiples of the identity (every vertex free or fixed), the common case.
+    Isotropic(Vec<f64>),
+    /// Some vertex is held across a direction.
+    General(Vec<Mat2>),
+}
