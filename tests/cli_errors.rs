@@ -115,6 +115,26 @@ fn nan_is_refused() {
     );
 }
 
+/// The default contact stiffness is `bending / thickness³`: with no bending it would be
+/// zero, and contact silently off.
+#[test]
+fn contact_without_bending_needs_a_stiffness() {
+    let contact = GOOD.replace("zeta = 1.0", "zeta = 1.0\nbending = 0.0")
+        + "[environment]\ncontact = { thickness = 0.05 }\n";
+    assert_refused(
+        "nostiffness",
+        &contact,
+        &[],
+        "environment.contact.stiffness",
+    );
+    let (code, stderr, _) = run(
+        "stiffness",
+        &contact.replace("thickness = 0.05", "thickness = 0.05, stiffness = 100.0"),
+        &["--quiet"],
+    );
+    assert_eq!(code, 0, "{stderr}");
+}
+
 #[test]
 fn unknown_override_is_refused_by_name() {
     assert_refused("override", GOOD, &["--set", "material.zata=1"], "zata");

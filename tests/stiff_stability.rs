@@ -125,7 +125,7 @@ fn a_failed_step_leaves_the_rod_untouched() {
     let oddrod::integrator::StepError::NotConverged { time_step, .. } = error else {
         panic!("expected NotConverged, got {error:?}");
     };
-    assert_eq!(time_step, 0.2 / 32.0);
+    assert_eq!(time_step, 0.2 / 2f64.powi(params.max_splits as i32));
     assert_eq!(model.rod.positions, before.positions);
     assert_eq!(model.rod.velocities, before.velocities);
     assert_eq!(model.rod.time, before.time);

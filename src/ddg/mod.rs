@@ -12,12 +12,14 @@
 //! `κ_i = −φ_i / ℓ̄_i`, so a counter-clockwise circle of radius `r` has `κ = −1/r`.
 
 mod area;
+mod ccd;
 mod geometry;
 mod intersection;
 mod polyline;
 mod turning;
 
 pub use area::{area, area_gradient, area_hessian_block, centroid};
+pub use ccd::{PointSegmentMotion, point_segment_distance};
 pub use geometry::CurveGeometry;
 pub use intersection::{segments_intersect, self_intersects};
 pub use polyline::{Closure, Polyline};

@@ -24,8 +24,9 @@ use parry2d_f64::partitioning::{Bvh, BvhBuildStrategy, BvhWorkspace};
 use parry2d_f64::query::details::closest_points_segment_segment_2d;
 use parry2d_f64::shape::SegmentPointLocation;
 
-use super::{Force, ForceKind, JacobianBlocks, JacobianScale, RodState};
-use crate::ddg::Polyline;
+use super::{Force, ForceKind, Impact, JacobianBlocks, JacobianScale, RodState};
+use crate::ddg::{PointSegmentMotion, Polyline};
+use crate::rod::RestShape;
 use crate::{Mat2, Vec2};
 
 /// Self-contact between the segments of a filament.
@@ -36,6 +37,17 @@ pub struct SelfContact {
     /// Barrier stiffness `k` (energy/length²).
     pub stiffness: f64,
     broad_phase: Mutex<BroadPhase>,
+}
+
+/// The fraction of its distance to a segment a vertex may close in one Newton update
+/// before the update is cut short ([`SelfContact::first_impact`]): small enough that the
+/// barrier, which grows without bound, takes over, large enough that contact does not
+/// slow the iteration (the approach closes 90% of the gap per correction at most).
+pub const IMPACT_KEEP: f64 = 0.1;
+
+/// Glam's vector of a vertex position.
+fn g(v: Vec2) -> GVec2 {
+    GVec2::new(v.x, v.y)
 }
 
 /// A contact between a vertex and a segment.
@@ -114,24 +126,11 @@ impl SelfContact {
         }
         let total = start[m];
         let exclusion = self.exclusion_length();
-        let g = |v: Vec2| GVec2::new(v.x, v.y);
+        let grow = Vec2::repeat(0.5 * h);
         let boxes = (0..m).map(|k| {
             let (a, b) = polyline.edge_vertices(k);
-            let (lo, hi) = (x[a].inf(&x[b]), x[a].sup(&x[b]));
-            let grow = Vec2::repeat(0.5 * h);
-            Aabb::new(g(lo - grow), g(hi + grow))
+            (x[a].inf(&x[b]) - grow, x[a].sup(&x[b]) + grow)
         });
-        let mut guard = self.broad_phase.lock().expect("contact broad phase");
-        let bp = &mut *guard;
-        if bp.bvh.as_ref().is_none_or(|b| b.leaf_count() as usize != m) {
-            bp.bvh = Some(Bvh::from_iter(BvhBuildStrategy::Binned, boxes.enumerate()));
-        } else {
-            let bvh = bp.bvh.as_mut().expect("built");
-            for (k, aabb) in boxes.enumerate() {
-                bvh.insert_or_update_partially(aabb, k as u32, 0.0);
-            }
-            bvh.refit(&mut bp.workspace);
-        }
         // Rest arclength from vertex v to the nearest point of segment j.
         let gap = |v: usize, j: usize| {
             let (sv, a, b) = (start[v], start[j], start[j + 1]);
@@ -148,23 +147,12 @@ impl SelfContact {
                 inside
             }
         };
-        let mut candidates = Vec::new();
-        bp.bvh
-            .as_ref()
-            .expect("built")
-            .traverse_bvtt_single_tree::<false>(&mut bp.workspace, &mut |i, j| {
-                let (i, j) = (i as usize, j as usize);
-                let ((a, b), (c, d)) = (polyline.edge_vertices(i), polyline.edge_vertices(j));
-                candidates.extend([(a, j), (b, j), (c, i), (d, i)]);
-            });
-        candidates.sort_unstable();
-        candidates.dedup();
         let mut out = Vec::new();
-        for (v, j) in candidates {
-            let (c, d) = polyline.edge_vertices(j);
-            if v == c || v == d || gap(v, j) < exclusion {
+        for (v, j) in self.candidates(polyline, boxes) {
+            if gap(v, j) < exclusion {
                 continue;
             }
+            let (c, d) = polyline.edge_vertices(j);
             let (seg_c, seg_d) = (g(x[c]), g(x[d]));
             let (_, loc) =
                 closest_points_segment_segment_2d((&g(x[v]), &g(x[v])), (&seg_c, &seg_d));
@@ -186,6 +174,79 @@ impl SelfContact {
             }
         }
         out
+    }
+
+    /// The first vertex to come near crossing a segment as the filament moves linearly
+    /// from `from` to `to`: the earliest time of impact (see
+    /// [`crate::ddg::PointSegmentMotion::time_of_impact`]) at which a vertex may have
+    /// closed to [`IMPACT_KEEP`] of its distance to a segment it is not an end of. Every
+    /// such pair is checked, however near along the filament (none can cross without
+    /// folding it through itself); candidates are the pairs whose swept boxes overlap.
+    pub fn first_impact(&self, polyline: Polyline, from: &[Vec2], to: &[Vec2]) -> Option<Impact> {
+        let m = polyline.edge_count();
+        let boxes = (0..m).map(|k| {
+            let (a, b) = polyline.edge_vertices(k);
+            let lo = from[a].inf(&from[b]).inf(&to[a].inf(&to[b]));
+            let hi = from[a].sup(&from[b]).sup(&to[a].sup(&to[b]));
+            (lo, hi)
+        });
+        let mut first: Option<Impact> = None;
+        for (v, j) in self.candidates(polyline, boxes) {
+            let (a, b) = polyline.edge_vertices(j);
+            let motion = PointSegmentMotion {
+                start: [from[v], from[a], from[b]],
+                end: [to[v], to[a], to[b]],
+            };
+            if let Some(time) = motion.time_of_impact(IMPACT_KEEP)
+                && first.is_none_or(|f| time < f.time)
+            {
+                first = Some(Impact {
+                    time,
+                    vertex: v,
+                    segment: j,
+                });
+            }
+        }
+        first
+    }
+
+    /// The vertex–segment pairs `(v, j)`, sorted, `v` not an end of `j`, from the
+    /// segments whose `boxes` (lower, upper corners) overlap: parry's bounding-volume
+    /// hierarchy over them, refitted from the last call's.
+    fn candidates(
+        &self,
+        polyline: Polyline,
+        boxes: impl Iterator<Item = (Vec2, Vec2)>,
+    ) -> Vec<(usize, usize)> {
+        let m = polyline.edge_count();
+        let boxes = boxes.map(|(lo, hi)| Aabb::new(g(lo), g(hi)));
+        let mut guard = self.broad_phase.lock().expect("contact broad phase");
+        let bp = &mut *guard;
+        if bp.bvh.as_ref().is_none_or(|b| b.leaf_count() as usize != m) {
+            bp.bvh = Some(Bvh::from_iter(BvhBuildStrategy::Binned, boxes.enumerate()));
+        } else {
+            let bvh = bp.bvh.as_mut().expect("built");
+            for (k, aabb) in boxes.enumerate() {
+                bvh.insert_or_update_partially(aabb, k as u32, 0.0);
+            }
+            bvh.refit(&mut bp.workspace);
+        }
+        let mut candidates = Vec::new();
+        bp.bvh
+            .as_ref()
+            .expect("built")
+            .traverse_bvtt_single_tree::<false>(&mut bp.workspace, &mut |i, j| {
+                let (i, j) = (i as usize, j as usize);
+                let ((a, b), (c, d)) = (polyline.edge_vertices(i), polyline.edge_vertices(j));
+                candidates.extend([(a, j), (b, j), (c, i), (d, i)]);
+            });
+        candidates.sort_unstable();
+        candidates.dedup();
+        candidates.retain(|&(v, j)| {
+            let (c, d) = polyline.edge_vertices(j);
+            v != c && v != d
+        });
+        candidates
     }
 
     /// `(vertex, weight)` of the three vertices of a contact: `∇d = weight · n` at each.
@@ -255,6 +316,14 @@ impl Force for SelfContact {
                 .map(|c| self.pair_scale(state, c) * Self::barrier(c.distance / self.thickness).0)
                 .sum(),
         )
+    }
+
+    fn time_of_impact(&self, rest: &RestShape, from: &[Vec2], to: &[Vec2]) -> Option<Impact> {
+        self.first_impact(rest.polyline, from, to)
+    }
+
+    fn guards_crossings(&self) -> bool {
+        true
     }
 
     fn parameter(&self, name: &str) -> Option<f64> {

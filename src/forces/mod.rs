@@ -13,7 +13,7 @@
 //! They implement [`HingeMoment`], so that [`add_forces`] and [`add_jacobians`] map their
 //! summed moment once rather than each moment on its own.
 
-mod contact;
+pub mod contact;
 mod elastic;
 mod field;
 mod friction;
@@ -145,6 +145,19 @@ impl JacobianBlocks {
     }
 }
 
+/// A vertex that a motion would bring (nearly) across a segment: see
+/// [`Force::time_of_impact`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Impact {
+    /// Fraction `τ ∈ [0, 1)` of the motion by which it may have come within
+    /// [`contact::IMPACT_KEEP`] of its distance to the segment.
+    pub time: f64,
+    /// The vertex.
+    pub vertex: usize,
+    /// The segment (edge index).
+    pub segment: usize,
+}
+
 /// A force model.
 pub trait Force: std::fmt::Debug + Send + Sync {
     /// Short name, used in diagnostics.
@@ -158,6 +171,21 @@ pub trait Force: std::fmt::Debug + Send + Sync {
 
     /// Adds `scale.position · ∂F/∂x + scale.velocity · ∂F/∂v` as vertex blocks.
     fn add_jacobian(&self, state: &RodState<'_>, scale: JacobianScale, jac: &mut JacobianBlocks);
+
+    /// For a force that keeps filaments from passing through themselves: the first
+    /// vertex the linear motion from `from` to `to` would bring near a segment, with the
+    /// fraction of the motion up to which it is safe. The integrator cuts every Newton
+    /// update (and the step's predicted start) of a model with such a force short there,
+    /// so that no iterate crosses. `None`: no impact, or a force that does not guard.
+    fn time_of_impact(&self, _rest: &RestShape, _from: &[Vec2], _to: &[Vec2]) -> Option<Impact> {
+        None
+    }
+
+    /// Whether [`time_of_impact`](Self::time_of_impact) can report impacts (the
+    /// integrator checks motions only for models with such a force).
+    fn guards_crossings(&self) -> bool {
+        false
+    }
 
     /// The bending-moment law of a force that acts through one (see [`moment`]).
     fn as_moment(&self) -> Option<&dyn HingeMoment> {

@@ -45,6 +45,16 @@ pub struct EnergyBudget {
     pub dissipation: f64,
 }
 
+impl StepError {
+    /// Whether a smaller step may succeed (the step is then split).
+    pub fn is_retryable(&self) -> bool {
+        matches!(
+            self,
+            Self::NotConverged { .. } | Self::ContactUnresolved { .. }
+        )
+    }
+}
+
 impl EnergyBudget {
     /// Total stored energy `T + V`.
     pub fn total(&self) -> f64 {
@@ -149,9 +159,12 @@ pub struct IntegratorParams {
     /// stop shrinking at the noise floor of the stiff bending operator), so that momentum
     /// and energy are not biased by a lagging solve.
     pub tolerance: f64,
-    /// Newton iterations allowed per step before it is halved (up to five times, then the
-    /// step fails). Default 30.
+    /// Newton iterations allowed per step before it is halved. Default 30.
     pub max_iterations: usize,
+    /// How many times a step that does not converge (or cannot resolve a contact) is
+    /// halved before it fails. Default 10 (down to `dt / 1024`): fast collisions may need
+    /// substeps that short.
+    pub max_splits: u32,
     /// How the factorisation of the Newton matrix is reused. Default [`Reuse::Shifted`].
     pub reuse: Reuse,
     /// How the Newton iteration's start is predicted. Default [`Predictor::Travelling`].
@@ -163,6 +176,7 @@ impl Default for IntegratorParams {
         Self {
             tolerance: 1e-12,
             max_iterations: 30,
+            max_splits: 10,
             reuse: Reuse::Shifted,
             predictor: Predictor::Travelling,
         }
@@ -245,6 +259,23 @@ pub enum StepError {
         edge_error: f64,
         /// Relative force residual reached.
         force_residual: f64,
+    },
+    /// Contact could not be resolved: the Newton iteration kept being cut short to keep a
+    /// vertex from crossing a segment.
+    #[error(
+        "contact not resolved, even with the step halved to {time_step:.3e}: vertex {vertex} \
+         kept being stopped short of segment {segment} ({iterations} Newton iterations); \
+         try a smaller dt, or a thicker or stiffer contact"
+    )]
+    ContactUnresolved {
+        /// The (smallest) time step tried.
+        time_step: f64,
+        /// The vertex that would have crossed.
+        vertex: usize,
+        /// The segment (edge index) it would have crossed.
+        segment: usize,
+        /// Iterations taken.
+        iterations: usize,
     },
     /// A non-finite number appeared (the state blew up).
     #[error("non-finite {quantity} (the state blew up; try a smaller dt)")]

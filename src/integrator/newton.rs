@@ -3,8 +3,9 @@
 
 use super::frames::{negate_into_frames, rotate_out_of_frames, update_frames};
 use super::reuse::lagged::{ObservedRate, RATE_LIFETIME, RATE_RANGE, worth_refreshing};
-use super::stepper::Integrator;
+use super::stepper::{Integrator, first_impact};
 use super::{IntegratorParams, Model, Reuse, StepError, StepInfo};
+use crate::Vec2;
 
 /// Newton corrections that move positions by less than this many ulps of the largest
 /// coordinate are at round-off: the iteration has converged as far as it can.
@@ -71,6 +72,8 @@ pub(super) struct Convergence {
     first: f64,
     before_last: f64,
     last: f64,
+    /// Whether the last correction was cut short (to keep a vertex from crossing).
+    cut_short: bool,
 }
 
 impl Convergence {
@@ -91,6 +94,7 @@ impl Convergence {
             first: f64::NAN,
             before_last: f64::INFINITY,
             last: f64::INFINITY,
+            cut_short: false,
         }
     }
 
@@ -132,8 +136,10 @@ impl Convergence {
         self.on_matrix = 0;
     }
 
-    /// A correction of size `moved` (in units of the shortest edge).
-    fn record(&mut self, moved: f64) {
+    /// A correction of size `moved` (in units of the shortest edge), `cut_short` if only
+    /// part of it was applied.
+    fn record(&mut self, moved: f64, cut_short: bool) {
+        self.cut_short = cut_short;
         self.before_last = self.last;
         self.last = moved;
         if self.first.is_nan() {
@@ -151,8 +157,11 @@ impl Convergence {
     }
 
     /// Whether the corrections have reached round-off, given the rate observed on a
-    /// lagged factorisation in the last steps.
+    /// lagged factorisation in the last steps (never after a correction cut short).
     fn at_roundoff(&self, known_rate: Option<f64>) -> bool {
+        if self.cut_short {
+            return false;
+        }
         let (last, before_last) = (self.last, self.before_last);
         // A correction that stops shrinking is noise below the noise floor, or below a
         // generous bound under a matrix factorised in this step.
@@ -183,6 +192,36 @@ impl Convergence {
 }
 
 impl Integrator {
+    /// The fraction of the Newton correction in the residual buffer that can be applied
+    /// without a vertex crossing a segment, in the motion of the end positions
+    /// `x_{n+1}` or of the midpoint `x_*` it makes (see
+    /// [`crate::forces::Force::time_of_impact`]); 1 for models that no force guards.
+    fn guard_correction(&mut self, model: &Model, h: f64) -> f64 {
+        if !self.guarded {
+            return 1.0;
+        }
+        let mut fraction: f64 = 1.0;
+        for midpoint in [false, true] {
+            let ws = &mut self.ws;
+            let (from, scale) = if midpoint {
+                (&ws.x_mid, 0.5 * h)
+            } else {
+                (&ws.x_end, h)
+            };
+            for (i, trial) in ws.trial.iter_mut().enumerate() {
+                let d = self.free[i] * Vec2::new(ws.residual[2 * i], ws.residual[2 * i + 1]);
+                *trial = from[i] + d * scale;
+            }
+            if let Some(impact) = first_impact(model, from, &ws.trial)
+                && impact.time < fraction
+            {
+                fraction = impact.time;
+                self.impact = Some(impact);
+            }
+        }
+        fraction
+    }
+
     /// Step 2: the Newton iteration on `(V, λ, μ)`, until [`Convergence`] says it has
     /// converged and every edge is within the tolerance.
     ///
@@ -214,11 +253,19 @@ impl Integrator {
                 self.consistent_multipliers();
             }
             if convergence.failed() {
-                return Err(StepError::NotConverged {
-                    time_step: h,
-                    iterations: convergence.iterations,
-                    edge_error: residual.edge,
-                    force_residual: residual.force,
+                return Err(match self.impact.filter(|_| convergence.cut_short) {
+                    Some(impact) => StepError::ContactUnresolved {
+                        time_step: h,
+                        vertex: impact.vertex,
+                        segment: impact.segment,
+                        iterations: convergence.iterations,
+                    },
+                    None => StepError::NotConverged {
+                        time_step: h,
+                        iterations: convergence.iterations,
+                        edge_error: residual.edge,
+                        force_residual: residual.force,
+                    },
                 });
             }
             if convergence.slow() {
@@ -229,7 +276,9 @@ impl Integrator {
                 }
             }
             refresh |= refresh_early && convergence.first_lagged_above_noise();
-            refresh |= !reuse;
+            // Near a contact the barrier's Hessian changes fast: a correction cut short
+            // is followed by a fresh matrix.
+            refresh |= !reuse || convergence.cut_short;
             if refresh {
                 self.assemble(model, h);
                 self.kkt.factorize()?;
@@ -260,8 +309,14 @@ impl Integrator {
                 _ => self.kkt.solve_in_place(r),
             }
             let moved = rotate_out_of_frames(r, &self.ws.frames) * h;
+            let fraction = self.guard_correction(model, h);
+            if fraction < 1.0 {
+                for d in &mut self.ws.residual {
+                    *d *= fraction;
+                }
+            }
             self.apply_correction()?;
-            convergence.record(moved / shortest_edge);
+            convergence.record(fraction * moved / shortest_edge, fraction < 1.0);
             self.spent.0 += 1;
             if let Some(observed) = convergence.observed_rate() {
                 let rate = self.rate.get_or_insert(ObservedRate {

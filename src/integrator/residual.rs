@@ -24,6 +24,8 @@ pub(super) struct Workspace {
     pub(super) frames: Vec<Mat2>,
     pub(super) blocks: JacobianBlocks,
     pub(super) projection: ProjectionScratch,
+    /// Positions a trial motion would reach (for the crossing guard).
+    pub(super) trial: Vec<Vec2>,
 }
 
 /// Size of the residual of one Newton iterate.
@@ -328,7 +330,7 @@ mod tests {
             }
             let mut it = Integrator::new(&model, IntegratorParams::default()).expect("integrator");
             let h = 0.05;
-            it.begin_step(&model);
+            it.begin_step(&model).expect("no contact to guard");
             let m = it.constraints.len();
             let z: Vec<f64> = (0..2 * n + m)
                 .map(|k| {

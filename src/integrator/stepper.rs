@@ -32,7 +32,8 @@
 //! 4. **Velocity** (inertial): `v_{n+1} = 2 V − v_n`, which by `R_v = 0` is
 //!    `V + M⁻¹ ((h/2) F(x_*, V) + G(x_*)ᵀ λ)`. Overdamped: `v_{n+1} = V`.
 //!
-//! A step whose Newton iteration fails is halved, up to [`MAX_SPLITS`] times.
+//! A step whose Newton iteration fails is halved, up to
+//! [`IntegratorParams::max_splits`] times.
 //!
 //! The edge constraints `g_j = (|e_j|² − ℓ_j²)/(2ℓ_j)` are quadratic, so their midpoint
 //! gradient is exact across the step, `g(x_{n+1}) − g(x_n) = G(x_*) (x_{n+1} − x_n)`:
@@ -67,12 +68,22 @@ use super::reuse::shift::CyclicShift;
 use super::{IntegratorParams, Model, Predictor, Reuse, StepError, StepInfo};
 use crate::constraints::{EdgeLengths, ProjectionScratch, Support};
 use crate::ddg::CurveGeometry;
-use crate::forces::JacobianBlocks;
+use crate::forces::{Impact, JacobianBlocks};
 use crate::{Mat2, Vec2};
 
-/// How many times a step that fails to converge is halved before the failure is reported
-/// (down to `dt / 32`).
-const MAX_SPLITS: u32 = 5;
+/// Times the predicted start of a step is cut back to its first impact before the
+/// step fails (once is enough unless held vertices move).
+const GUARD_TRIES: usize = 4;
+
+/// The first impact of the motion `from → to` among the forces that guard against
+/// crossings (see [`crate::forces::Force::time_of_impact`]).
+pub(super) fn first_impact(model: &Model, from: &[Vec2], to: &[Vec2]) -> Option<Impact> {
+    model
+        .forces
+        .iter()
+        .filter_map(|f| f.time_of_impact(&model.rod.rest, from, to))
+        .min_by(|a, b| a.time.total_cmp(&b.time))
+}
 
 /// The solution of one step, kept for the predictor.
 #[derive(Clone, Debug, Default)]
@@ -137,6 +148,10 @@ pub struct Integrator {
     /// Newton iterations and factorisations spent on the current step, failed tries and
     /// sub-steps included.
     pub(super) spent: (usize, usize),
+    /// Whether a force guards against crossings (every motion is then checked).
+    pub(super) guarded: bool,
+    /// The last impact that cut a motion of the current step short.
+    pub(super) impact: Option<Impact>,
 }
 
 /// The resumable state of an [`Integrator`] (serialisable; see [`Integrator::state`]):
@@ -224,6 +239,7 @@ impl Integrator {
             frames: vec![Mat2::identity(); n],
             blocks: JacobianBlocks::new(polyline),
             projection: ProjectionScratch::default(),
+            trial: vec![Vec2::zeros(); n],
         };
         let kkt = match band_layout(polyline, &constraints, gauge_count) {
             Some(layout) => KktSolver::with_layout(layout),
@@ -254,6 +270,8 @@ impl Integrator {
             moving: travelling.then(|| MovingPredictor::new(n, m)),
             rate: None,
             spent: (0, 0),
+            guarded: model.forces.iter().any(|f| f.guards_crossings()),
+            impact: None,
         })
     }
 
@@ -337,7 +355,7 @@ impl Integrator {
         Ok(info)
     }
 
-    /// One step of `dt`, halved recursively (at most [`MAX_SPLITS`] times) while the
+    /// One step of `dt`, halved recursively (at most `max_splits` times) while the
     /// Newton iteration fails to converge. A failure leaves the rod and the predictor
     /// as they were before the step.
     fn split_step(
@@ -347,7 +365,7 @@ impl Integrator {
         depth: u32,
     ) -> Result<StepInfo, StepError> {
         match self.single_step(model, dt) {
-            Err(StepError::NotConverged { .. }) if depth < MAX_SPLITS => {
+            Err(e) if e.is_retryable() && depth < self.params.max_splits => {
                 let rod = &model.rod;
                 let saved = (rod.positions.clone(), rod.velocities.clone(), rod.time);
                 let (history, factorized_dt) = (self.history.clone(), self.factorized_dt);
@@ -384,13 +402,13 @@ impl Integrator {
             self.history.clear();
             self.factorized_dt = dt;
         }
-        self.begin_step(model);
+        self.begin_step(model)?;
         let info = match self.newton(model, dt) {
             Ok(info) => info,
-            Err(StepError::NotConverged { .. }) if self.started_stale => {
+            Err(e) if e.is_retryable() && self.started_stale => {
                 // A lagged factorisation can fail where a fresh one converges: retry once.
                 self.kkt.invalidate();
-                self.begin_step(model);
+                self.begin_step(model)?;
                 self.newton(model, dt)?
             }
             Err(e) => return Err(e),
@@ -401,8 +419,10 @@ impl Integrator {
 }
 
 impl Integrator {
-    /// Step 1: copies the start state, predicts `V`, updates the gauge modes.
-    pub(super) fn begin_step(&mut self, model: &Model) {
+    /// Step 1: copies the start state, predicts `V` (cut short if it would carry a
+    /// vertex across a segment, see [`guard_prediction`](Self::guard_prediction)),
+    /// updates the gauge modes.
+    pub(super) fn begin_step(&mut self, model: &Model) -> Result<(), StepError> {
         let rod = &model.rod;
         let ws = &mut self.ws;
         ws.x0.copy_from_slice(&rod.positions);
@@ -446,6 +466,41 @@ impl Integrator {
         }
         ws.mu.fill(0.0);
         self.update_gauge(model);
+        self.guard_prediction(model)
+    }
+
+    /// Scales the predicted `V` (its free part) back to the time of the first impact
+    /// its motion `x_n → x_n + h V` would have (see [`crate::forces::Force::time_of_impact`]),
+    /// so that the iteration starts from a step that crosses nothing; every correction is
+    /// then cut short likewise (see [`super::newton`]). Held vertices keep their
+    /// prescribed motion: if it alone would carry a vertex across, the step fails.
+    fn guard_prediction(&mut self, model: &Model) -> Result<(), StepError> {
+        if !self.guarded {
+            return Ok(());
+        }
+        let h = self.factorized_dt;
+        for _ in 0..GUARD_TRIES {
+            let ws = &mut self.ws;
+            for ((end, x), v) in ws.x_end.iter_mut().zip(&ws.x0).zip(&ws.big_v) {
+                *end = x + v * h;
+            }
+            let Some(impact) = first_impact(model, &ws.x0, &ws.x_end) else {
+                return Ok(());
+            };
+            let held_only = impact.time == 0.0;
+            for (v, free) in ws.big_v.iter_mut().zip(&self.free) {
+                let prescribed = *v - free * *v;
+                *v = prescribed + (*v - prescribed) * if held_only { 0.0 } else { impact.time };
+            }
+            self.impact = Some(impact);
+        }
+        let impact = self.impact.expect("an impact");
+        Err(StepError::ContactUnresolved {
+            time_step: h,
+            vertex: impact.vertex,
+            segment: impact.segment,
+            iterations: 0,
+        })
     }
 
     /// Steps 3 and 4: moves the rod and sets its new velocities.

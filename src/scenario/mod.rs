@@ -224,14 +224,19 @@ pub struct Time {
     pub output_interval: f64,
 }
 
+/// The most halvings of a step a scenario may allow (`solver.max_splits`).
+const MAX_SPLITS: u32 = 20;
+
 /// `[solver]`
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Solver {
     /// Relative tolerance on edge lengths and Newton corrections (default 1e−12).
     pub tolerance: f64,
-    /// Newton iterations per step before giving up (default 30).
+    /// Newton iterations per step before it is halved (default 30).
     pub max_iterations: usize,
+    /// Halvings of a step that does not converge before the run fails (default 10).
+    pub max_splits: u32,
     /// How the Newton matrix's factorisation is reused: `"off"`, `"lagged"` or
     /// `"shifted"` (default); see [`crate::integrator::Reuse`]. The answer does not depend
     /// on it, only the work.
@@ -247,6 +252,7 @@ impl Default for Solver {
         Self {
             tolerance: p.tolerance,
             max_iterations: p.max_iterations,
+            max_splits: p.max_splits,
             reuse: p.reuse,
             predictor: p.predictor,
         }
@@ -419,8 +425,15 @@ impl Scenario {
         }
         if let Some(c) = &e.contact {
             positive("environment.contact.thickness", c.thickness)?;
-            if let Some(k) = c.stiffness {
-                positive("environment.contact.stiffness", k)?;
+            match c.stiffness {
+                Some(k) => positive("environment.contact.stiffness", k)?,
+                None if self.material.bending == 0.0 => {
+                    return Err(bad(
+                        "environment.contact.stiffness is required when material.bending = 0 \
+                         (its default is bending / thickness³)",
+                    ));
+                }
+                None => {}
             }
         }
         for (name, end) in [("start", &self.boundary.start), ("end", &self.boundary.end)] {
@@ -483,6 +496,13 @@ impl Scenario {
         positive("solver.tolerance", self.solver.tolerance)?;
         if self.solver.max_iterations == 0 {
             return Err(bad("solver.max_iterations must be ≥ 1"));
+        }
+        if self.solver.max_splits > MAX_SPLITS {
+            return Err(bad(format!(
+                "solver.max_splits must be ≤ {MAX_SPLITS} (a step halved that often is \
+                 2^{MAX_SPLITS} substeps), got {}",
+                self.solver.max_splits
+            )));
         }
         for (k, step) in self.protocol.iter().enumerate() {
             finite(&format!("protocol[{k}].at"), step.at)?;

@@ -291,6 +291,7 @@ fn integrator_params(s: &Scenario) -> IntegratorParams {
     IntegratorParams {
         tolerance: s.solver.tolerance,
         max_iterations: s.solver.max_iterations,
+        max_splits: s.solver.max_splits,
         reuse: s.solver.reuse,
         predictor: s.solver.predictor,
     }
