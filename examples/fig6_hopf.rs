@@ -53,12 +53,12 @@ fn main() {
     for p in sweep.points() {
         let text =
             std::fs::read_to_string(Sweep::point_dir(&dir, &p).join("series.csv")).expect("series");
-        let cycle =
-            limit_cycle(&Series::from_csv(&text).expect("series"), 0.25).expect("limit cycle");
+        let cycle = limit_cycle(&Series::from_csv(&text).expect("series"), 0.25, None)
+            .expect("limit cycle");
         points.push((
             p.values[0],
             cycle.amplitude,
-            cycle.angular_frequency,
+            cycle.output_frequency,
             cycle.amplitude_spread,
         ));
     }

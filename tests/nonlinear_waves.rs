@@ -41,7 +41,7 @@ fn hopf_bifurcation_of_the_ring() {
             &std::fs::read_to_string(Sweep::point_dir(&dir, p).join("series.csv")).unwrap(),
         )
         .unwrap();
-        let cycle = limit_cycle(&series, 0.25).unwrap();
+        let cycle = limit_cycle(&series, 0.25, None).unwrap();
         assert!(
             cycle.amplitude_spread < 1e-3,
             "ζ = {}: not saturated ({:e})",
@@ -49,7 +49,7 @@ fn hopf_bifurcation_of_the_ring() {
             cycle.amplitude_spread
         );
         assert_eq!(cycle.mode, 2);
-        points.push((p.values[0], cycle.amplitude, cycle.angular_frequency));
+        points.push((p.values[0], cycle.amplitude, cycle.output_frequency));
     }
     points.sort_by(|a, b| a.0.total_cmp(&b.0));
     // Least squares of amp² = a (ζ − ζ_c).
@@ -117,25 +117,25 @@ fn pressure_buckled_ring_is_static_then_travels() {
         kinetic[last] < 1e-10,
         "the passive buckled ring must come to rest"
     );
-    let still = limit_cycle(&rec.series, 0.2).unwrap();
+    let still = limit_cycle(&rec.series, 0.2, None).unwrap();
     assert!(
-        still.angular_frequency.abs() < 1e-6,
+        still.output_frequency.abs() < 1e-6,
         "static at ζ = 0: ω = {}",
-        still.angular_frequency
+        still.output_frequency
     );
     assert!(buckled.stats.max_edge_error <= 1e-12);
 
     let steps = "[[protocol]]\nat = 60.0\nset = { zeta = 1.0 }\n";
     let (sim, rec) = run(&format!("{PRESSURE}{steps}"), &["time.duration=120"]);
-    let moving = limit_cycle(&rec.series, 0.25).unwrap();
+    let moving = limit_cycle(&rec.series, 0.25, None).unwrap();
     println!(
         "after ζ → 1: ω = {:.3}, max edge error {:.1e}, length change {:.1e}",
-        moving.angular_frequency,
+        moving.output_frequency,
         sim.stats.max_edge_error,
         sim.model.rod.length() / sim.initial.length - 1.0
     );
     assert!(
-        moving.angular_frequency < -0.5,
+        moving.output_frequency < -0.5,
         "the buckled shape must travel towards increasing s"
     );
     assert!(sim.stats.max_edge_error <= 1e-12);
@@ -149,12 +149,12 @@ fn friction_quench_hops_from_three_to_two() {
         [material]\nzeta = 4.0\n[environment]\nfriction = 15.0\n\
         [time]\ndt = 5e-3\nduration = 100.0\noutput_interval = 0.05\n";
     let (_, before) = run(text, &[]);
-    let three = limit_cycle(&before.series, 0.25).unwrap();
+    let three = limit_cycle(&before.series, 0.25, None).unwrap();
     assert_eq!(three.mode, 3, "β = 15 selects m = 3");
     assert!(three.amplitude_spread < 1e-3);
     let quench = "[[protocol]]\nat = 100.0\nset = { friction = 0.0 }\n";
     let (_, after) = run(&format!("{text}{quench}"), &["time.duration=200"]);
-    let two = limit_cycle(&after.series, 0.2).unwrap();
+    let two = limit_cycle(&after.series, 0.2, None).unwrap();
     println!(
         "before: m = {} (amp {:.3}); after: m = {} (amp {:.3}, spread {:.1e}, ω {:.3})",
         three.mode,
@@ -162,7 +162,7 @@ fn friction_quench_hops_from_three_to_two() {
         two.mode,
         two.amplitude,
         two.amplitude_spread,
-        two.angular_frequency
+        two.output_frequency
     );
     assert_eq!(two.mode, 2, "β = 0 selects m = 2");
     assert!(two.amplitude_spread < 1e-3, "the m = 2 wave must saturate");

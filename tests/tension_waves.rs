@@ -67,7 +67,9 @@ fn largest_energy_error(mut model: Model, dt: f64, duration: f64) -> f64 {
 }
 
 /// Energy errors at 64–512 vertices with `c·dt/Δs = 10` are bounded (below `bound`,
-/// with no split step), and at 128 vertices they shrink as dt² from `c·dt/Δs = 10` to 2.5.
+/// with no split step), and at 128 vertices they shrink as dt² as dt is halved four times
+/// from `c·dt/Δs = 10` (least-squares order over the five above 1.7, the last two
+/// halvings' above 1.9).
 fn assert_second_order_at_ten_edges_per_step(
     make: impl Fn(usize) -> Model,
     duration: f64,
@@ -79,13 +81,18 @@ fn assert_second_order_at_ten_edges_per_step(
         println!("N = {n}: dt = {dt:.4e}, max |ΔE| = {error:.3e}");
         assert!(error < bound, "N = {n}: {error:e}");
     }
-    let errors: Vec<f64> = [1.0, 0.5, 0.25]
+    let errors: Vec<f64> = [1.0, 0.5, 0.25, 0.125, 0.0625]
         .iter()
         .map(|f| largest_energy_error(make(128), f * ten_edges_per_step(128), duration))
         .collect();
     let order = fitted_order(&errors);
-    println!("N = 128, dt halved twice: {errors:?}, order in dt {order:.2}");
-    assert!(order > 1.9, "order {order}");
+    let last: Vec<f64> = errors[2..]
+        .windows(2)
+        .map(|w| (w[0] / w[1]).log2())
+        .collect();
+    println!("N = 128, dt halved four times: {errors:?}, order {order:.2}, last {last:.2?}");
+    assert!(order > 1.7, "order {order}");
+    assert!(last.iter().all(|&p| p > 1.9), "{last:?}");
 }
 
 /// Least-squares slope of `log₂ error` against halvings of the step.
@@ -102,8 +109,9 @@ fn fitted_order(errors: &[f64]) -> f64 {
 #[test]
 fn a_hanging_chain_keeps_its_energy_at_ten_edges_per_step() {
     // Hanging along +x from a pin, bent by a half sine of amplitude 0.05. Measured:
-    // 3.3e-5, 2.6e-6, 6.4e-7, 1.6e-7 at 64–512 vertices; at 128, order 2.0 in dt. With
-    // the constraint forces at the start of the step the same runs fail within 20 steps.
+    // 7.0e-6, 2.8e-6, 6.5e-7, 1.6e-7 at 64–512 vertices; at 128, order 2.0 in dt from
+    // the first halving. With the constraint forces at the start of the step the same
+    // runs fail within 20 steps.
     assert_second_order_at_ten_edges_per_step(
         |n| {
             chain(
@@ -115,7 +123,7 @@ fn a_hanging_chain_keeps_its_energy_at_ten_edges_per_step() {
             )
         },
         3.4,
-        1e-4,
+        3e-5,
     );
 }
 
@@ -123,10 +131,8 @@ fn a_hanging_chain_keeps_its_energy_at_ten_edges_per_step() {
 fn a_sagging_chain_keeps_its_energy_at_ten_edges_per_step() {
     // Pinned at both ends, which the sag (a half sine of amplitude 0.2) brings 8%
     // closer than its length, released from rest under gravity along −y. Measured:
-    // 4.6e-4, 4.4e-5, 8.4e-7, 1.4e-7 at 64–512 vertices; at 128 vertices 4.4e-5, 8.6e-7,
-    // 5.2e-8 with dt halved twice (the release from rest at a large step puts energy into
-    // the velocities' alternating component across the constraints, which the kinetic
-    // energy does not count; it falls off faster than dt²).
+    // 8.8e-8, 3.6e-8, 1.3e-8, 5.2e-9 at 64–512 vertices; at 128 vertices 3.6e-8, 1.3e-8,
+    // 5.3e-9, 1.2e-9, 2.9e-10 as dt halves (second order from c·dt/Δs = 2.5 down).
     assert_second_order_at_ten_edges_per_step(
         |n| {
             chain(
@@ -138,7 +144,7 @@ fn a_sagging_chain_keeps_its_energy_at_ten_edges_per_step() {
             )
         },
         2.0,
-        1e-3,
+        1e-6,
     );
 }
 

@@ -9,7 +9,7 @@ use oddrod::bench::{
     step_cost_text,
 };
 use oddrod::output::run_files::read_summary;
-use oddrod::output::{Recorder, limit_cycle};
+use oddrod::output::{LIMIT_CYCLE_FRACTION, Recorder, limit_cycle};
 use oddrod::scenario::{RunStatus, Scenario, Simulation};
 use oddrod::sweep::{Sweep, SweptParameter};
 
@@ -217,7 +217,8 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
             if let RunStatus::Failed(e) = sim.run(&mut recorder, |_| {}) {
                 return Err(Failure::run_failed(e));
             }
-            let amplitude = limit_cycle(&recorder.series, 0.25).map_or(f64::NAN, |c| c.amplitude);
+            let amplitude = limit_cycle(&recorder.series, LIMIT_CYCLE_FRACTION, None)
+                .map_or(f64::NAN, |c| c.amplitude);
             Ok(((amplitude, sim.steps_taken), clock.elapsed().as_secs_f64()))
         };
         let fine = dt / 8.0;

@@ -106,6 +106,9 @@ fn execute(
     let summary: Summary = files
         .finish(&sim, &status)
         .map_err(|e| io_failure(dir, e))?;
+    for warning in &summary.warnings {
+        eprintln!("warning: {warning}");
+    }
     match status {
         RunStatus::Completed => {
             if !quiet {

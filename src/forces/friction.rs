@@ -50,6 +50,9 @@ impl Force for SubstrateFriction {
     }
 
     fn add_force(&self, state: &RodState<'_>, out: &mut [Vec2]) {
+        if self.tangential == 0.0 && self.normal == 0.0 {
+            return;
+        }
         let anisotropy = self.tangential - self.normal;
         for (i, f) in out.iter_mut().enumerate() {
             let (v, l) = (state.velocities[i], state.rest.voronoi[i]);

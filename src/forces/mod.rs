@@ -258,3 +258,54 @@ fn moment_laws(forces: &[Box<dyn Force>]) -> impl Iterator<Item = &dyn HingeMome
 pub fn power(force: &[Vec2], velocities: &[Vec2]) -> f64 {
     force.iter().zip(velocities).map(|(f, v)| f.dot(v)).sum()
 }
+
+/// The power flowing through a state: injected by the active forces and dissipated by
+/// the dissipative ones (energy/time).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Powers {
+    /// `P = Σ F_active · v`.
+    pub active: f64,
+    /// `2R = −Σ F_dissipative · v ≥ 0`.
+    pub dissipation: f64,
+}
+
+/// [`add_forces`], returning the powers of the active and dissipative forces at the
+/// state's velocities (at no extra evaluation: the moment laws' from their moments and
+/// the curvature gradients, `F · v = −Σ_i M_i ℓ̄_i κ̇_i`; any other force's as the change
+/// it makes to `out · v`).
+pub fn add_forces_with_powers(
+    forces: &[Box<dyn Force>],
+    state: &RodState<'_>,
+    out: &mut [Vec2],
+) -> Powers {
+    let mut powers = Powers::default();
+    let laws = forces
+        .iter()
+        .filter_map(|f| f.as_moment().map(|law| (law, f.kind())));
+    if laws.clone().next().is_some() {
+        moment::add_moment_forces_with_powers(laws, state, out, Some(&mut powers));
+    }
+    for f in forces.iter().filter(|f| f.as_moment().is_none()) {
+        let kind = f.kind();
+        if kind == ForceKind::Conservative {
+            f.add_force(state, out);
+            continue;
+        }
+        let before = power(out, state.velocities);
+        f.add_force(state, out);
+        let p = power(out, state.velocities) - before;
+        match kind {
+            ForceKind::Active => powers.active += p,
+            _ => powers.dissipation -= p,
+        }
+    }
+    powers
+}
+
+/// The powers of the non-conservative `forces` at `state` (its velocities are the `v`
+/// of `F · v`), from one evaluation of all of them into `scratch`.
+pub fn powers(forces: &[Box<dyn Force>], state: &RodState<'_>, scratch: &mut Vec<Vec2>) -> Powers {
+    scratch.clear();
+    scratch.resize(state.positions.len(), Vec2::zeros());
+    add_forces_with_powers(forces, state, scratch)
+}

@@ -17,7 +17,7 @@
 
 use std::ops::Range;
 
-use super::{JacobianBlocks, JacobianScale, RodState};
+use super::{ForceKind, JacobianBlocks, JacobianScale, Powers, RodState};
 use crate::{Mat2, Vec2};
 
 /// Reach of a moment's stencil: `M_i` depends on vertices `i − MOMENT_REACH … i +
@@ -91,20 +91,69 @@ pub fn add_moment_forces<'a>(
     state: &RodState<'_>,
     out: &mut [Vec2],
 ) {
+    add_moment_forces_with_powers(
+        laws.map(|law| (law, ForceKind::Conservative)),
+        state,
+        out,
+        None,
+    );
+}
+
+/// [`add_moment_forces`] for laws of the given kinds, also adding into `powers` the power
+/// of the active and of the dissipative laws' forces at the state's velocities,
+/// `F · v = −Σ_i M_i ℓ̄_i κ̇_i` with `κ̇_i = ∇κ_i · v` (from the curvature gradients the
+/// force needs anyway).
+pub fn add_moment_forces_with_powers<'a>(
+    laws: impl Iterator<Item = (&'a dyn HingeMoment, ForceKind)> + Clone,
+    state: &RodState<'_>,
+    out: &mut [Vec2],
+    mut powers: Option<&mut Powers>,
+) {
     let hinges = state.rest.polyline.hinges();
+    let v = state.velocities;
     let mut moments = [0.0; MOMENT_BLOCK];
+    let mut active = [0.0; MOMENT_BLOCK];
+    let mut dissipative = [0.0; MOMENT_BLOCK];
+    let mut own = [0.0; MOMENT_BLOCK];
     for start in hinges.clone().step_by(MOMENT_BLOCK) {
         let block = start..(start + MOMENT_BLOCK).min(hinges.end);
-        let moments = &mut moments[..block.len()];
+        let len = block.len();
+        let moments = &mut moments[..len];
         moments.fill(0.0);
-        for law in laws.clone() {
-            law.add_moments(state, block.clone(), moments);
+        let (active, dissipative) = (&mut active[..len], &mut dissipative[..len]);
+        active.fill(0.0);
+        dissipative.fill(0.0);
+        for (law, kind) in laws.clone() {
+            let kept = match (&powers, kind) {
+                (None, _) | (_, ForceKind::Conservative) => None,
+                (Some(_), ForceKind::Active) => Some(&mut *active),
+                (Some(_), ForceKind::Dissipative) => Some(&mut *dissipative),
+            };
+            match kept {
+                None => law.add_moments(state, block.clone(), moments),
+                Some(kept) => {
+                    let own = &mut own[..len];
+                    own.fill(0.0);
+                    law.add_moments(state, block.clone(), own);
+                    for ((m, k), o) in moments.iter_mut().zip(kept.iter_mut()).zip(&*own) {
+                        *m += o;
+                        *k += o;
+                    }
+                }
+            }
         }
-        for (i, &moment) in block.zip(moments.iter()) {
-            let c = -moment * state.rest.voronoi[i];
+        for (k, i) in block.enumerate() {
             let g = &state.geometry.curvature_gradient[i];
-            for (v, gv) in hinge_vertices(state, i).into_iter().zip(g) {
-                out[v] += gv * c;
+            let vertices = hinge_vertices(state, i);
+            let c = -moments[k] * state.rest.voronoi[i];
+            for (&j, gv) in vertices.iter().zip(g) {
+                out[j] += gv * c;
+            }
+            if let Some(p) = powers.as_deref_mut() {
+                let rate: f64 = vertices.iter().zip(g).map(|(&j, gv)| gv.dot(&v[j])).sum();
+                let w = state.rest.voronoi[i] * rate;
+                p.active -= active[k] * w;
+                p.dissipation += dissipative[k] * w;
             }
         }
     }

@@ -17,7 +17,7 @@ pub use stepper::{Integrator, IntegratorState};
 
 use crate::constraints::{EdgeLengths, ProjectionScratch, Support};
 use crate::ddg::CurveGeometry;
-use crate::forces::{Force, ForceKind, RodState, power};
+use crate::forces::{Force, ForceKind, RodState, powers};
 use crate::rod::Rod;
 use crate::{Mat2, Vec2};
 
@@ -71,7 +71,32 @@ impl Model {
     }
 
     /// Energies and powers at the current state.
+    ///
+    /// The kinetic energy is that of the velocities the scheme carries from step to step,
+    /// the energy it conserves; their alternating component across the constraints (see
+    /// [`tangential_velocities`](Self::tangential_velocities)) is part of it. The powers
+    /// are those of the tangential velocities, the motion.
     pub fn energy_budget(&self) -> EnergyBudget {
+        let velocities = self.tangential_velocities();
+        let geometry = self.geometry();
+        let state = RodState {
+            rest: &self.rod.rest,
+            positions: &self.rod.positions,
+            velocities: &velocities,
+            geometry: &geometry,
+        };
+        let powers = powers(&self.forces, &state, &mut Vec::new());
+        EnergyBudget {
+            kinetic: self.rod.kinetic_energy(),
+            potential: self.potential_energy(),
+            active_power: powers.active,
+            dissipation: powers.dissipation,
+        }
+    }
+
+    /// The sum of the conservative forces' energies (bending, pressure, contact, fields,
+    /// loads) at the current configuration.
+    pub fn potential_energy(&self) -> f64 {
         let geometry = self.geometry();
         let state = RodState {
             rest: &self.rod.rest,
@@ -79,30 +104,11 @@ impl Model {
             velocities: &self.rod.velocities,
             geometry: &geometry,
         };
-        let velocities = self.tangential_velocities();
-        let mut budget = EnergyBudget {
-            kinetic: (0..velocities.len())
-                .map(|i| 0.5 * self.rod.mass(i) * velocities[i].norm_squared())
-                .sum(),
-            ..Default::default()
-        };
-        let mut f = vec![Vec2::zeros(); self.rod.positions.len()];
-        for force in &self.forces {
-            match force.kind() {
-                ForceKind::Conservative => budget.potential += force.energy(&state).unwrap_or(0.0),
-                ForceKind::Active | ForceKind::Dissipative => {
-                    f.fill(Vec2::zeros());
-                    force.add_force(&state, &mut f);
-                    let p = power(&f, &self.rod.velocities);
-                    if force.kind() == ForceKind::Active {
-                        budget.active_power += p;
-                    } else {
-                        budget.dissipation -= p;
-                    }
-                }
-            }
-        }
-        budget
+        self.forces
+            .iter()
+            .filter(|f| f.kind() == ForceKind::Conservative)
+            .filter_map(|f| f.energy(&state))
+            .sum()
     }
 
     /// The velocities without their component across the edge constraints: `v`
@@ -110,10 +116,11 @@ impl Model {
     /// keep their prescribed values), in O(N).
     ///
     /// The implicit midpoint rule carries, from step to step, a component of the
-    /// velocities across the constraints of order `h²` that alternates in sign (see
-    /// [`Integrator`]): it is not motion (the positions move with the midpoint velocity,
-    /// which meets the constraints exactly) and it does no work, so it is not counted in
-    /// the kinetic energy. It has no momentum or angular momentum.
+    /// velocities across the constraints that alternates in sign (see [`Integrator`]): of
+    /// order `h²` in smooth motion, of the size of the jump when a held vertex is set
+    /// moving abruptly. It is not motion — the positions move with the midpoint velocity,
+    /// which meets the constraints exactly — and has no momentum or angular momentum,
+    /// but it holds energy, which the scheme conserves with the rest.
     pub fn tangential_velocities(&self) -> Vec<Vec2> {
         let rod = &self.rod;
         let mut v = rod.velocities.clone();
@@ -134,6 +141,29 @@ impl Model {
             &mut ProjectionScratch::default(),
         );
         v
+    }
+
+    /// Why the rod's momentum and angular momentum are not conserved, if they are not:
+    /// a held vertex, friction with a substrate, or an external field or load (every
+    /// internal force and constraint force is force- and torque-free).
+    pub fn momentum_loss(&self) -> Option<String> {
+        let mut causes = Vec::new();
+        if self.supports.iter().any(|s| *s != Support::Free) {
+            causes.push("held vertices");
+        }
+        let friction = ["friction_tangential", "friction_normal"]
+            .iter()
+            .any(|name| self.parameter(name).is_some_and(|beta| beta > 0.0));
+        if friction {
+            causes.push("friction");
+        }
+        if self.forces.iter().any(|f| f.exerts_net_load()) {
+            causes.push("external loads");
+        }
+        if self.rod.density == 0.0 {
+            causes.push("no inertia");
+        }
+        (!causes.is_empty()).then(|| format!("not conserved: {}", causes.join(", ")))
     }
 
     /// The value of a named parameter (from the first force that owns it).
@@ -226,6 +256,42 @@ pub struct StepInfo {
     /// Relative force-balance residual of the last iterate whose forces were evaluated
     /// (the one before the last Newton correction, which is below the noise floor).
     pub force_residual: f64,
+    /// The energy that flowed in the step (midpoint quadrature of the powers, second
+    /// order): see [`Work`].
+    pub work: Work,
+}
+
+/// Energy supplied to and taken from the rod over a time (energy).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Work {
+    /// Injected by the active forces, `∫ P_active dt`.
+    pub active: f64,
+    /// Dissipated, `∫ 2R dt`.
+    pub dissipated: f64,
+    /// Done by the supports on the vertices they drive, `∫ F_support · v dt`.
+    pub supports: f64,
+    /// Done by changing the conservative forces' parameters (a protocol's step or ramp
+    /// of, say, bending or pressure): the energy change each change makes at fixed shape.
+    pub parameters: f64,
+}
+
+impl Work {
+    /// The net energy supplied: `active − dissipated + supports + parameters`.
+    pub fn net(&self) -> f64 {
+        self.active - self.dissipated + self.supports + self.parameters
+    }
+}
+
+impl std::ops::Add for Work {
+    type Output = Work;
+    fn add(self, other: Work) -> Work {
+        Work {
+            active: self.active + other.active,
+            dissipated: self.dissipated + other.dissipated,
+            supports: self.supports + other.supports,
+            parameters: self.parameters + other.parameters,
+        }
+    }
 }
 
 impl StepInfo {
@@ -237,6 +303,7 @@ impl StepInfo {
             factorizations: self.factorizations + next.factorizations,
             edge_error: self.edge_error.max(next.edge_error),
             force_residual: self.force_residual.max(next.force_residual),
+            work: self.work + next.work,
         }
     }
 }

@@ -4,7 +4,7 @@
 use super::frames::{negate_into_frames, rotate_out_of_frames, update_frames};
 use super::reuse::lagged::{ObservedRate, RATE_LIFETIME, RATE_RANGE, worth_refreshing};
 use super::stepper::{Integrator, first_impact};
-use super::{IntegratorParams, Model, Reuse, StepError, StepInfo};
+use super::{IntegratorParams, Model, Reuse, StepError, StepInfo, Work};
 use crate::Vec2;
 
 /// Newton corrections that move positions by less than this many ulps of the largest
@@ -222,6 +222,20 @@ impl Integrator {
         fraction
     }
 
+    /// The energy that flowed in the converged step: the active and dissipative powers
+    /// at the midpoint `(x_*, V)` times `h` (the midpoint quadrature, of the scheme's
+    /// order; those of the last evaluation, the converged iterate to round-off), and the
+    /// supports' `2 Σ J · V` (see `hold`).
+    fn step_work(&self, h: f64, support_power: f64) -> Work {
+        let p = self.ws.powers;
+        Work {
+            active: h * p.active,
+            dissipated: h * p.dissipation,
+            supports: 2.0 * support_power,
+            parameters: 0.0,
+        }
+    }
+
     /// Step 2: the Newton iteration on `(V, λ, μ)`, until [`Convergence`] says it has
     /// converged and every edge is within the tolerance.
     ///
@@ -248,9 +262,9 @@ impl Integrator {
         }
         self.rate = self.rate.filter(|r| r.age <= RATE_LIFETIME);
         loop {
-            let residual = self.evaluate(model, h)?;
+            let mut residual = self.evaluate(model, h)?;
             if convergence.iterations == 0 {
-                self.consistent_multipliers();
+                self.consistent_multipliers(&mut residual);
             }
             if convergence.failed() {
                 return Err(match self.impact.filter(|_| convergence.cut_short) {
@@ -340,6 +354,7 @@ impl Integrator {
                         factorizations: convergence.factorizations,
                         edge_error: edge,
                         force_residual: residual.force,
+                        work: self.step_work(h, residual.support_power),
                     });
                 }
             }

@@ -6,7 +6,7 @@ use super::stepper::{Integrator, InverseMasses, Scheme};
 use super::{Model, StepError};
 use crate::constraints::{ProjectionScratch, Support};
 use crate::ddg::CurveGeometry;
-use crate::forces::{JacobianBlocks, JacobianScale, RodState};
+use crate::forces::{JacobianBlocks, JacobianScale, Powers, RodState};
 use crate::{Mat2, Vec2};
 
 #[derive(Debug)]
@@ -26,6 +26,8 @@ pub(super) struct Workspace {
     pub(super) projection: ProjectionScratch,
     /// Positions a trial motion would reach (for the crossing guard).
     pub(super) trial: Vec<Vec2>,
+    /// The powers of the last evaluated force at its iterate, for the step's work.
+    pub(super) powers: Powers,
 }
 
 /// Size of the residual of one Newton iterate.
@@ -35,33 +37,36 @@ pub(super) struct Residual {
     pub edge: f64,
     /// Force-balance residual relative to its largest term.
     pub force: f64,
+    /// The supports' power `Σ J · V` (see [`Integrator::hold`]).
+    pub support_power: f64,
 }
 
 impl Integrator {
     /// Step 2a (inertial): replaces the predicted multipliers by those consistent with
     /// the predicted `V`, `λ ← λ + μ` with `G(x_*) M⁻¹ (R_v − G(x_*)ᵀ μ) = 0` (one O(N)
-    /// tridiagonal solve), and updates the residual to match.
+    /// tridiagonal solve), and updates the residual to match; returns the supports'
+    /// power at the new multipliers (see [`hold`](Self::hold)).
     ///
     /// The midpoint multipliers carry the velocity's alternating normal component (see
     /// [`finish_step`](Self::finish_step)), which no extrapolation predicts: left to the
     /// Newton iteration, its error is corrected through a lagged factorisation that has
     /// drifted from the current one in exactly those directions, and a near-linear ring
     /// needs two corrections per step instead of one.
-    pub(super) fn consistent_multipliers(&mut self) {
+    pub(super) fn consistent_multipliers(&mut self, residual: &mut Residual) {
         if self.scheme != Scheme::Inertial {
             return;
         }
         let ws = &mut self.ws;
         let r = &mut ws.residual;
-        let residual = |i: usize| Vec2::new(r[2 * i], r[2 * i + 1]);
+        let row = |i: usize| Vec2::new(r[2 * i], r[2 * i + 1]);
         let mu = match &self.inverse_mass {
             InverseMasses::Isotropic(w) => {
                 self.constraints
-                    .normal_multipliers(&ws.x_mid, &w[..], residual, &mut ws.projection)
+                    .normal_multipliers(&ws.x_mid, &w[..], row, &mut ws.projection)
             }
             InverseMasses::General(w) => {
                 self.constraints
-                    .normal_multipliers(&ws.x_mid, &w[..], residual, &mut ws.projection)
+                    .normal_multipliers(&ws.x_mid, &w[..], row, &mut ws.projection)
             }
         };
         for (l, d) in ws.lambda.iter_mut().zip(mu) {
@@ -69,12 +74,28 @@ impl Integrator {
         }
         self.constraints
             .multiplier_forces(&ws.x_mid, mu, |i, pull| add_vertex(r, i, -pull));
+        residual.support_power = self.hold();
+    }
+
+    /// Zeroes the residual's rows of held directions, and returns the power of the
+    /// impulses the supports apply there, `Σ_i J_i · V_i` (`J_i` the held part of the
+    /// momentum residual: what the support supplies over half the step). Over a whole
+    /// step the supports do work `2 Σ_i J_i · V_i` (zero unless a held vertex moves).
+    fn hold(&mut self) -> f64 {
+        if !self.any_held {
+            return 0.0;
+        }
+        let (r, v) = (&mut self.ws.residual, &self.ws.big_v);
+        let mut power = 0.0;
         for (i, support) in self.supports.iter().enumerate() {
             if *support != Support::Free {
-                let held = Vec2::new(r[2 * i], r[2 * i + 1]);
-                set_vertex(r, i, self.free[i] * held);
+                let row = Vec2::new(r[2 * i], r[2 * i + 1]);
+                let free = self.free[i] * row;
+                power += (row - free).dot(&v[i]);
+                set_vertex(r, i, free);
             }
         }
+        power
     }
 
     /// The end positions `x_{n+1} = x_n + h V` of the current iterate, and their largest
@@ -140,7 +161,7 @@ impl Integrator {
                 velocities: &ws.big_v,
                 geometry: &ws.geometry,
             };
-            crate::forces::add_forces(&model.forces, &state, &mut ws.force);
+            ws.powers = crate::forces::add_forces_with_powers(&model.forces, &state, &mut ws.force);
         }
         // R_v = M (V − v_n) − (h/2) F − G(x_a)ᵀ λ − Pᵀ μ, zero in held directions.
         let mut scale: f64 = 0.0;
@@ -165,12 +186,8 @@ impl Integrator {
                 add_vertex(r, i, -p * *mu);
             }
         }
-        for (i, support) in self.supports.iter().enumerate() {
-            if *support != Support::Free {
-                let held = Vec2::new(r[2 * i], r[2 * i + 1]);
-                set_vertex(r, i, self.free[i] * held);
-            }
-        }
+        let support_power = self.hold();
+        let r = &self.ws.residual;
         let force_norm = r[..2 * n].iter().fold(0.0, |acc: f64, x| acc.max(x.abs()));
         let mut force = if force_norm == 0.0 {
             0.0
@@ -201,7 +218,11 @@ impl Integrator {
         if !(force.is_finite() && edge.is_finite()) {
             return Err(StepError::NonFinite { quantity: "state" });
         }
-        Ok(Residual { edge, force })
+        Ok(Residual {
+            edge,
+            force,
+            support_power,
+        })
     }
 
     /// Assembles the Newton matrix at the current iterate (after `evaluate`).

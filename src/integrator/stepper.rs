@@ -68,7 +68,7 @@ use super::reuse::shift::CyclicShift;
 use super::{IntegratorParams, Model, Predictor, Reuse, StepError, StepInfo};
 use crate::constraints::{EdgeLengths, ProjectionScratch, Support};
 use crate::ddg::CurveGeometry;
-use crate::forces::{Impact, JacobianBlocks};
+use crate::forces::{Impact, JacobianBlocks, Powers};
 use crate::{Mat2, Vec2};
 
 /// Times the predicted start of a step is cut back to its first impact before the
@@ -150,6 +150,8 @@ pub struct Integrator {
     pub(super) spent: (usize, usize),
     /// Whether a force guards against crossings (every motion is then checked).
     pub(super) guarded: bool,
+    /// Whether any vertex is held in some direction.
+    pub(super) any_held: bool,
     /// The last impact that cut a motion of the current step short.
     pub(super) impact: Option<Impact>,
 }
@@ -240,6 +242,7 @@ impl Integrator {
             blocks: JacobianBlocks::new(polyline),
             projection: ProjectionScratch::default(),
             trial: vec![Vec2::zeros(); n],
+            powers: Powers::default(),
         };
         let kkt = match band_layout(polyline, &constraints, gauge_count) {
             Some(layout) => KktSolver::with_layout(layout),
@@ -271,6 +274,7 @@ impl Integrator {
             rate: None,
             spent: (0, 0),
             guarded: model.forces.iter().any(|f| f.guards_crossings()),
+            any_held: model.supports.iter().any(|s| *s != Support::Free),
             impact: None,
         })
     }

@@ -7,9 +7,10 @@ mod modes;
 pub mod plots;
 mod record;
 pub mod run_files;
+pub mod warnings;
 
-pub use limit_cycle::{LimitCycle, limit_cycle};
-pub use modes::{MODES, RingModes, ring_modes};
+pub use limit_cycle::{LIMIT_CYCLE_FRACTION, LimitCycle, PhaseTracker, limit_cycle};
+pub use modes::{MODES, ModeBasis, RingModes, ring_modes};
 pub use record::{
     Frame, Frames, Locomotion, Recorder, Series, Summary, csv_line, frame_of, series_columns,
     series_row,

@@ -1,8 +1,10 @@
 //! Fourier modes of a ring's radial displacement.
 //!
-//! `u_i = |x_i − c| / r₀ − 1` with `c` the centre of mass and `r₀ = L/2π`, over the
-//! material angle `θ_i = 2π i / N`; `û_m = (1/N) Σ_i u_i e^{−i m θ_i}`. A small mode then
-//! evolves as `û_m ∝ e^{λ t}` with `λ` from the ring dispersion relation.
+//! `u_i = |x_i − c| / r₀ − 1` with `c` the centre of mass and `r₀ = ℓ / (2 sin(π/N))` the
+//! circumradius of the regular N-gon of edge `ℓ = L/N` (so the unperturbed ring has
+//! `u = 0` exactly), over the material angle `θ_i = 2π i / N`;
+//! `û_m = (1/N) Σ_i u_i e^{−i m θ_i}`. A small mode then evolves as `û_m ∝ e^{λ t}` with
+//! `λ` from the ring dispersion relation.
 
 use crate::Vec2;
 use num_complex::Complex64;
@@ -22,31 +24,77 @@ pub struct RingModes {
 /// `amp_rms` and `û_m` of a ring with positions `x`, weights `voronoi` (for the centre
 /// of mass) and total rest length `length`.
 pub fn ring_modes(x: &[Vec2], voronoi: &[f64], length: f64) -> RingModes {
-    let n = x.len();
-    let c = crate::ddg::centroid(x, voronoi);
-    let r0 = length / std::f64::consts::TAU;
-    let u: Vec<f64> = x.iter().map(|p| (p - c).norm() / r0 - 1.0).collect();
-    let amp_rms = (u.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
-    // e^{−i m θ_i} as powers of e^{−i θ_i}: one sine and cosine per vertex.
-    let mut sums = vec![Complex64::new(0.0, 0.0); MODES.count()];
-    for (i, &ui) in u.iter().enumerate() {
-        let unit = Complex64::from_polar(1.0, -std::f64::consts::TAU * i as f64 / n as f64);
-        let mut phase = unit.powu(*MODES.start()) * ui;
-        for sum in &mut sums {
-            *sum += phase;
-            phase *= unit;
-        }
-    }
-    let coefficients = sums.into_iter().map(|s| s / n as f64).collect();
+    let mut coefficients = vec![Complex64::new(0.0, 0.0); MODES.count()];
+    let amp_rms = ModeBasis::new(x.len()).modes_into(x, voronoi, length, &mut coefficients);
     RingModes {
         amp_rms,
         coefficients,
     }
 }
 
+/// The material phases `e^{−i θ_i}` of a ring of `N` vertices, for computing its modes
+/// without allocating or evaluating a sine per vertex.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModeBasis {
+    unit: Vec<Complex64>,
+}
+
+impl ModeBasis {
+    /// The phases of a ring of `n` vertices.
+    pub fn new(n: usize) -> Self {
+        Self {
+            unit: (0..n)
+                .map(|i| Complex64::from_polar(1.0, -std::f64::consts::TAU * i as f64 / n as f64))
+                .collect(),
+        }
+    }
+
+    /// Writes `û_m` for `m` in [`MODES`] into `coefficients` and returns `amp_rms` (see
+    /// [`ring_modes`]).
+    pub fn modes_into(
+        &self,
+        x: &[Vec2],
+        voronoi: &[f64],
+        length: f64,
+        coefficients: &mut [Complex64],
+    ) -> f64 {
+        let n = x.len();
+        let c = crate::ddg::centroid(x, voronoi);
+        let r0 = length / n as f64 / (2.0 * (std::f64::consts::PI / n as f64).sin());
+        coefficients.fill(Complex64::new(0.0, 0.0));
+        let mut squares = 0.0;
+        // e^{−i m θ_i} as powers of e^{−i θ_i}.
+        for (p, &unit) in x.iter().zip(&self.unit) {
+            let u = (p - c).norm() / r0 - 1.0;
+            squares += u * u;
+            let mut phase = unit.powu(*MODES.start()) * u;
+            for sum in coefficients.iter_mut() {
+                *sum += phase;
+                phase *= unit;
+            }
+        }
+        for sum in coefficients.iter_mut() {
+            *sum /= n as f64;
+        }
+        (squares / n as f64).sqrt()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The regular polygon, the relaxed state of an unperturbed ring, has no radial
+    /// displacement at all.
+    #[test]
+    fn the_regular_polygon_has_no_displacement() {
+        for n in [4, 8, 128, 1000] {
+            let x = crate::shapes::ring(1.0, n, &[]);
+            let rest = crate::rod::RestShape::from_points(crate::ddg::Polyline::ring(n), &x);
+            let modes = ring_modes(&x, &rest.voronoi, rest.length());
+            assert!(modes.amp_rms < 1e-14, "N = {n}: {}", modes.amp_rms);
+        }
+    }
 
     #[test]
     fn the_modes_are_the_fourier_coefficients_of_the_radial_displacement() {
@@ -60,7 +108,9 @@ mod tests {
             })
             .collect();
         let voronoi = vec![std::f64::consts::TAU / n as f64; n];
-        let modes = ring_modes(&x, &voronoi, std::f64::consts::TAU);
+        // The length of the 96-gon inscribed in the unit circle.
+        let length = 2.0 * n as f64 * (std::f64::consts::PI / n as f64).sin();
+        let modes = ring_modes(&x, &voronoi, length);
         // û_3 = 0.005 e^{0.4 i}, û_5 = 0.0025 / i, the rest zero (the ring's centre stays
         // at the origin).
         let expected = |m: u32| match m {

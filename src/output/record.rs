@@ -6,7 +6,11 @@ use std::path::Path;
 use ndarray::{Array1, Array2};
 use serde::Serialize;
 
-use super::{LimitCycle, MODES, limit_cycle, ring_modes, write_atomic, write_atomic_with};
+use super::warnings::{relative_budget_error, warnings};
+use super::{
+    LIMIT_CYCLE_FRACTION, LimitCycle, MODES, limit_cycle, ring_modes, write_atomic,
+    write_atomic_with,
+};
 use crate::ddg;
 use crate::scenario::{Observer, RunStatus, Scenario, Simulation};
 
@@ -172,7 +176,7 @@ pub fn frame_of(sim: &Simulation) -> Frame {
 pub fn series_row(sim: &Simulation) -> Vec<f64> {
     let model = &sim.model;
     let rod = &model.rod;
-    let budget = model.energy_budget();
+    let budget = sim.energy_budget();
     let centroid = rod.centroid();
     let p = rod.momentum();
     let mut row = vec![
@@ -182,6 +186,7 @@ pub fn series_row(sim: &Simulation) -> Vec<f64> {
         budget.total(),
         budget.active_power,
         budget.dissipation,
+        budget.total() - sim.initial.energy - sim.stats.work.net(),
         rod.max_edge_error(),
         rod.length() / sim.initial.length - 1.0,
         centroid.x,
@@ -222,6 +227,7 @@ pub fn series_columns(closed: bool) -> Vec<String> {
         "energy",
         "active_power",
         "dissipation",
+        "budget_error",
         "edge_error",
         "length_change",
         "centroid_x",
@@ -271,10 +277,21 @@ pub struct Summary {
     pub relative_length_change: f64,
     /// Stored energy (kinetic + bending + pressure) at the end.
     pub final_energy: f64,
-    /// `|P(t_end) − P(0)|` (conserved when friction is zero).
-    pub momentum_drift: f64,
-    /// `|L(t_end) − L(0)|` about the origin (conserved when friction is zero).
-    pub angular_momentum_drift: f64,
+    /// `|P(t_end) − P(0)|`; `null` where momentum is not conserved (friction, a held
+    /// vertex, an external field or load), see `conservation`.
+    pub momentum_drift: Option<f64>,
+    /// `|L(t_end) − L(0)|` about the origin; `null` where it is not conserved.
+    pub angular_momentum_drift: Option<f64>,
+    /// Why momentum and angular momentum are not conserved, if they are not.
+    pub conservation: Option<String>,
+    /// The largest `|budget_error|` of the series (energy): `E − E₀ − W`, the stored
+    /// energy's change less the energy supplied and taken, at the scheme's order.
+    pub max_budget_error: f64,
+    /// `max_budget_error` relative to the energy that flowed (the largest `|E|` plus the
+    /// work done, of every kind); above 10⁻³ the run is warned about.
+    pub relative_budget_error: f64,
+    /// What in this run cannot be trusted as it stands (also printed on stderr).
+    pub warnings: Vec<String>,
     /// Mean Newton iterations per step.
     pub newton_iterations_per_step: f64,
     /// Factorisations of the Newton matrix.
@@ -327,6 +344,7 @@ impl Summary {
             Some(RunStatus::Failed(e)) => ("failed".to_string(), Some(e.clone())),
         };
         let steps = sim.steps_taken;
+        let conserved = sim.model.momentum_loss();
         Self {
             status,
             error,
@@ -344,8 +362,16 @@ impl Summary {
             max_edge_error: sim.stats.max_edge_error,
             relative_length_change: rod.length() / sim.initial.length - 1.0,
             final_energy: sim.model.energy_budget().total(),
-            momentum_drift: (rod.momentum() - sim.initial.momentum()).norm(),
-            angular_momentum_drift: (rod.angular_momentum() - sim.initial.angular_momentum).abs(),
+            momentum_drift: conserved
+                .is_none()
+                .then(|| (rod.momentum() - sim.initial.momentum()).norm()),
+            angular_momentum_drift: conserved
+                .is_none()
+                .then(|| (rod.angular_momentum() - sim.initial.angular_momentum).abs()),
+            conservation: conserved,
+            max_budget_error: 0.0,
+            relative_budget_error: 0.0,
+            warnings: Vec::new(),
             newton_iterations_per_step: if steps > 0 {
                 sim.stats.newton_iterations as f64 / steps as f64
             } else {
@@ -358,11 +384,14 @@ impl Summary {
         }
     }
 
-    /// Adds the analyses of a series: the limit cycle of a ring (last quarter of the run)
-    /// and the locomotion of the centre of mass.
-    pub fn with_limit_cycle(mut self, series: &Series) -> Self {
-        self.limit_cycle = limit_cycle(series, 0.25);
+    /// Adds the analyses of a run's series: the limit cycle of a ring (last quarter of
+    /// the run, with the phases followed at every step), the locomotion of the centre of
+    /// mass, the energy budget's residual, and the warnings.
+    pub fn with_analyses(mut self, sim: &Simulation, series: &Series) -> Self {
+        self.limit_cycle = limit_cycle(series, LIMIT_CYCLE_FRACTION, sim.phases.as_ref());
         self.locomotion = Locomotion::of(series);
+        (self.max_budget_error, self.relative_budget_error) = relative_budget_error(sim, series);
+        self.warnings = warnings(sim, series, self.limit_cycle.as_ref());
         self
     }
 

@@ -169,7 +169,7 @@ impl RunFiles {
                 sim.model.rod.polyline().is_closed(),
             )?;
         }
-        let summary = Summary::of(sim, Some(status)).with_limit_cycle(&recorder.series);
+        let summary = Summary::of(sim, Some(status)).with_analyses(sim, &recorder.series);
         summary.write(&self.dir.join(names::SUMMARY))?;
         drop(self.frames.take());
         let _ = std::fs::remove_file(&series_path);

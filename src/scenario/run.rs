@@ -8,7 +8,13 @@ use serde::{Deserialize, Serialize};
 
 use super::{PROTOCOL_PARAMETERS, Protocol, Scenario, ScenarioError, build};
 use crate::Vec2;
-use crate::integrator::{Integrator, IntegratorParams, IntegratorState, Model, StepError};
+use num_complex::Complex64;
+
+use crate::forces::ForceKind;
+use crate::integrator::{
+    EnergyBudget, Integrator, IntegratorParams, IntegratorState, Model, StepError, Work,
+};
+use crate::output::{LIMIT_CYCLE_FRACTION, MODES, ModeBasis, PhaseTracker};
 
 /// Something that records a run: the state at output times, and checkpoints. An error
 /// stops the run (it is reported as a failure).
@@ -47,6 +53,12 @@ pub struct Simulation {
     pub stats: RunStats,
     /// Initial total length, momentum and angular momentum (for drift diagnostics).
     pub initial: Invariants,
+    /// Rings: the modes' phases at every step of the limit-cycle window.
+    pub phases: Option<PhaseTracker>,
+    /// The work of the last step and its length, for the powers of the outputs.
+    last_step: Option<(Work, f64)>,
+    /// Rings: the material phases for the modes, and the modes of the last step.
+    modes: Option<(ModeBasis, Vec<Complex64>)>,
 }
 
 /// Statistics accumulated over a run.
@@ -61,6 +73,9 @@ pub struct RunStats {
     /// Steps that did not converge at `dt` and were split into smaller sub-steps.
     #[serde(default)]
     pub split_steps: u64,
+    /// The energy supplied and taken so far (see [`Work`]).
+    #[serde(default)]
+    pub work: Work,
     /// Wall-clock seconds spent in steps (output excluded).
     pub wall_seconds: f64,
 }
@@ -74,6 +89,9 @@ pub struct Invariants {
     pub momentum: [f64; 2],
     /// Angular momentum about the origin.
     pub angular_momentum: f64,
+    /// Stored energy `T + V` (checkpoints written before it was kept read it as 0).
+    #[serde(default)]
+    pub energy: f64,
 }
 
 impl Invariants {
@@ -84,6 +102,7 @@ impl Invariants {
             length: model.rod.length(),
             momentum: [p.x, p.y],
             angular_momentum: model.rod.angular_momentum(),
+            energy: model.energy_budget().total(),
         }
     }
 
@@ -116,6 +135,9 @@ pub struct SimulationState {
     pub stats: RunStats,
     /// Initial invariants.
     pub initial: Invariants,
+    /// The modes' phases followed so far (absent in older checkpoints).
+    #[serde(default)]
+    pub phases: Option<PhaseTracker>,
 }
 
 impl Simulation {
@@ -126,7 +148,7 @@ impl Simulation {
             .map_err(|e| ScenarioError(e.to_string()))?;
         let protocol = Protocol::new(&scenario.protocol);
         let initial = Invariants::of(&model);
-        Ok(Self {
+        let mut sim = Self {
             scenario,
             model,
             integrator,
@@ -134,7 +156,12 @@ impl Simulation {
             steps_taken: 0,
             stats: RunStats::default(),
             initial,
-        })
+            phases: None,
+            modes: None,
+            last_step: None,
+        };
+        sim.follow_phases(None);
+        Ok(sim)
     }
 
     /// The state from which [`restore`](Self::restore) continues this run exactly.
@@ -155,6 +182,7 @@ impl Simulation {
             integrator: self.integrator.state(),
             stats: self.stats,
             initial: self.initial,
+            phases: self.phases.clone(),
         }
     }
 
@@ -181,7 +209,7 @@ impl Simulation {
             &state.integrator,
         )
         .map_err(|e| ScenarioError(format!("checkpoint: {e}")))?;
-        Ok(Self {
+        let mut sim = Self {
             scenario: state.scenario,
             model,
             integrator,
@@ -189,7 +217,60 @@ impl Simulation {
             steps_taken: state.steps_taken,
             stats: state.stats,
             initial: state.initial,
-        })
+            phases: None,
+            modes: None,
+            last_step: None,
+        };
+        sim.follow_phases(state.phases);
+        Ok(sim)
+    }
+
+    /// On a ring, follows the modes' phases over the limit-cycle window (the last
+    /// [`LIMIT_CYCLE_FRACTION`] of the run) at every step, continuing `saved` if given,
+    /// or from scratch if the window has not started yet.
+    fn follow_phases(&mut self, saved: Option<PhaseTracker>) {
+        let rod = &self.model.rod;
+        if !rod.polyline().is_closed() {
+            return;
+        }
+        let end = self.total_steps() as f64 * self.scenario.time.dt;
+        let from = end * (1.0 - LIMIT_CYCLE_FRACTION);
+        self.phases = saved.or_else(|| (rod.time <= from).then(|| PhaseTracker::new(from)));
+        let basis = ModeBasis::new(rod.positions.len());
+        self.modes = Some((basis, vec![Complex64::new(0.0, 0.0); MODES.count()]));
+    }
+
+    /// Takes the modes' phases after a step, in the limit-cycle window.
+    fn observe_phases(&mut self) {
+        let rod = &self.model.rod;
+        if let (Some(tracker), Some((basis, modes))) = (&mut self.phases, &mut self.modes)
+            && rod.time >= tracker.from()
+        {
+            basis.modes_into(&rod.positions, &rod.rest.voronoi, rod.rest.length(), modes);
+            tracker.observe(rod.time, modes);
+        }
+    }
+
+    /// The stored energies and the powers at the current state: the powers averaged
+    /// over the last step (its work over its length, the midpoint quadrature the energy
+    /// budget integrates), or before the first step those of the current state.
+    pub fn energy_budget(&self) -> EnergyBudget {
+        match self.last_step {
+            Some((work, dt)) => EnergyBudget {
+                kinetic: self.model.rod.kinetic_energy(),
+                potential: self.model.potential_energy(),
+                active_power: work.active / dt,
+                dissipation: work.dissipated / dt,
+            },
+            None => self.model.energy_budget(),
+        }
+    }
+
+    /// The energy budget's residual `E − E₀ − W` at the current state: the stored
+    /// energy's change less the energy supplied ([`Work::net`], each step's midpoint
+    /// quadrature). It closes at the scheme's order, O(dt²).
+    pub fn budget_error(&self) -> f64 {
+        self.energy_budget().total() - self.initial.energy - self.stats.work.net()
     }
 
     /// Total number of steps of the scenario.
@@ -231,6 +312,9 @@ impl Simulation {
                     self.stats.newton_iterations += info.iterations as u64;
                     self.stats.factorizations += info.factorizations as u64;
                     self.stats.split_steps += u64::from(info.substeps > 1);
+                    self.stats.work = self.stats.work + info.work;
+                    self.last_step = Some((info.work, dt));
+                    self.observe_phases();
                 }
                 Err(e) => {
                     status = self.failure(e);
@@ -276,7 +360,17 @@ impl Simulation {
         let mut changed = false;
         for (name, value) in changes {
             if self.model.parameter(&name) != Some(value) {
+                // A conservative force's new parameter changes the stored energy at
+                // fixed shape: work done on the rod from outside.
+                let conservative =
+                    self.model.forces.iter().any(|f| {
+                        f.kind() == ForceKind::Conservative && f.parameter(&name).is_some()
+                    });
+                let before = conservative.then(|| self.model.potential_energy());
                 self.model.set_parameter(&name, value);
+                if let Some(before) = before {
+                    self.stats.work.parameters += self.model.potential_energy() - before;
+                }
                 changed = true;
             }
         }
