@@ -50,19 +50,22 @@ fn ten_edges_per_step(vertices: usize) -> f64 {
     10.0 / (vertices - 1) as f64 / GRAVITY.sqrt()
 }
 
-/// The largest `|E(t) − E(0)|` over `duration`, after asserting that no step split and
-/// every edge stayed exact.
+/// The largest `|E(t) − E(0)|` over `duration`, after asserting that no step split, every
+/// edge stayed exact and the steps took fewer than ten Newton iterations on average.
 fn largest_energy_error(mut model: Model, dt: f64, duration: f64) -> f64 {
     let e0 = model.energy_budget().total();
     let mut integrator = integrator_for(&model);
     let steps = (duration / dt).round() as usize;
-    let mut largest: f64 = 0.0;
+    let (mut largest, mut iterations) = (0.0f64, 0);
     for _ in 0..steps {
         let info = integrator.step(&mut model, dt).expect("step");
         assert_eq!(info.substeps, 1, "a split step at t = {}", model.rod.time);
         assert!(info.edge_error <= 1e-12, "{info:?}");
         largest = largest.max((model.energy_budget().total() - e0).abs());
+        iterations += info.iterations;
     }
+    let per_step = iterations as f64 / steps as f64;
+    assert!(per_step < 10.0, "{per_step} Newton iterations per step");
     largest
 }
 
