@@ -175,3 +175,44 @@ fn a_step_that_blows_up_fails_the_run_and_says_so() {
     let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
     assert!(summary.contains("\"status\": \"failed\""), "{summary}");
 }
+
+/// A contact the barrier cannot hold (a soft barrier against a hard collapse) fails the
+/// run with exit 1, naming the vertex and segment it kept from crossing and when, and
+/// leaves the outputs up to the failure (none of which crosses).
+#[test]
+fn an_unresolvable_contact_fails_the_run_naming_the_pair() {
+    let collapse = include_str!("../examples/ring_collapse_contact.toml")
+        .replace("chi = 10.0", "chi = 100.0")
+        .replace("thickness = 0.05 }", "thickness = 0.05, stiffness = 1.0 }")
+        .replace("duration = 40.0", "duration = 0.5")
+        + "[solver]\nmax_splits = 3\n";
+    let (code, stderr, out) = run("contact", &collapse, &["--quiet"]);
+    assert_eq!(code, 1, "{stderr}");
+    let line = stderr.lines().last().unwrap_or_default();
+    assert!(
+        line.contains("contact not resolved") && line.contains("vertex") && line.contains("t = "),
+        "{stderr}"
+    );
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(summary.contains("\"status\": \"failed\""), "{summary}");
+    let series = std::fs::read_to_string(out.join("series.csv")).unwrap();
+    let crossing = series
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .position(|c| c == "self_intersecting");
+    let crossing = crossing.expect("a self_intersecting column");
+    assert!(
+        series.lines().count() > 2,
+        "the outputs before the failure are kept"
+    );
+    for row in series.lines().skip(1) {
+        assert_eq!(
+            row.split(',')
+                .nth(crossing)
+                .map(|v| v.parse::<f64>().unwrap()),
+            Some(0.0)
+        );
+    }
+}

@@ -72,9 +72,10 @@ fn the_budget_counts_the_work_of_driven_supports_and_of_parameter_ramps() {
 
 #[test]
 fn a_ring_passing_through_itself_without_contact_is_warned_about() {
-    // The m = 2 ring of Fig. 5d at ζ = 4: its saturated wave folds it through itself.
+    // The set-up example's ring at ζ = 4 (Fig. 5d's m = 2 regime) without contact: its
+    // saturated wave folds it through itself.
     let (summary, _) = run(
-        include_str!("../examples/fig5d_m2.toml"),
+        include_str!("../examples/ring_hopf.toml"),
         &["material.zeta=4", "time.duration=30", "output.plots=false"],
     );
     println!("{:#?}", summary.warnings);

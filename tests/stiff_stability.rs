@@ -316,12 +316,12 @@ fn each_newton_iteration_evaluates_the_forces_once() {
     assert_eq!(evaluations, iterations);
 }
 
-/// The velocity update `v_{n+1} = 2 V − v_n` is the force form
+/// The velocity update `u = 2 V − v_n` is the force form
 /// `V + M⁻¹ ((h/2) F(x_*, V) + G(x_*)ᵀ λ)` of the scheme, with the force evaluated afresh
-/// at the converged midpoint: `M (v_{n+1} − V) − (h/2) F` is a constraint force
-/// `G(x_*)ᵀ λ` (nothing is left once its normal multipliers are removed). Checked in the
-/// saturated wave of the reference problem, where the last Newton corrections stop well
-/// above round-off.
+/// at the converged midpoint: `M (u − V) − (h/2) F` is a constraint force `G(x_*)ᵀ λ`
+/// (nothing is left once its normal multipliers are removed); with viscosity, `v_{n+1}`
+/// is `u` projected onto `G(x_{n+1}) v = 0`. Checked in the saturated wave of the
+/// reference problem, where the last Newton corrections stop well above round-off.
 #[test]
 fn the_velocity_update_matches_the_midpoint_force() {
     use oddrod::constraints::{EdgeLengths, ProjectionScratch};
@@ -334,8 +334,10 @@ fn the_velocity_update_matches_the_midpoint_force() {
     let mut scratch = ProjectionScratch::default();
     let mut geometry = CurveGeometry::new(model.rod.polyline());
     let mut worst: f64 = 0.0;
+    let mut worst_rate: f64 = 0.0;
     for step in 0..400 {
         let x0 = model.rod.positions.clone();
+        let v0 = model.rod.velocities.clone();
         integrator.step(&mut model, h).expect("step");
         if step < 300 {
             continue;
@@ -362,8 +364,9 @@ fn the_velocity_update_matches_the_midpoint_force() {
         };
         add_forces(&model.forces, &state, &mut force);
         let inverse_mass: Vec<f64> = (0..mid.len()).map(|i| 1.0 / rod.mass(i)).collect();
+        let update: Vec<_> = (0..mid.len()).map(|i| big_v[i] * 2.0 - v0[i]).collect();
         let impulse: Vec<_> = (0..mid.len())
-            .map(|i| (rod.velocities[i] - big_v[i]) * rod.mass(i) - force[i] * (0.5 * h))
+            .map(|i| (update[i] - big_v[i]) * rod.mass(i) - force[i] * (0.5 * h))
             .collect();
         let lambda = constraints
             .normal_multipliers(&mid, &inverse_mass[..], |i| impulse[i], &mut scratch)
@@ -375,9 +378,29 @@ fn the_velocity_update_matches_the_midpoint_force() {
         });
         let error = left.iter().fold(0.0f64, |m, v| m.max(v.amax()));
         worst = worst.max(error / scale);
+        let mut projected = update.clone();
+        constraints.project_velocities(
+            &rod.positions,
+            &inverse_mass[..],
+            &mut projected,
+            &mut scratch,
+        );
+        let speed = projected.iter().fold(0.0f64, |m, v| m.max(v.amax()));
+        let gap = projected
+            .iter()
+            .zip(&rod.velocities)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).amax()));
+        worst_rate = worst_rate.max(gap / speed);
     }
-    println!("largest relative difference over t ∈ [12, 16]: {worst:.2e}");
+    println!(
+        "largest relative difference over t ∈ [12, 16]: {worst:.2e} (force form), \
+         {worst_rate:.2e} (projection)"
+    );
     assert!(worst < 1e-8, "velocity update differs by {worst:e}");
+    assert!(
+        worst_rate < 1e-12,
+        "projected velocities differ by {worst_rate:e}"
+    );
 }
 
 #[test]

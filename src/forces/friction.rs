@@ -84,6 +84,10 @@ impl Force for SubstrateFriction {
         }
     }
 
+    fn dissipates(&self) -> bool {
+        self.tangential > 0.0 || self.normal > 0.0
+    }
+
     fn damps_rigid_motion(&self) -> bool {
         self.tangential > 0.0 && self.normal > 0.0
     }

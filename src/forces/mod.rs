@@ -203,6 +203,12 @@ pub trait Force: std::fmt::Debug + Send + Sync {
         false
     }
 
+    /// Whether this force takes energy out of the rod: a dissipative force whose
+    /// coefficients are not all zero.
+    fn dissipates(&self) -> bool {
+        false
+    }
+
     /// Whether this force resists rigid translations and rotations (friction with a
     /// substrate does; internal forces never do). Decides whether the overdamped stepper
     /// must fix the rigid-motion gauge.

@@ -64,6 +64,10 @@ impl Force for BendingViscosity {
         Some(self)
     }
 
+    fn dissipates(&self) -> bool {
+        self.eta > 0.0
+    }
+
     fn parameter(&self, name: &str) -> Option<f64> {
         (name == "viscosity").then_some(self.eta)
     }

@@ -273,12 +273,17 @@ pub struct Work {
     /// Done by changing the conservative forces' parameters (a protocol's step or ramp
     /// of, say, bending or pressure): the energy change each change makes at fixed shape.
     pub parameters: f64,
+    /// Taken by projecting the end-of-step velocities onto the constraints (with
+    /// dissipation, see [`Integrator`]): of order `h³` per unit time in smooth motion,
+    /// the energy of a velocity jump when a held vertex is set moving abruptly.
+    #[serde(default)]
+    pub projected: f64,
 }
 
 impl Work {
-    /// The net energy supplied: `active − dissipated + supports + parameters`.
+    /// The net energy supplied: `active − dissipated + supports + parameters − projected`.
     pub fn net(&self) -> f64 {
-        self.active - self.dissipated + self.supports + self.parameters
+        self.active - self.dissipated + self.supports + self.parameters - self.projected
     }
 }
 
@@ -290,6 +295,7 @@ impl std::ops::Add for Work {
             dissipated: self.dissipated + other.dissipated,
             supports: self.supports + other.supports,
             parameters: self.parameters + other.parameters,
+            projected: self.projected + other.projected,
         }
     }
 }

@@ -23,6 +23,23 @@ const ROUNDOFF_ULPS: f64 = 8.0;
 /// factorisation at every correction).
 const NOISE_VERTICES: f64 = 512.0;
 
+/// The noise level the Newton corrections of a rod stall at depends on the step size
+/// and the motion as well as on N (at N = 1024: 1.5 ulps at dt = 0.01 released from rest,
+/// 12 ulps in a saturated wave at dt = 0.04), so the floor is also the level at which the
+/// last step whose corrections stalled below the noise bound stalled (`noise` of the
+/// integrator, in ulps): predictions stop against the noise there is, not the noise the
+/// model of [`NOISE_VERTICES`] expects. Only corrections within the tolerance or the
+/// floor, on a matrix factorised in the step (a lagged one's slow contraction would
+/// pass for noise, and a floor above the noise leaves an error of one sign per step),
+/// count, so the level cannot rise above them.
+pub(super) type NoiseLevel = f64;
+
+/// The floor is this many times the level at which corrections last stalled on a fresh
+/// matrix: just above the noise, so that a prediction stops the iteration before it
+/// computes a correction that is only noise (at 1024 vertices in a saturated wave at
+/// dt = 0.04, 1.96 iterations per step at the level itself, 1.46 at twice it).
+const NOISE_MARGIN: f64 = 2.0;
+
 /// A step's third Newton correction, predicted from the ratio of the first two, must be
 /// below the noise floor by this factor for the iteration to stop without computing it:
 /// that first ratio can be smaller than the iteration's rate (the predictor's error lies
@@ -77,16 +94,16 @@ pub(super) struct Convergence {
 }
 
 impl Convergence {
-    /// The rule for a step from positions `x` of a rod with `vertices` vertices and
-    /// shortest edge `shortest_edge`.
-    fn new(params: &IntegratorParams, x: &[crate::Vec2], shortest_edge: f64) -> Self {
+    /// The rule for a step from positions `x` of a rod with shortest edge
+    /// `shortest_edge`, where earlier steps stalled at `noise` ulps (see [`NoiseLevel`]).
+    fn new(params: &IntegratorParams, x: &[crate::Vec2], shortest_edge: f64, noise: f64) -> Self {
         let extent = x.iter().fold(0.0f64, |m, p| m.max(p.amax()));
         let ulp = f64::EPSILON * extent.max(shortest_edge) / shortest_edge;
         let vertices = x.len() as f64;
         Self {
             tolerance: params.tolerance,
             ulp,
-            floor: (vertices / NOISE_VERTICES).powf(1.5).max(1.0) * ulp,
+            floor: (vertices / NOISE_VERTICES).powf(1.5).max(1.0).max(noise) * ulp,
             max_iterations: params.max_iterations,
             iterations: 0,
             factorizations: 0,
@@ -150,10 +167,25 @@ impl Convergence {
     }
 
     /// The contraction of the last two corrections on one matrix, when they are near
-    /// enough to the floor to show the chord iteration's rate (see [`RATE_RANGE`]).
+    /// enough to the floor to show the chord iteration's rate (see [`RATE_RANGE`]) but
+    /// the first of them was above it (noise following noise shrinks by about nothing,
+    /// which is not the rate).
     fn observed_rate(&self) -> Option<f64> {
-        (self.on_matrix >= 2 && self.before_last <= RATE_RANGE * self.floor)
-            .then(|| self.last / self.before_last)
+        let near = self.floor < self.before_last && self.before_last <= RATE_RANGE * self.floor;
+        (self.on_matrix >= 2 && near).then(|| self.last / self.before_last)
+    }
+
+    /// Whether the last correction stalled below the noise bound.
+    fn stalled(&self) -> bool {
+        self.last > 0.5 * self.before_last && self.last <= self.noise()
+    }
+
+    /// The last correction's size in ulps, if it stalled below the noise bound on a
+    /// matrix factorised in this step (with which Newton converges quadratically, so that
+    /// a stall is noise, not a lagged matrix's slow contraction): the level the
+    /// corrections of this rod at this step size cannot go below.
+    fn noise_stall(&self) -> Option<f64> {
+        (self.stalled() && self.factorizations > 0).then(|| self.last / self.ulp)
     }
 
     /// Whether the corrections have reached round-off, given the rate observed on a
@@ -165,9 +197,10 @@ impl Convergence {
         let (last, before_last) = (self.last, self.before_last);
         // A correction that stops shrinking is noise below the noise floor, or below a
         // generous bound under a matrix factorised in this step.
-        let stalled = last > 0.5 * before_last
-            && (last <= self.noise()
-                || (self.factorizations > 0 && last <= FRESH_NOISE_ULPS * self.ulp));
+        let stalled = self.stalled()
+            || (last > 0.5 * before_last
+                && self.factorizations > 0
+                && last <= FRESH_NOISE_ULPS * self.ulp);
         // Newton's corrections shrink at least as fast as the last two did (a chord
         // iteration's at the same rate, Newton's faster): once the next one, so
         // predicted, is below the noise floor, it need not be computed — on long rods it
@@ -233,6 +266,7 @@ impl Integrator {
             dissipated: h * p.dissipation,
             supports: 2.0 * support_power,
             parameters: 0.0,
+            projected: 0.0,
         }
     }
 
@@ -252,7 +286,8 @@ impl Integrator {
             .iter()
             .copied()
             .fold(f64::INFINITY, f64::min);
-        let mut convergence = Convergence::new(&self.params, &self.ws.x0, shortest_edge);
+        let mut convergence =
+            Convergence::new(&self.params, &self.ws.x0, shortest_edge, self.noise);
         let reuse = self.params.reuse != Reuse::Off;
         self.started_stale = reuse && self.kkt.is_factorized();
         let mut refresh = !self.started_stale;
@@ -340,6 +375,9 @@ impl Integrator {
                 rate.rate = rate.rate.max(observed);
             }
             if convergence.at_roundoff(self.rate.map(|r| r.rate)) {
+                if let Some(level) = convergence.noise_stall() {
+                    self.noise = NOISE_MARGIN * level;
+                }
                 // Converged if the edges are within the tolerance: the forces at this
                 // iterate are not needed (see `finish_step`).
                 let edge = self.end_edge_error(h);

@@ -42,10 +42,10 @@ pub(super) struct Residual {
 }
 
 impl Integrator {
-    /// Step 2a (inertial): replaces the predicted multipliers by those consistent with
-    /// the predicted `V`, `λ ← λ + μ` with `G(x_*) M⁻¹ (R_v − G(x_*)ᵀ μ) = 0` (one O(N)
-    /// tridiagonal solve), and updates the residual to match; returns the supports'
-    /// power at the new multipliers (see [`hold`](Self::hold)).
+    /// Step 2a (inertial, without dissipation): replaces the predicted multipliers by
+    /// those consistent with the predicted `V`, `λ ← λ + μ` with
+    /// `G(x_*) M⁻¹ (R_v − G(x_*)ᵀ μ) = 0` (one O(N) tridiagonal solve), and updates the
+    /// residual and the supports' power (see [`hold`](Self::hold)) to match.
     ///
     /// The midpoint multipliers carry the velocity's alternating normal component (see
     /// [`finish_step`](Self::finish_step)), which no extrapolation predicts: left to the
@@ -53,7 +53,9 @@ impl Integrator {
     /// drifted from the current one in exactly those directions, and a near-linear ring
     /// needs two corrections per step instead of one.
     pub(super) fn consistent_multipliers(&mut self, residual: &mut Residual) {
-        if self.scheme != Scheme::Inertial {
+        // Projected end velocities (with dissipation, see `finish_step`) carry no
+        // alternating component, and their multipliers extrapolate well.
+        if self.scheme != Scheme::Inertial || self.dissipative {
             return;
         }
         let ws = &mut self.ws;

@@ -23,14 +23,17 @@
 //!    convergence slows; the iteration ([`super::newton`]) converges to the exact
 //!    residual, to round-off.
 //!
-//!    2a. (Inertial.) After the first evaluation the predicted multipliers are replaced
-//!    by those consistent with the predicted `V` (one tridiagonal solve).
+//!    2a. (Inertial, without dissipation.) After the first evaluation the predicted
+//!    multipliers are replaced by those consistent with the predicted `V` (one
+//!    tridiagonal solve; with dissipation the end velocities of step 4 are projected,
+//!    and the multipliers extrapolate well as they are).
 //!    2b. (Inertial, no held vertices.) The residual's net force and torque are removed
 //!    by a rigid motion of `V`, so momentum and angular momentum are exact
 //!    ([`super::gauge`], which also holds the overdamped rigid-motion gauge `P`).
 //! 3. **Move**: `x_{n+1} = x_n + h V`.
 //! 4. **Velocity** (inertial): `v_{n+1} = 2 V − v_n`, which by `R_v = 0` is
-//!    `V + M⁻¹ ((h/2) F(x_*, V) + G(x_*)ᵀ λ)`. Overdamped: `v_{n+1} = V`.
+//!    `V + M⁻¹ ((h/2) F(x_*, V) + G(x_*)ᵀ λ)`; with dissipation, projected onto
+//!    `G(x_{n+1}) v_{n+1} = 0` (an O(N) tridiagonal solve). Overdamped: `v_{n+1} = V`.
 //!
 //! A step whose Newton iteration fails is halved, up to
 //! [`IntegratorParams::max_splits`] times.
@@ -40,9 +43,15 @@
 //! the constraint forces `G(x_*)ᵀ λ` do no work, and they are implicit — a filament under
 //! tension `T` carries transverse waves of speed `√(T/ρ)`, which constraint forces taken
 //! at `x_n` (RATTLE) step explicitly, stable only for `√(T/ρ) h/Δs ≲ 1`; at the midpoint
-//! there is no such limit. `v_{n+1}` is not projected onto `G(x_{n+1}) v = 0`: its normal
-//! component is of order `h²` and alternates in sign from step to step (bounded, never
-//! growing), and projecting it away would make the scheme dissipative and asymmetric.
+//! there is no such limit. Unprojected, `v_{n+1}` has a component across the constraints
+//! that alternates in sign from step to step and is never damped — of order `h²` in
+//! smooth motion, as large as the jump when a held vertex is set moving abruptly — which
+//! does no work and has no momentum, but keeps a dissipative rod from coming to rest
+//! and spoils the next steps' predictions. Without dissipation it is kept: projecting it
+//! away would make the conservative scheme asymmetric and lose energy (a hanging chain
+//! at dt = 0.016 lost 5·10⁻⁵ monotonically against a bounded 1.2·10⁻⁶). With dissipation
+//! (viscosity or friction), where the scheme is not reversible anyway, it is projected
+//! away, which takes O(h³) energy per unit time, below the scheme's order.
 //!
 //! With `η = β = ζ = 0` the scheme is the implicit midpoint rule on the constraint
 //! manifold: time-reversible and second order, with constraint forces that do no work and
@@ -119,6 +128,9 @@ pub struct Integrator {
     pub(super) gauge: Vec<Vec<Vec2>>,
     /// Whether friction damped rigid motion when this integrator was built.
     pub(super) damped: bool,
+    /// Whether some force dissipated energy when this integrator was built (the end
+    /// velocities are then projected onto the constraints).
+    pub(super) dissipative: bool,
     pub(super) ws: Workspace,
     pub(super) kkt: KktSolver,
     /// Time step of the predictor history and of the current factorisation.
@@ -152,6 +164,9 @@ pub struct Integrator {
     pub(super) guarded: bool,
     /// Whether any vertex is held in some direction.
     pub(super) any_held: bool,
+    /// The level (ulps) at which the Newton corrections last stalled (see
+    /// [`super::newton::NoiseLevel`]).
+    pub(super) noise: super::newton::NoiseLevel,
     /// The last impact that cut a motion of the current step short.
     pub(super) impact: Option<Impact>,
 }
@@ -171,6 +186,10 @@ pub struct IntegratorState {
     /// to find the wave again. (Absent in older checkpoints: not followed.)
     #[serde(default)]
     pub follows_waves: bool,
+    /// The level (ulps) at which the Newton corrections last stalled (0 in older
+    /// checkpoints).
+    #[serde(default)]
+    pub noise: f64,
 }
 
 impl Integrator {
@@ -261,6 +280,7 @@ impl Integrator {
             inverse_mass,
             gauge: vec![vec![Vec2::zeros(); n]; gauge_count],
             damped,
+            dissipative: model.forces.iter().any(|f| f.dissipates()),
             ws,
             kkt,
             factorized_dt: f64::NAN,
@@ -275,6 +295,7 @@ impl Integrator {
             spent: (0, 0),
             guarded: model.forces.iter().any(|f| f.guards_crossings()),
             any_held: model.supports.iter().any(|s| *s != Support::Free),
+            noise: 0.0,
             impact: None,
         })
     }
@@ -302,6 +323,7 @@ impl Integrator {
     /// friction on or off changes the rigid-motion gauge of the overdamped stepper).
     pub fn fits(&self, model: &Model) -> bool {
         self.damped == model.forces.iter().any(|f| f.damps_rigid_motion())
+            && self.dissipative == model.forces.iter().any(|f| f.dissipates())
     }
 
     /// The predictor's history, from which [`restore`](Self::restore) continues. Together
@@ -317,6 +339,7 @@ impl Integrator {
                 .map(|s| (vec(&s.velocity), s.multipliers.clone()))
                 .collect(),
             follows_waves: self.follows_waves,
+            noise: self.noise,
         }
     }
 
@@ -343,6 +366,7 @@ impl Integrator {
         }
         it.factorized_dt = state.time_step;
         it.follows_waves = state.follows_waves && it.uniform_ring;
+        it.noise = state.noise;
         Ok(it)
     }
 
@@ -417,7 +441,8 @@ impl Integrator {
             }
             Err(e) => return Err(e),
         };
-        self.finish_step(model, dt);
+        let mut info = info;
+        info.work.projected = self.finish_step(model, dt);
         Ok(info)
     }
 }
@@ -508,9 +533,11 @@ impl Integrator {
     }
 
     /// Steps 3 and 4: moves the rod and sets its new velocities.
-    pub(super) fn finish_step(&mut self, model: &mut Model, h: f64) {
+    /// Returns the kinetic energy the projection of the velocities removed.
+    pub(super) fn finish_step(&mut self, model: &mut Model, h: f64) -> f64 {
         let ws = &mut self.ws;
         let rod = &mut model.rod;
+        let mut projected = 0.0;
         match self.scheme {
             Scheme::Inertial => {
                 // v_{n+1} = V + M⁻¹ ((h/2) F + G(x_*)ᵀ λ) = 2 V − v_n by R_v = 0, in the
@@ -522,6 +549,28 @@ impl Integrator {
                         Support::Free => update,
                         held => self.free[i] * update + held.velocity_at(t1),
                     };
+                }
+                if self.dissipative {
+                    // The midpoint rule carries an undamped component of the velocities
+                    // across the constraints, alternating in sign (see the module docs);
+                    // with dissipation the scheme is not reversible anyway, and it is
+                    // projected away.
+                    projected = rod.kinetic_energy();
+                    match &self.inverse_mass {
+                        InverseMasses::Isotropic(w) => self.constraints.project_velocities(
+                            &ws.x_end,
+                            &w[..],
+                            &mut rod.velocities,
+                            &mut ws.projection,
+                        ),
+                        InverseMasses::General(w) => self.constraints.project_velocities(
+                            &ws.x_end,
+                            &w[..],
+                            &mut rod.velocities,
+                            &mut ws.projection,
+                        ),
+                    }
+                    projected -= rod.kinetic_energy();
                 }
             }
             Scheme::Overdamped => rod.velocities.copy_from_slice(&ws.big_v),
@@ -538,6 +587,7 @@ impl Integrator {
         latest.multipliers.clear();
         latest.multipliers.extend_from_slice(&ws.lambda);
         self.history.insert(0, latest);
+        projected
     }
 }
 

@@ -17,21 +17,29 @@ pub const SATURATION_DRIFT: f64 = 1e-2;
 /// Amplitudes below this are rest (round-off), not a wave whose saturation could be judged.
 const REST_AMPLITUDE: f64 = 1e-10;
 
-/// The largest `|budget_error|` of the series, and that relative to the energy that
-/// flowed: the largest stored energy `|E|` plus the work of every kind done over the run.
-pub fn relative_budget_error(sim: &Simulation, series: &Series) -> (f64, f64) {
-    let largest = |name: &str| {
-        series
-            .column(name)
-            .map_or(0.0, |c| c.iter().fold(0.0f64, |m, x| m.max(x.abs())))
-    };
-    let error = largest("budget_error");
+/// The largest `|x|` of a series column (0 if absent).
+fn largest(series: &Series, name: &str) -> f64 {
+    series
+        .column(name)
+        .map_or(0.0, |c| c.iter().fold(0.0f64, |m, x| m.max(x.abs())))
+}
+
+/// The energy that flowed: the largest stored energy `|E|` plus the work of every kind
+/// done over the run.
+fn flow(sim: &Simulation, series: &Series) -> f64 {
     let w = sim.stats.work;
-    let flow = largest("energy")
+    largest(series, "energy")
         + w.active.abs()
         + w.dissipated.abs()
         + w.supports.abs()
-        + w.parameters.abs();
+        + w.parameters.abs()
+        + w.projected.abs()
+}
+
+/// The largest `|budget_error|` of the series, and that relative to the energy that
+/// flowed.
+pub fn relative_budget_error(sim: &Simulation, series: &Series) -> (f64, f64) {
+    let (error, flow) = (largest(series, "budget_error"), flow(sim, series));
     (error, if flow > 0.0 { error / flow } else { 0.0 })
 }
 
@@ -63,6 +71,15 @@ pub fn warnings(sim: &Simulation, series: &Series, cycle: Option<&LimitCycle>) -
              more than {:.1}%): dt is too large for some process (contact?)",
             100.0 * relative,
             100.0 * BUDGET_WARNING
+        ));
+    }
+    let projected = sim.stats.work.projected;
+    if projected > BUDGET_WARNING * flow(sim, series) {
+        out.push(format!(
+            "projecting the velocities onto the constraints took {projected:.3e} of energy \
+             ({:.2}% of the energy that flowed): motion too abrupt for dt (an impact, or a \
+             driven support starting or stopping)",
+            100.0 * projected / flow(sim, series)
         ));
     }
     if let Some(c) = cycle {
