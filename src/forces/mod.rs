@@ -293,7 +293,8 @@ pub fn add_forces_with_powers(
     }
     for f in forces.iter().filter(|f| f.as_moment().is_none()) {
         let kind = f.kind();
-        if kind == ForceKind::Conservative {
+        // (Dissipative forces with zero coefficients have no power to measure.)
+        if kind == ForceKind::Conservative || (kind == ForceKind::Dissipative && !f.dissipates()) {
             f.add_force(state, out);
             continue;
         }
