@@ -271,6 +271,17 @@ mod tests {
         (RestShape::from_points(polyline, &x), x, v)
     }
 
+    /// Masses of 12 vertices, and their inverses with vertex 0 fixed (W = 0) and vertex 5
+    /// held across the direction `n` returned (W = (I − n nᵀ)/m).
+    fn held_inverse_masses() -> (Vec<f64>, Vec<Mat2>, Vec2) {
+        let normal = Vec2::new(0.6, 0.8);
+        let masses: Vec<f64> = (0..12).map(|i| 1.0 + 0.1 * i as f64).collect();
+        let mut w: Vec<Mat2> = masses.iter().map(|m| Mat2::identity() / *m).collect();
+        w[0] = Mat2::zeros();
+        w[5] = (Mat2::identity() - normal * normal.transpose()) / masses[5];
+        (masses, w, normal)
+    }
+
     /// The largest `|g_j'(x) v|` over the constraints.
     fn largest_rate(c: &EdgeLengths, x: &[Vec2], v: &[Vec2]) -> f64 {
         (0..c.len())
@@ -291,11 +302,7 @@ mod tests {
             let (rest, x, v0) = wavy(polyline, 12);
             let constraints = EdgeLengths::new(&rest, &[]);
             let mut scratch = ProjectionScratch::default();
-            let normal = Vec2::new(0.6, 0.8);
-            let masses: Vec<f64> = (0..12).map(|i| 1.0 + 0.1 * i as f64).collect();
-            let mut w: Vec<Mat2> = masses.iter().map(|m| Mat2::identity() / *m).collect();
-            w[0] = Mat2::zeros();
-            w[5] = (Mat2::identity() - normal * normal.transpose()) / masses[5];
+            let (masses, w, normal) = held_inverse_masses();
             let mut v = v0.clone();
             constraints.project_velocities(&x, &w[..], &mut v, &mut scratch);
             let scale = v0.iter().fold(0.0f64, |m, v| m.max(v.amax()));
@@ -326,11 +333,7 @@ mod tests {
             let (rest, x, f) = wavy(polyline, 12);
             let constraints = EdgeLengths::new(&rest, &[]);
             let mut scratch = ProjectionScratch::default();
-            let normal = Vec2::new(0.6, 0.8);
-            let masses: Vec<f64> = (0..12).map(|i| 1.0 + 0.1 * i as f64).collect();
-            let mut w: Vec<Mat2> = masses.iter().map(|m| Mat2::identity() / *m).collect();
-            w[0] = Mat2::zeros();
-            w[5] = (Mat2::identity() - normal * normal.transpose()) / masses[5];
+            let (masses, w, _) = held_inverse_masses();
             let mu = constraints
                 .normal_multipliers(&x, &w[..], |i| f[i], &mut scratch)
                 .to_vec();
