@@ -105,6 +105,84 @@ fn a_killed_run_resumes_bit_for_bit() {
     assert!(summary.contains("\"completed\""));
 }
 
+/// A run killed right after its first checkpoint (the one at step 0, before any step)
+/// resumes: that checkpoint's integrator state has no time step yet, which must read back,
+/// and the resumed run must not write the t = 0 row and frame again. Also killed by
+/// SIGKILL at spread-out times within its first two checkpoint intervals.
+#[test]
+fn a_run_killed_before_its_second_checkpoint_resumes_bit_for_bit() {
+    use oddrod::output::RunFiles;
+    use oddrod::scenario::{Observer, Scenario, Simulation};
+    let base = scratch("early");
+    let file = base.join("s.toml");
+    // Checkpoints every 2 outputs (200 steps): the first two intervals are short.
+    let text = SCENARIO
+        .replace("checkpoint_every = 40", "checkpoint_every = 2")
+        .replace("duration = 40.0", "duration = 2.0");
+    std::fs::write(&file, &text).unwrap();
+    let whole = base.join("whole");
+    let status = oddrod()
+        .args([
+            "run",
+            file.to_str().unwrap(),
+            "--out",
+            whole.to_str().unwrap(),
+            "--quiet",
+        ])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let resume_matches = |dir: &Path, what: &str| {
+        let status = oddrod()
+            .args(["resume", dir.to_str().unwrap(), "--quiet"])
+            .status()
+            .unwrap();
+        assert!(status.success(), "{what}: resume failed");
+        for f in ["series.csv", "frames.npz"] {
+            let (a, b) = (
+                std::fs::read(whole.join(f)).unwrap(),
+                std::fs::read(dir.join(f)).unwrap(),
+            );
+            assert!(a == b, "{what}: {f} differs");
+        }
+    };
+
+    // Stopped right after the step-0 checkpoint, as the run loop writes it.
+    let cut = base.join("cut");
+    std::fs::create_dir_all(&cut).unwrap();
+    let sim = Simulation::new(Scenario::parse(&text, &[]).unwrap()).unwrap();
+    let mut files = RunFiles::create(&cut, &sim).unwrap();
+    files.observe(&sim).unwrap();
+    files.checkpoint(&sim).unwrap();
+    drop(files);
+    resume_matches(&cut, "after the step-0 checkpoint");
+
+    // SIGKILLed at spread-out times in the first two intervals (each about 10 ms).
+    let mut resumed = 0;
+    for (k, delay) in [2u64, 5, 9, 14, 20, 27].into_iter().enumerate() {
+        let dir = base.join(format!("kill{k}"));
+        let mut child = oddrod()
+            .args([
+                "run",
+                file.to_str().unwrap(),
+                "--out",
+                dir.to_str().unwrap(),
+                "--quiet",
+            ])
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(delay));
+        child.kill().unwrap();
+        child.wait().unwrap();
+        if checkpoint_step(&dir) < 400 && dir.join("checkpoint.json").exists() {
+            resume_matches(&dir, &format!("killed after {delay} ms"));
+            resumed += 1;
+        }
+    }
+    println!("{resumed} of 6 kills fell within the first two checkpoint intervals");
+}
+
 const SWEEP: &str = "[filament]\nshape = \"ring\"\nradius = 1.0\nvertices = 32\n\
     perturbation = [{ mode = 2, amplitude = 0.05 }]\n\
     [time]\ndt = 0.01\nduration = 3.0\noutput_interval = 0.1\n[output]\nframes = false\nplots = false\n";

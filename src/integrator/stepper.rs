@@ -176,8 +176,8 @@ pub struct Integrator {
 /// part of it: checkpoints discard it, see [`Integrator::invalidate`].)
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct IntegratorState {
-    /// The time step of the history (NaN before the first step).
-    pub time_step: f64,
+    /// The time step of the history (`None` before the first step).
+    pub time_step: Option<f64>,
     /// Midpoint velocities and multipliers of the last steps, most recent first.
     pub history: Vec<(Vec<[f64; 2]>, Vec<f64>)>,
     /// Whether the ring's travelling waves are followed: the lagged factorisation applied
@@ -332,7 +332,7 @@ impl Integrator {
     pub fn state(&self) -> IntegratorState {
         let vec = |v: &[Vec2]| v.iter().map(|p| [p.x, p.y]).collect::<Vec<_>>();
         IntegratorState {
-            time_step: self.factorized_dt,
+            time_step: self.factorized_dt.is_finite().then_some(self.factorized_dt),
             history: self
                 .history
                 .iter()
@@ -364,7 +364,7 @@ impl Integrator {
                 multipliers: multipliers.clone(),
             });
         }
-        it.factorized_dt = state.time_step;
+        it.factorized_dt = state.time_step.unwrap_or(f64::NAN);
         it.follows_waves = state.follows_waves && it.uniform_ring;
         it.noise = state.noise;
         Ok(it)

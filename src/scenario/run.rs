@@ -57,6 +57,8 @@ pub struct Simulation {
     pub phases: Option<PhaseTracker>,
     /// The work of the last step and its length, for the powers of the outputs.
     last_step: Option<(Work, f64)>,
+    /// Whether this run continues from a checkpoint (whose outputs include the start's).
+    resumed: bool,
     /// Rings: the material phases for the modes, and the modes of the last step.
     modes: Option<(ModeBasis, Vec<Complex64>)>,
 }
@@ -159,6 +161,7 @@ impl Simulation {
             phases: None,
             modes: None,
             last_step: None,
+            resumed: false,
         };
         sim.follow_phases(None);
         Ok(sim)
@@ -220,6 +223,7 @@ impl Simulation {
             phases: None,
             modes: None,
             last_step: None,
+            resumed: true,
         };
         sim.follow_phases(state.phases);
         Ok(sim)
@@ -287,7 +291,7 @@ impl Simulation {
         let dt = self.scenario.time.dt;
         let write_failed =
             |e: std::io::Error| RunStatus::Failed(format!("writing outputs failed: {e}"));
-        if self.steps_taken == 0 {
+        if self.steps_taken == 0 && !self.resumed {
             if let Err(e) = observer
                 .observe(self)
                 .and_then(|()| observer.checkpoint(self))
