@@ -37,8 +37,12 @@ pub fn ring(radius: f64, vertices: usize, perturbations: &[Perturbation]) -> Vec
     };
     let full = std::f64::consts::TAU;
     // How far `vertices` equal chords of length `chord` overshoot the full turn: smooth
-    // and increasing in the chord, −2π at zero.
-    let overshoot = |chord: f64| walk(&curve, 0.0, chord, vertices).1 - full;
+    // and increasing in the chord, −2π at zero, and +∞ for a chord longer than the curve
+    // ever gets from some vertex (on a triangle, the mean arc L/3 is longer than the
+    // circle's diameter).
+    let overshoot = |chord: f64| {
+        walk(&curve, 0.0, chord, vertices, full).map_or(f64::INFINITY, |(_, t)| t - full)
+    };
     let mut hi = polygon_length(&curve, full, 16 * vertices) / vertices as f64;
     let mut g_hi = overshoot(hi);
     while g_hi < 0.0 {
@@ -46,13 +50,15 @@ pub fn ring(radius: f64, vertices: usize, perturbations: &[Perturbation]) -> Vec
         g_hi = overshoot(hi);
     }
     let chord = closing_chord((0.0, -full), (hi, g_hi), overshoot);
-    walk(&curve, 0.0, chord, vertices - 1).0
+    walk(&curve, 0.0, chord, vertices - 1, full)
+        .expect("the closing chord is reachable")
+        .0
 }
 
 /// The root of an increasing function `g` bracketed by `(lo, g(lo) < 0)` and
-/// `(hi, g(hi) ≥ 0)`, to the last ulp, by the Illinois variant of false position
-/// (superlinear; each walk of the ring costs O(N), so this takes a handful of walks
-/// where bisection took about sixty).
+/// `(hi, g(hi) ≥ 0)`, to the last ulp, by the Illinois
+/// variant of false position (superlinear; each walk of the ring costs O(N), so this
+/// takes a handful of walks where bisection took about sixty).
 fn closing_chord(
     (mut lo, mut g_lo): (f64, f64),
     (mut hi, mut g_hi): (f64, f64),
@@ -107,7 +113,10 @@ pub fn line(length: f64, vertices: usize, perturbations: &[Perturbation]) -> Vec
         }
         (Vec2::new(x, y), Vec2::new(1.0, dy))
     };
-    walk(&curve, 0.0, length / (vertices - 1) as f64, vertices - 1).0
+    let steps = vertices - 1;
+    walk(&curve, 0.0, length / steps as f64, steps, f64::INFINITY)
+        .expect("a graph over x reaches every chord")
+        .0
 }
 
 /// Length of the inscribed polygon with `samples` equal parameter steps on `[0, span]`.
@@ -122,38 +131,45 @@ fn polygon_length(curve: &impl Fn(f64) -> (Vec2, Vec2), span: f64, samples: usiz
 }
 
 /// Walks `steps` chords of length `chord` along `curve` from parameter `t0`; returns the
-/// visited points (the start and every chord's end) and the final parameter.
+/// visited points (the start and every chord's end) and the final parameter, or `None`
+/// if a chord is not reached within `span` of parameter from where it starts.
 fn walk(
     curve: &impl Fn(f64) -> (Vec2, Vec2),
     t0: f64,
     chord: f64,
     steps: usize,
-) -> (Vec<Vec2>, f64) {
+    span: f64,
+) -> Option<(Vec<Vec2>, f64)> {
     let mut points = Vec::with_capacity(steps + 1);
     let mut t = t0;
     let (mut here, _) = curve(t);
     points.push(here);
     for _ in 0..steps {
-        t = next_chord_parameter(curve, t, here, chord);
+        t = next_chord_parameter(curve, t, here, chord, span)?;
         here = curve(t).0;
         points.push(here);
     }
-    (points, t)
+    Some((points, t))
 }
 
 /// The parameter `t > t0` at which `|x(t) − x(t0)| = chord` (first crossing), by
-/// bracketing and then bisection refined with Newton steps.
+/// bracketing and then bisection refined with Newton steps; `None` if it is not reached
+/// by `t0 + span`.
 fn next_chord_parameter(
     curve: &impl Fn(f64) -> (Vec2, Vec2),
     t0: f64,
     start: Vec2,
     chord: f64,
-) -> f64 {
+    span: f64,
+) -> Option<f64> {
     let gap = |t: f64| (curve(t).0 - start).norm() - chord;
     let speed = curve(t0).1.norm();
     let guess = chord / speed;
     let (mut lo, mut hi) = (t0, t0 + guess);
     while gap(hi) < 0.0 {
+        if hi > t0 + span {
+            return None;
+        }
         lo = hi;
         hi += guess;
     }
@@ -163,7 +179,7 @@ fn next_chord_parameter(
         let d = point - start;
         let g = d.norm() - chord;
         if g.abs() <= 2.0 * f64::EPSILON * chord {
-            return t;
+            return Some(t);
         }
         if g < 0.0 {
             lo = t
@@ -178,11 +194,11 @@ fn next_chord_parameter(
             0.5 * (lo + hi)
         };
         if (next - t).abs() <= f64::EPSILON * t.abs().max(1.0) {
-            return next;
+            return Some(next);
         }
         t = next;
     }
-    t
+    Some(t)
 }
 
 #[cfg(test)]
@@ -210,7 +226,13 @@ mod tests {
                 phase: 1.0,
             },
         ];
-        for (vertices, perturbations) in [(16, &wavy[..0]), (128, &wavy[..]), (4096, &wavy[..1])] {
+        for (vertices, perturbations) in [
+            (3, &wavy[..0]),
+            (4, &wavy[..1]),
+            (16, &wavy[..0]),
+            (128, &wavy[..]),
+            (4096, &wavy[..1]),
+        ] {
             let lengths = edges(&ring(1.0, vertices, perturbations));
             let mean = lengths.iter().sum::<f64>() / vertices as f64;
             let spread = lengths
