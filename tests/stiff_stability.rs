@@ -220,6 +220,40 @@ fn the_finest_rings_keep_newton_fast() {
     fine_ring_steps_converge_quickly(16384, 40);
 }
 
+/// On rings so long that their edge lengths cannot be computed to the default tolerance
+/// from floating-point coordinates (65 536 vertices of unit radius: an ulp of the
+/// coordinates is 2.3e−12 of an edge), every step converges to that round-off at the
+/// full step (each failed, even halved ten times, when held to 1e−12).
+#[test]
+fn the_longest_rings_hold_their_edges_to_round_off() {
+    let vertices = 65536;
+    let mut model = model_from(&format!(
+        "[filament]\nshape = \"ring\"\nradius = 1.0\nvertices = {vertices}\n\
+         perturbation = [{{ mode = 2, amplitude = 0.01 }}]\n[material]\nzeta = 2.0\n\
+         [time]\ndt = 0.01\nduration = 1\noutput_interval = 0.1\n"
+    ));
+    let mut integrator = integrator_for(&model);
+    let ulp = |x: &[oddrod::Vec2]| {
+        let extent = x
+            .iter()
+            .fold(0.0f64, |m, p| m.max(p.x.abs()).max(p.y.abs()));
+        let shortest = (0..x.len())
+            .map(|i| (x[(i + 1) % x.len()] - x[i]).norm())
+            .fold(f64::INFINITY, f64::min);
+        f64::EPSILON * extent / shortest
+    };
+    assert!(4.0 * ulp(&model.rod.positions) > 1e-12);
+    for _ in 0..3 {
+        let info = integrator.step(&mut model, 0.01).expect("step");
+        assert_eq!(info.substeps, 1, "{info:?}");
+        assert!(info.iterations <= 15, "{info:?}");
+        assert!(
+            info.edge_error <= 4.0 * ulp(&model.rod.positions),
+            "{info:?}"
+        );
+    }
+}
+
 /// Newton iterations and factorisations per step of `oddrod bench`'s reference problem
 /// (128 vertices, dt = 0.04) over steps `from..to`, every step's edges checked.
 fn reference_costs(from: usize, to: usize) -> (f64, f64) {

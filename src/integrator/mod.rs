@@ -185,7 +185,9 @@ impl Model {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IntegratorParams {
     /// Relative tolerance on every edge length (`|ℓ − ℓ⁰|/ℓ⁰`) after each step. Default
-    /// `1e−12`. Newton corrections are iterated further, until they reach round-off (or
+    /// `1e−12`; on rods so long that edge lengths cannot be computed that accurately from
+    /// coordinates in floating point (a few `ε max|x| / ℓ`: beyond about 10⁴ vertices on a
+    /// unit ring), to that round-off instead. Newton corrections are iterated further, until they reach round-off (or
     /// stop shrinking at the noise floor of the stiff bending operator), so that momentum
     /// and energy are not biased by a lagging solve.
     pub tolerance: f64,

@@ -52,6 +52,12 @@ const PREDICTION_MARGIN: f64 = 4.0;
 /// a generous bound, so that still finer rods converge rather than fail.
 const FRESH_NOISE_ULPS: f64 = 1e4;
 
+/// Edge lengths computed from coordinates rounded to an ulp carry a relative error of a
+/// few ulps of the largest coordinate in units of the edge (`ε |x| / ℓ`), which outgrows
+/// the default tolerance on long rods (at 30 000 vertices of a unit ring it is 1.1e−12):
+/// edges are held to the tolerance or to this many such ulps, whichever is larger.
+const EDGE_ROUNDOFF_ULPS: f64 = 4.0;
+
 /// A correction this many times larger than the step's first (or than 1) diverges.
 const DIVERGENCE: f64 = 1e8;
 
@@ -113,6 +119,12 @@ impl Convergence {
             last: f64::INFINITY,
             cut_short: false,
         }
+    }
+
+    /// The relative edge-length error a converged step may keep: the tolerance, or the
+    /// round-off of edge lengths if that is larger (see [`EDGE_ROUNDOFF_ULPS`]).
+    pub(super) fn edge_tolerance(&self) -> f64 {
+        self.tolerance.max(EDGE_ROUNDOFF_ULPS * self.ulp)
     }
 
     /// The larger of the tolerance and the noise floor: below it, ratios of corrections
@@ -381,7 +393,7 @@ impl Integrator {
                 // Converged if the edges are within the tolerance: the forces at this
                 // iterate are not needed (see `finish_step`).
                 let edge = self.end_edge_error(h);
-                if edge <= self.params.tolerance {
+                if edge <= convergence.edge_tolerance() {
                     if self.started_stale && !refresh_early {
                         self.lagging.record(convergence.factorizations > 0);
                     }
