@@ -39,7 +39,14 @@ pub fn sample(closed: bool) -> impl Strategy<Value = Sample> {
                     .collect();
                 (Polyline::open(n), pts)
             };
-            let h = r * std::f64::consts::TAU / n as f64;
+            // The jitter is at most 0.3 of the spacing of the base points, so that no
+            // edge is much shorter than the others (finite differences of the bending
+            // forces of a nearly degenerate edge lose their accuracy).
+            let h = if closed {
+                r * std::f64::consts::TAU / n as f64
+            } else {
+                r / (n - 1) as f64
+            };
             let positions = base
                 .iter()
                 .zip(&jit)
