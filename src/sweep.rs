@@ -15,7 +15,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use serde::{Deserialize, Serialize};
 
 use crate::linear::Grid;
-use crate::output::run_files::{names, read_summary};
+use crate::output::run_dir::{self, RunLock};
+use crate::output::run_files::{names, read_summary, run_outputs};
 use crate::output::{Checkpoint, RunFiles, Summary};
 use crate::scenario::{RunStatus, Scenario, ScenarioError, Simulation};
 
@@ -34,6 +35,13 @@ pub const ALIASES: &[(&str, &str)] = &[
     ("vertices", "filament.vertices"),
     ("dt", "time.dt"),
 ];
+
+/// The definition file of a sweep directory.
+pub const SWEEP_FILE: &str = "sweep.json";
+
+/// The most points a sweep may have (each is a run directory; every point's scenario is
+/// validated before any runs).
+pub const MAX_POINTS: usize = 1_000_000;
 
 /// One swept parameter: a scenario key and its values.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -65,6 +73,12 @@ impl std::str::FromStr for SweptParameter {
             }
         };
         let grid: Grid = range.parse()?;
+        if grid.n > MAX_POINTS {
+            return Err(format!(
+                "`{s}`: {} values, more than a sweep's {MAX_POINTS} points",
+                grid.n
+            ));
+        }
         Ok(Self {
             key,
             values: grid.values(),
@@ -117,6 +131,17 @@ impl std::str::FromStr for Shard {
         }
         Ok(Self { index, count })
     }
+}
+
+/// The state of a sweep directory's points.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Tally {
+    /// Points whose run completed.
+    pub completed: usize,
+    /// Points whose run failed.
+    pub failed: usize,
+    /// Points not started, interrupted, or running.
+    pub pending: usize,
 }
 
 /// What happened to one point in a call to [`Sweep::run`].
@@ -174,38 +199,67 @@ impl Sweep {
     }
 
     /// Prepares a sweep directory: writes `sweep.json`, or checks that the one there
-    /// describes the same sweep. Every point's scenario is validated first.
+    /// describes the same sweep. Every point's scenario is validated first. Any number
+    /// of processes (the shards of a job array) may prepare a fresh directory at once:
+    /// `sweep.json` is created exclusively, whole, and the others compare with it. A
+    /// directory that holds anything else but no `sweep.json` is refused.
     pub fn prepare(&self, dir: &Path) -> Result<(), String> {
         if self.parameters.is_empty() {
             return Err("a sweep needs at least one --param".into());
         }
+        for (k, p) in self.parameters.iter().enumerate() {
+            if self.parameters[..k].iter().any(|q| q.key == p.key) {
+                return Err(format!("{} is swept twice (--param)", p.key));
+            }
+        }
+        let count = self.point_count();
+        if count > MAX_POINTS {
+            return Err(format!(
+                "the sweep has {count} points, more than {MAX_POINTS}: split it into \
+                 several sweeps"
+            ));
+        }
         for p in self.points() {
             self.scenario(&p).map_err(|e| e.0)?;
         }
-        let path = dir.join("sweep.json");
-        if path.exists() {
-            let text =
-                std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-            let existing: Sweep =
-                serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-            if &existing != self {
+        let path = dir.join(SWEEP_FILE);
+        if !path.exists() {
+            std::fs::create_dir_all(dir)
+                .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+            // Another shard's sweep.json may appear meanwhile: then it is compared.
+            if !path.exists() && crate::output::run_dir::is_occupied(dir)? {
                 return Err(format!(
-                    "{} holds a different sweep; use another --out",
+                    "{} is not empty and holds no {SWEEP_FILE}: choose a new or empty \
+                     directory for the sweep",
                     dir.display()
                 ));
             }
-            return Ok(());
+            let text = serde_json::to_string_pretty(self).expect("serialisable");
+            let created = crate::output::create_atomic(&path, text.as_bytes())
+                .map_err(|e| format!("{}: {e}", path.display()))?;
+            if created {
+                return Ok(());
+            }
         }
-        std::fs::create_dir_all(dir)
-            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-        let text = serde_json::to_string_pretty(self).expect("serialisable");
-        crate::output::write_atomic(&path, text.as_bytes())
-            .map_err(|e| format!("{}: {e}", path.display()))
+        if &Self::read(dir)? != self {
+            return Err(format!(
+                "{} holds a different sweep; use another --out",
+                dir.display()
+            ));
+        }
+        Ok(())
+    }
+
+    /// The number of points, without listing them.
+    pub fn point_count(&self) -> usize {
+        self.parameters
+            .iter()
+            .fold(1usize, |n, p| n.saturating_mul(p.values.len()))
     }
 
     /// Reads the definition of a sweep directory.
     pub fn read(dir: &Path) -> Result<Self, String> {
-        let path = dir.join("sweep.json");
+        let path = dir.join(SWEEP_FILE);
         let text = std::fs::read_to_string(&path)
             .map_err(|e| format!("{}: not a sweep directory ({e})", dir.display()))?;
         serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
@@ -262,38 +316,49 @@ impl Sweep {
             .map_or(0.0, |s| s.filament.vertices as f64 * s.steps() as f64)
     }
 
+    /// Runs one point in its directory, locked while it runs: skipped if complete,
+    /// resumed from its checkpoint if interrupted, else (never run, or failed) started
+    /// afresh, replacing only the files of an earlier attempt there (see [`run_dir::replace_run`]).
     fn run_point(&self, dir: &Path, point: &Point) -> PointOutcome {
         let pdir = Self::point_dir(dir, point);
-        let failed = |e: String| PointOutcome::Failed(e);
-        match point_status(&pdir).as_deref() {
-            Some("completed") => return PointOutcome::Skipped,
-            Some(_) if pdir.join(names::CHECKPOINT).exists() => {
-                let resumed = Checkpoint::read(&pdir).and_then(|c| {
+        let outcome = || -> Result<PointOutcome, String> {
+            std::fs::create_dir_all(&pdir)
+                .map_err(|e| format!("cannot create {}: {e}", pdir.display()))?;
+            let _lock = RunLock::acquire(&pdir)?;
+            let (sim, files) = match point_status(&pdir).as_deref() {
+                Some("completed") => return Ok(PointOutcome::Skipped),
+                Some("running") if pdir.join(names::CHECKPOINT).exists() => {
+                    let c = Checkpoint::read(&pdir)?;
                     let sim = Simulation::restore(c.simulation).map_err(|e| e.0)?;
                     let files =
                         RunFiles::reopen(&pdir, &sim, c.outputs).map_err(|e| e.to_string())?;
-                    Ok((sim, files))
-                });
-                return match resumed {
-                    Ok((sim, files)) => finish(sim, files),
-                    Err(e) => failed(e),
-                };
+                    (sim, files)
+                }
+                _ => {
+                    let sim =
+                        Simulation::new(self.scenario(point).map_err(|e| e.0)?).map_err(|e| e.0)?;
+                    run_dir::replace_run(&pdir, &run_outputs(&sim.scenario.output))?;
+                    let files = RunFiles::create(&pdir, &sim).map_err(|e| e.to_string())?;
+                    (sim, files)
+                }
+            };
+            Ok(finish(sim, files))
+        };
+        outcome().unwrap_or_else(PointOutcome::Failed)
+    }
+
+    /// How many points of a sweep directory have completed, failed, or are pending (not
+    /// started, interrupted or running).
+    pub fn tally(&self, dir: &Path) -> Tally {
+        let mut tally = Tally::default();
+        for p in self.points() {
+            match point_status(&Self::point_dir(dir, &p)).as_deref() {
+                Some("completed") => tally.completed += 1,
+                Some("failed") => tally.failed += 1,
+                _ => tally.pending += 1,
             }
-            _ => {}
         }
-        let started = self.scenario(point).map_err(|e| e.0).and_then(|s| {
-            let sim = Simulation::new(s).map_err(|e| e.0)?;
-            if pdir.exists() {
-                std::fs::remove_dir_all(&pdir).map_err(|e| e.to_string())?;
-            }
-            std::fs::create_dir_all(&pdir).map_err(|e| e.to_string())?;
-            let files = RunFiles::create(&pdir, &sim).map_err(|e| e.to_string())?;
-            Ok((sim, files))
-        });
-        match started {
-            Ok((sim, files)) => finish(sim, files),
-            Err(e) => failed(e),
-        }
+        tally
     }
 
     /// `sweep.csv` text from the point directories present: the parameter values, the

@@ -4,26 +4,12 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use indicatif::{ProgressBar, ProgressStyle};
-use oddrod::output::run_files::names;
+use oddrod::output::run_dir::{self, RunLock};
+use oddrod::output::run_files::{self, names, run_outputs};
 use oddrod::output::{Checkpoint, RunFiles, Summary};
 use oddrod::scenario::{RunStatus, Scenario, Simulation};
 
 use super::Failure;
-
-/// Files a run writes into its output directory (removed by `--force`).
-const OUTPUT_FILES: &[&str] = &[
-    names::SUMMARY,
-    names::CHECKPOINT,
-    names::SERIES,
-    names::FRAMES,
-    names::SERIES_PARTIAL,
-    names::FRAMES_PARTIAL,
-    "snapshots.png",
-    "kymograph.png",
-    "modes.png",
-    "energy.png",
-    "shape.gif",
-];
 
 #[derive(clap::Args, Debug)]
 pub struct RunArgs {
@@ -55,24 +41,48 @@ pub struct ResumeArgs {
 pub fn run(args: RunArgs) -> Result<(), Failure> {
     let scenario = Scenario::load(&args.scenario, &args.overrides).map_err(Failure::bad_input)?;
     let sim = Simulation::new(scenario).map_err(Failure::bad_input)?;
-    prepare_directory(&args.out, args.force)?;
+    let _lock = claim_directory(&args.out, &run_outputs(&sim.scenario.output), args.force)?;
     let files = RunFiles::create(&args.out, &sim).map_err(|e| io_failure(&args.out, e))?;
     execute(sim, files, &args.out, args.quiet)
 }
 
 pub fn resume(args: ResumeArgs) -> Result<(), Failure> {
     let dir = &args.dir;
-    let summary = std::fs::read_to_string(dir.join(names::SUMMARY))
-        .map_err(|e| Failure::bad_input(format!("{}: not a run directory ({e})", dir.display())))?;
-    let status = serde_json::from_str::<serde_json::Value>(&summary)
-        .ok()
-        .and_then(|v| v["status"].as_str().map(String::from))
-        .unwrap_or_default();
-    if status == "completed" {
-        if !args.quiet {
-            eprintln!("{} has already completed; nothing to resume", dir.display());
+    if !dir.is_dir() {
+        return Err(Failure::bad_input(format!(
+            "{}: no such directory",
+            dir.display()
+        )));
+    }
+    if !dir.join(names::SUMMARY).exists() && !dir.join(names::CHECKPOINT).exists() {
+        return Err(Failure::bad_input(format!(
+            "{}: not a run directory (no {} or {})",
+            dir.display(),
+            names::SUMMARY,
+            names::CHECKPOINT
+        )));
+    }
+    let _lock = RunLock::acquire(dir).map_err(Failure::bad_input)?;
+    let summary = run_files::read_summary(dir);
+    let status = summary.as_ref().and_then(|s| s["status"].as_str());
+    match status {
+        Some("completed") => {
+            if !args.quiet {
+                eprintln!("{} has already completed; nothing to resume", dir.display());
+            }
+            return Ok(());
         }
-        return Ok(());
+        Some("failed") => {
+            let error = summary.as_ref().and_then(|s| s["error"].as_str());
+            return Err(Failure::bad_input(format!(
+                "{}: the run failed ({}); it cannot be resumed, only run again (oddrod run \
+                 … --out {} --force)",
+                dir.display(),
+                error.unwrap_or("no reason recorded"),
+                dir.display()
+            )));
+        }
+        _ => {}
     }
     let checkpoint = Checkpoint::read(dir).map_err(Failure::bad_input)?;
     let sim = Simulation::restore(checkpoint.simulation).map_err(Failure::bad_input)?;
@@ -134,26 +144,21 @@ fn io_failure(dir: &Path, e: std::io::Error) -> Failure {
     Failure::run_failed(format!("writing outputs in {}: {e}", dir.display()))
 }
 
-/// Creates the output directory; refuses one that holds anything unless `force`, in
-/// which case earlier run outputs are removed first.
-fn prepare_directory(dir: &Path, force: bool) -> Result<(), Failure> {
-    if dir.exists() {
-        let occupied = std::fs::read_dir(dir)
-            .map_err(|e| Failure::bad_input(format!("{}: {e}", dir.display())))?
-            .next()
-            .is_some();
-        if occupied && !force {
-            return Err(Failure::bad_input(format!(
-                "output directory {} is not empty (use --force to replace an earlier run)",
-                dir.display()
-            )));
-        }
-        for name in OUTPUT_FILES {
-            let _ = std::fs::remove_file(dir.join(name));
-        }
-    }
+/// Creates the output directory and locks it for this run, which writes `files`: a
+/// directory that holds anything is refused unless `force`, and then only the files of
+/// the earlier run there are removed (see [`run_dir::replace_run`]).
+fn claim_directory(dir: &Path, files: &[String], force: bool) -> Result<RunLock, Failure> {
     std::fs::create_dir_all(dir)
-        .map_err(|e| Failure::bad_input(format!("cannot create {}: {e}", dir.display())))
+        .map_err(|e| Failure::bad_input(format!("cannot create {}: {e}", dir.display())))?;
+    let lock = RunLock::acquire(dir).map_err(Failure::bad_input)?;
+    if !force && run_dir::is_occupied(dir).map_err(Failure::bad_input)? {
+        return Err(Failure::bad_input(format!(
+            "output directory {} is not empty (use --force to replace an earlier run)",
+            dir.display()
+        )));
+    }
+    run_dir::replace_run(dir, files).map_err(Failure::bad_input)?;
+    Ok(lock)
 }
 
 fn progress_bar(total: u64, done: u64, quiet: bool) -> ProgressBar {

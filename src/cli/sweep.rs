@@ -5,7 +5,7 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 
 use indicatif::{ProgressBar, ProgressStyle};
-use oddrod::sweep::{PointOutcome, Shard, Sweep, SweptParameter};
+use oddrod::sweep::{MAX_POINTS, PointOutcome, Shard, Sweep, SweptParameter};
 
 use super::Failure;
 
@@ -22,8 +22,8 @@ pub struct SweepArgs {
     #[arg(long = "set", value_name = "KEY=VALUE")]
     overrides: Vec<String>,
     /// Sweep directory (one run directory per point, plus sweep.csv).
-    #[arg(long)]
-    out: PathBuf,
+    #[arg(long, required_unless_present = "plan")]
+    out: Option<PathBuf>,
     /// Run only the points with index mod n = i (0 ≤ i < n), e.g. for a SLURM array:
     /// `--shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT`.
     #[arg(long, value_name = "I/N")]
@@ -34,12 +34,19 @@ pub struct SweepArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Print the number of points and each point's index and parameter values (e.g. to
+    /// size a job array), and run nothing.
+    #[arg(long)]
+    plan: bool,
 }
 
 #[derive(clap::Args, Debug)]
 pub struct MergeArgs {
     /// Sweep directory.
     dir: PathBuf,
+    /// Exit 0 even when some points are pending or failed.
+    #[arg(long)]
+    allow_incomplete: bool,
 }
 
 pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
@@ -51,7 +58,11 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
         overrides: args.overrides,
         parameters: args.parameters,
     };
-    sweep.prepare(&args.out).map_err(Failure::bad_input)?;
+    if args.plan {
+        return plan(&sweep);
+    }
+    let out = args.out.expect("--out is required without --plan");
+    sweep.prepare(&out).map_err(Failure::bad_input)?;
     let jobs = args
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
@@ -71,7 +82,7 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
         bar
     };
     let outcomes = sweep
-        .run(&args.out, args.shard, jobs, |point, outcome| {
+        .run(&out, args.shard, jobs, |point, outcome| {
             if let PointOutcome::Failed(e) = outcome {
                 bar.println(format!("point {} failed: {e}", point.index));
             }
@@ -80,7 +91,7 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
         .map_err(Failure::run_failed)?;
     bar.finish_and_clear();
     sweep
-        .write_table(&args.out)
+        .write_table(&out)
         .map_err(|e| Failure::run_failed(format!("writing sweep.csv: {e}")))?;
     let failed = outcomes
         .iter()
@@ -95,7 +106,7 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
             "{} points: {} ran, {skipped} already complete, {failed} failed; table in {}",
             outcomes.len(),
             outcomes.len() - skipped - failed,
-            args.out.join("sweep.csv").display()
+            out.join("sweep.csv").display()
         );
     }
     if failed > 0 {
@@ -107,11 +118,46 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// `--plan`: the point count, then a line per point, `index key=value …`.
+fn plan(sweep: &Sweep) -> Result<(), Failure> {
+    let count = sweep.point_count();
+    if count > MAX_POINTS {
+        return Err(Failure::bad_input(format!(
+            "the sweep has {count} points, more than {MAX_POINTS}: split it into several sweeps"
+        )));
+    }
+    println!("{count} points");
+    for point in sweep.points() {
+        let values: Vec<String> = sweep
+            .parameters
+            .iter()
+            .zip(&point.values)
+            .map(|(p, v)| format!("{}={v}", p.key))
+            .collect();
+        println!("{} {}", point.index, values.join(" "));
+    }
+    Ok(())
+}
+
 pub fn merge(args: MergeArgs) -> Result<(), Failure> {
     let sweep = Sweep::read(&args.dir).map_err(Failure::bad_input)?;
     sweep
         .write_table(&args.dir)
         .map_err(|e| Failure::run_failed(format!("writing sweep.csv: {e}")))?;
-    eprintln!("wrote {}", args.dir.join("sweep.csv").display());
+    let tally = sweep.tally(&args.dir);
+    eprintln!(
+        "{} completed, {} failed, {} pending; wrote {}",
+        tally.completed,
+        tally.failed,
+        tally.pending,
+        args.dir.join("sweep.csv").display()
+    );
+    if tally.completed < sweep.point_count() && !args.allow_incomplete {
+        return Err(Failure::run_failed(format!(
+            "{} of {} points are not complete (--allow-incomplete to accept)",
+            tally.failed + tally.pending,
+            sweep.point_count()
+        )));
+    }
     Ok(())
 }

@@ -6,6 +6,7 @@ mod limit_cycle;
 mod modes;
 pub mod plots;
 mod record;
+pub mod run_dir;
 pub mod run_files;
 pub mod warnings;
 
@@ -20,43 +21,62 @@ pub use run_files::{Checkpoint, OutputMark, RunFiles};
 use std::io::Write;
 use std::path::Path;
 
-/// Writes `bytes` to `path` atomically: `path.tmp` is written, flushed to disk and
-/// renamed over `path`.
+/// The start of the names of temporary files in a run or sweep directory.
+pub const TEMPORARY_PREFIX: &str = ".partial-";
+
+/// Writes `bytes` to `path` atomically: a temporary file of its own in the same
+/// directory is written, flushed to disk and renamed over `path`.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let tmp = temporary_path(path);
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    write_atomic_with(path, |tmp| {
+        let mut f = std::fs::File::create(tmp)?;
+        f.write_all(bytes)
+    })
 }
 
 /// Atomically writes a file produced by `write` (which receives the temporary path).
+///
+/// The temporary file's name is unique to this call (`dir/.partial-XXXXXX-name.ext`:
+/// the extension is kept, image writers go by it), so that processes writing the same
+/// file at once each rename a whole file of their own over it; it is removed if
+/// anything fails.
 pub fn write_atomic_with(
     path: &Path,
     write: impl FnOnce(&Path) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
-    let tmp = temporary_path(path);
-    let result = write(&tmp).and_then(|()| {
-        std::fs::File::open(&tmp)?.sync_all()?;
-        std::fs::rename(&tmp, path)
-    });
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
-}
-
-/// `dir/.partial-name.ext` (the extension is kept: image writers go by it).
-fn temporary_path(path: &Path) -> std::path::PathBuf {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    path.with_file_name(format!(".partial-{name}"))
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let tmp = tempfile::Builder::new()
+        .prefix(TEMPORARY_PREFIX)
+        .suffix(&format!("-{name}"))
+        .tempfile_in(dir)?
+        .into_temp_path();
+    write(&tmp)?;
+    std::fs::File::open(&tmp)?.sync_all()?;
+    tmp.persist(path).map_err(|e| e.error)
+}
+
+/// Creates `path` with `bytes` atomically, unless it already exists: the whole file
+/// appears at once or not at all, and of processes creating it at once exactly one
+/// succeeds. `Ok(false)` if it existed.
+pub fn create_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<bool> {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let mut tmp = tempfile::Builder::new()
+        .prefix(TEMPORARY_PREFIX)
+        .tempfile_in(dir)?;
+    tmp.write_all(bytes)?;
+    tmp.as_file().sync_all()?;
+    match tmp.persist_noclobber(path) {
+        Ok(_) => Ok(true),
+        Err(e) if e.error.kind() == std::io::ErrorKind::AlreadyExists => Ok(false),
+        Err(e) => Err(e.error),
+    }
 }

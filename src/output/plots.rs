@@ -10,7 +10,15 @@ use plotters::prelude::*;
 
 use super::{Frames, MODES, Recorder, write_atomic_with};
 
-/// Writes `snapshots.png`, `kymograph.png` and (rings) `modes.png` into `dir`.
+/// The plots of a run, as [`write_run_plots`] names them.
+pub const RUN_PLOTS: [&str; 4] = [SNAPSHOTS_PNG, KYMOGRAPH_PNG, ENERGY_PNG, MODES_PNG];
+const SNAPSHOTS_PNG: &str = "snapshots.png";
+const KYMOGRAPH_PNG: &str = "kymograph.png";
+const ENERGY_PNG: &str = "energy.png";
+const MODES_PNG: &str = "modes.png";
+
+/// Writes `snapshots.png`, `kymograph.png`, `energy.png` and (rings) `modes.png` into
+/// `dir`.
 ///
 /// The kymograph covers `kymograph_window` (simulation times), or the whole run.
 pub fn write_run_plots(
@@ -21,20 +29,18 @@ pub fn write_run_plots(
 ) -> std::io::Result<()> {
     register_font();
     if !recorder.frames.t.is_empty() {
-        write_atomic_with(&dir.join("snapshots.png"), |p| {
+        write_atomic_with(&dir.join(SNAPSHOTS_PNG), |p| {
             snapshots(p, recorder).map_err(other)
         })?;
-        write_atomic_with(&dir.join("kymograph.png"), |p| {
+        write_atomic_with(&dir.join(KYMOGRAPH_PNG), |p| {
             kymograph(p, recorder, closed, kymograph_window).map_err(other)
         })?;
     }
     if recorder.series.rows.len() > 1 {
-        energy(&dir.join("energy.png"), recorder)?;
+        energy(&dir.join(ENERGY_PNG), recorder)?;
     }
     if closed && recorder.series.rows.len() > 1 {
-        write_atomic_with(&dir.join("modes.png"), |p| {
-            modes(p, recorder).map_err(other)
-        })?;
+        write_atomic_with(&dir.join(MODES_PNG), |p| modes(p, recorder).map_err(other))?;
     }
     Ok(())
 }

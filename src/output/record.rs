@@ -302,6 +302,8 @@ pub struct Summary {
     pub limit_cycle: Option<LimitCycle>,
     /// Centre-of-mass displacement and velocity.
     pub locomotion: Option<Locomotion>,
+    /// The files this run writes into its directory: what replacing it removes.
+    pub files: Vec<String>,
 }
 
 /// How far and how fast the centre of mass moved.
@@ -381,6 +383,7 @@ impl Summary {
             split_steps: sim.stats.split_steps,
             limit_cycle: None,
             locomotion: None,
+            files: super::run_files::run_outputs(&sim.scenario.output),
         }
     }
 

@@ -43,6 +43,31 @@ pub mod names {
     pub const SERIES_PARTIAL: &str = "series.partial.csv";
     /// Frames being written.
     pub const FRAMES_PARTIAL: &str = "frames.partial.bin";
+    /// Animated shape.
+    pub const ANIMATION: &str = "shape.gif";
+    /// The advisory lock of the directory (see [`super::super::run_dir`]).
+    pub const LOCK: &str = ".oddrod.lock";
+}
+
+/// The files a run with output settings `output` writes into its directory (its
+/// summary lists them, so that replacing the run removes these and nothing else).
+pub fn run_outputs(output: &crate::scenario::Output) -> Vec<String> {
+    let mut files = vec![
+        names::SUMMARY,
+        names::CHECKPOINT,
+        names::SERIES,
+        names::SERIES_PARTIAL,
+    ];
+    if output.frames {
+        files.extend([names::FRAMES, names::FRAMES_PARTIAL]);
+    }
+    if output.plots {
+        files.extend(plots::RUN_PLOTS);
+    }
+    if output.animation {
+        files.push(names::ANIMATION);
+    }
+    files.into_iter().map(String::from).collect()
 }
 
 /// How much of the partial files a checkpoint covers.
@@ -114,7 +139,15 @@ impl RunFiles {
     /// anything written after it.
     pub fn reopen(dir: &Path, sim: &Simulation, mark: OutputMark) -> std::io::Result<Self> {
         let open = |name: &str, length: u64| -> std::io::Result<BufWriter<File>> {
-            let mut f = OpenOptions::new().write(true).open(dir.join(name))?;
+            let mut f = OpenOptions::new()
+                .write(true)
+                .open(dir.join(name))
+                .map_err(|e| {
+                    std::io::Error::new(
+                        e.kind(),
+                        format!("{name}, which the checkpoint continues, cannot be opened: {e}"),
+                    )
+                })?;
             if f.metadata()?.len() < length {
                 return Err(std::io::Error::other(format!(
                     "{name} is shorter than its checkpoint says"
@@ -164,7 +197,7 @@ impl RunFiles {
         }
         if output.animation && !recorder.frames.t.is_empty() {
             plots::write_animation(
-                &self.dir.join("shape.gif"),
+                &self.dir.join(names::ANIMATION),
                 &recorder.frames,
                 sim.model.rod.polyline().is_closed(),
             )?;

@@ -1,0 +1,350 @@
+//! Run and sweep directories under concurrent processes and careless users.
+//!
+//! * Processes that would write the same run directory at once: one runs, the others
+//!   are refused naming its pid, and the outputs are the uninterrupted run's.
+//! * Shards started at once on a fresh sweep directory all run; `merge` counts points.
+//! * `--force` and sweeps remove only the files an oddrod run wrote: never a user's.
+//! * Resuming a failed run, or a run whose summary is gone, says what is the matter.
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::Duration;
+
+const SCENARIO: &str = "[filament]\nshape = \"ring\"\nradius = 1.0\nvertices = 48\n\
+    perturbation = [{ mode = 2, amplitude = 1e-2 }]\n\
+    [material]\nzeta = 2.0\n[environment]\nfriction = 0.2\n\
+    [time]\ndt = 1e-3\nduration = 20.0\noutput_interval = 0.05\n\
+    [output]\ncheckpoint_every = 4\nplots = false\n";
+
+const SWEEP: &str = "[filament]\nshape = \"ring\"\nradius = 1.0\nvertices = 24\n\
+    perturbation = [{ mode = 2, amplitude = 0.05 }]\n\
+    [time]\ndt = 0.01\nduration = 0.5\noutput_interval = 0.1\n[output]\nframes = false\nplots = false\n";
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("oddrod-dirs-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn oddrod(args: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_oddrod"));
+    c.args(args);
+    c
+}
+
+fn spawn(args: &[&str]) -> Child {
+    oddrod(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn status_of(dir: &Path) -> String {
+    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["status"].as_str().unwrap().to_string()
+}
+
+/// Three resumes started at once on one interrupted run: exactly one resumes; the
+/// others exit 2 naming the pid of the one that holds the directory; the outputs are
+/// bit for bit the uninterrupted run's. Likewise `run --force` on a running directory.
+#[test]
+fn concurrent_processes_on_one_run_directory_are_refused() {
+    let base = scratch("concurrent");
+    let file = base.join("s.toml");
+    std::fs::write(&file, SCENARIO).unwrap();
+    let f = file.to_str().unwrap();
+    let whole = base.join("whole");
+    let o = oddrod(&["run", f, "--out", whole.to_str().unwrap(), "--quiet"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+
+    let mut trials = 0;
+    for attempt in 0..6 {
+        let dir = base.join(format!("run{attempt}"));
+        let d = dir.to_str().unwrap();
+        let mut first = spawn(&["run", f, "--out", d, "--quiet"]);
+        std::thread::sleep(Duration::from_millis(150));
+        // A second run on the running directory, even with --force, is refused.
+        let second = oddrod(&["run", f, "--out", d, "--force", "--quiet"])
+            .output()
+            .unwrap();
+        let still_running = first.try_wait().unwrap().is_none();
+        first.kill().unwrap();
+        first.wait().unwrap();
+        if !still_running || !dir.join("checkpoint.json").exists() {
+            continue;
+        }
+        assert_eq!(second.status.code(), Some(2), "{}", stderr(&second));
+        assert!(
+            stderr(&second).contains(&format!("in use by process {}", first.id())),
+            "{}",
+            stderr(&second)
+        );
+        let resumes: Vec<Child> = (0..3).map(|_| spawn(&["resume", d, "--quiet"])).collect();
+        let outputs: Vec<Output> = resumes
+            .into_iter()
+            .map(|c| c.wait_with_output().unwrap())
+            .collect();
+        let codes: Vec<Option<i32>> = outputs.iter().map(|o| o.status.code()).collect();
+        let succeeded = codes.iter().filter(|&&c| c == Some(0)).count();
+        // One resumes; the others either found it running (exit 2) or, started after it
+        // ended, found the run complete (exit 0, nothing to do).
+        assert!(succeeded >= 1, "{codes:?}");
+        for o in outputs.iter().filter(|o| o.status.code() != Some(0)) {
+            assert_eq!(o.status.code(), Some(2), "{}", stderr(o));
+            assert!(stderr(o).contains("is in use by process"), "{}", stderr(o));
+        }
+        assert_eq!(status_of(&dir), "completed");
+        for name in ["series.csv", "frames.npz"] {
+            assert!(
+                std::fs::read(whole.join(name)).unwrap() == std::fs::read(dir.join(name)).unwrap(),
+                "{name} differs from the uninterrupted run's"
+            );
+        }
+        trials += 1;
+    }
+    assert!(trials >= 3, "only {trials} runs were caught running");
+}
+
+fn sweep_args<'a>(file: &'a str, out: &'a str) -> Vec<&'a str> {
+    vec![
+        "sweep",
+        file,
+        "--param",
+        "zeta=1.0:3.0:4",
+        "--param",
+        "beta=0:2:4",
+        "--out",
+        out,
+        "--jobs",
+        "1",
+        "--quiet",
+    ]
+}
+
+/// Eight shards started at once on a fresh directory all run their points; `merge`
+/// then counts 16 completed and exits 0. Before that, with half the shards run, it
+/// counts the rest pending and exits 1 unless `--allow-incomplete`.
+#[test]
+fn shards_started_at_once_on_a_fresh_directory_all_run() {
+    let base = scratch("shards");
+    let file = base.join("s.toml");
+    std::fs::write(&file, SWEEP).unwrap();
+    let f = file.to_str().unwrap();
+
+    let half = base.join("half");
+    let h = half.to_str().unwrap();
+    for s in 0..2 {
+        let shard = format!("{s}/4");
+        let mut args = sweep_args(f, h);
+        args.extend(["--shard", &shard]);
+        let o = oddrod(&args).output().unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let merged = oddrod(&["merge", h]).output().unwrap();
+    assert_eq!(merged.status.code(), Some(1), "{}", stderr(&merged));
+    assert!(
+        stderr(&merged).contains("8 completed, 0 failed, 8 pending"),
+        "{}",
+        stderr(&merged)
+    );
+    let allowed = oddrod(&["merge", h, "--allow-incomplete"])
+        .output()
+        .unwrap();
+    assert!(allowed.status.success(), "{}", stderr(&allowed));
+
+    let out = base.join("fresh");
+    let o = out.to_str().unwrap();
+    let shards: Vec<String> = (0..8).map(|s| format!("{s}/8")).collect();
+    let children: Vec<Child> = shards
+        .iter()
+        .map(|shard| {
+            let mut args = sweep_args(f, o);
+            args.extend(["--shard", shard]);
+            spawn(&args)
+        })
+        .collect();
+    for (k, child) in children.into_iter().enumerate() {
+        let result = child.wait_with_output().unwrap();
+        assert!(result.status.success(), "shard {k}: {}", stderr(&result));
+    }
+    let merged = oddrod(&["merge", o]).output().unwrap();
+    assert!(merged.status.success(), "{}", stderr(&merged));
+    assert!(
+        stderr(&merged).contains("16 completed, 0 failed, 0 pending"),
+        "{}",
+        stderr(&merged)
+    );
+    // Nothing but the definition, the table and the points.
+    let mut names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| !n.starts_with("point-"))
+        .collect();
+    names.sort();
+    assert_eq!(names, ["sweep.csv", "sweep.json"]);
+}
+
+/// `--plan` prints the point count and each point's values, and runs nothing.
+#[test]
+fn a_sweep_plan_lists_its_points() {
+    let base = scratch("plan");
+    let file = base.join("s.toml");
+    std::fs::write(&file, SWEEP).unwrap();
+    let o = oddrod(&[
+        "sweep",
+        file.to_str().unwrap(),
+        "--param",
+        "zeta=1:2:2",
+        "--param",
+        "vertices=16:32:3",
+        "--plan",
+    ])
+    .output()
+    .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "6 points");
+    assert_eq!(lines[1], "0 material.zeta=1 filament.vertices=16");
+    assert_eq!(lines[6], "5 material.zeta=2 filament.vertices=32");
+}
+
+/// A user's folder and files are never deleted: a sweep into a directory that holds
+/// anything but a sweep is refused; `--force` removes the earlier run's files only, and
+/// refuses to overwrite a user's file that has the name of an output.
+#[test]
+fn nothing_a_user_wrote_is_deleted() {
+    let base = scratch("user");
+    let file = base.join("s.toml");
+    std::fs::write(&file, SWEEP).unwrap();
+    let f = file.to_str().unwrap();
+
+    let out = base.join("sweep");
+    std::fs::create_dir_all(out.join("point-00000")).unwrap();
+    std::fs::write(out.join("point-00000/notes.txt"), "mine").unwrap();
+    let o = oddrod(&sweep_args(f, out.to_str().unwrap()))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("is not empty"), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read_to_string(out.join("point-00000/notes.txt")).unwrap(),
+        "mine"
+    );
+
+    // A run, then the user's files beside it, then --force.
+    let run = base.join("run");
+    let r = run.to_str().unwrap();
+    let ok = |o: Output| assert!(o.status.success(), "{}", stderr(&o));
+    ok(oddrod(&["run", f, "--out", r, "--quiet"]).output().unwrap());
+    std::fs::write(run.join("notes.txt"), "mine").unwrap();
+    std::fs::write(run.join("energy.png"), "my plot").unwrap();
+    ok(oddrod(&["run", f, "--out", r, "--force", "--quiet"])
+        .output()
+        .unwrap());
+    assert_eq!(
+        std::fs::read_to_string(run.join("notes.txt")).unwrap(),
+        "mine"
+    );
+    // That run wrote no plots, so energy.png is not its file.
+    assert_eq!(
+        std::fs::read_to_string(run.join("energy.png")).unwrap(),
+        "my plot"
+    );
+    // A run that would write energy.png refuses to overwrite the user's.
+    let o = oddrod(&[
+        "run",
+        f,
+        "--out",
+        r,
+        "--force",
+        "--quiet",
+        "--set",
+        "output.plots=true",
+    ])
+    .output()
+    .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("energy.png exists and was not written by an oddrod run"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(
+        std::fs::read_to_string(run.join("energy.png")).unwrap(),
+        "my plot"
+    );
+    // The earlier run is untouched by the refused one.
+    assert_eq!(status_of(&run), "completed");
+    assert!(run.join("series.csv").exists());
+}
+
+/// Resuming a failed run says it failed and why; a run whose summary is gone resumes
+/// from its checkpoint.
+#[test]
+fn resume_says_what_is_the_matter() {
+    let base = scratch("resume");
+    let file = base.join("s.toml");
+    std::fs::write(&file, SCENARIO).unwrap();
+    let f = file.to_str().unwrap();
+
+    // A run whose steps cannot converge fails.
+    let failed = base.join("failed");
+    let o = oddrod(&[
+        "run",
+        f,
+        "--out",
+        failed.to_str().unwrap(),
+        "--quiet",
+        "--set",
+        "time.dt=0.05",
+        "--set",
+        "material.zeta=200",
+        "--set",
+        "solver.max_iterations=1",
+        "--set",
+        "solver.max_splits=0",
+    ])
+    .output()
+    .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let o = oddrod(&["resume", failed.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("the run failed (") && stderr(&o).contains("cannot be resumed"),
+        "{}",
+        stderr(&o)
+    );
+
+    // Killed, then its summary lost: resumed from the checkpoint all the same.
+    let dir = base.join("lost");
+    let d = dir.to_str().unwrap();
+    for delay in [100u64, 200, 400, 800] {
+        let mut child = spawn(&["run", f, "--out", d, "--quiet", "--force"]);
+        std::thread::sleep(Duration::from_millis(delay));
+        child.kill().unwrap();
+        child.wait().unwrap();
+        if dir.join("checkpoint.json").exists() && status_of(&dir) == "running" {
+            break;
+        }
+    }
+    if status_of(&dir) != "running" {
+        println!("no kill fell inside the run; nothing to resume");
+        return;
+    }
+    std::fs::remove_file(dir.join("summary.json")).unwrap();
+    let o = oddrod(&["resume", d, "--quiet"]).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(status_of(&dir), "completed");
+}
