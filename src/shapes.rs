@@ -1,9 +1,9 @@
 //! Initial shapes: perturbed rings and lines with exactly equal edges.
 //!
-//! A perturbed curve is sampled by walking equal chords along it, so every edge has
-//! the same length and the unperturbed regular polygon (or straight line) is the exact
-//! relaxed state of the discrete rod. For a ring the common chord is found by shooting:
-//! it is the chord for which `N` steps close the curve.
+//! A perturbed curve is sampled at points with equal chords between them, so every
+//! edge has the same length and the unperturbed regular polygon (or straight line) is
+//! the exact relaxed state of the discrete rod. A line is walked chord by chord; a ring's
+//! points and common chord are solved for at once (the chords must close the curve).
 
 use crate::Vec2;
 
@@ -26,8 +26,9 @@ pub fn ring(radius: f64, vertices: usize, perturbations: &[Perturbation]) -> Vec
         let (mut u, mut du) = (0.0, 0.0);
         for p in perturbations {
             let m = f64::from(p.mode);
-            u += p.amplitude * (m * theta + p.phase).cos();
-            du -= p.amplitude * m * (m * theta + p.phase).sin();
+            let (s, c) = (m * theta + p.phase).sin_cos();
+            u += p.amplitude * c;
+            du -= p.amplitude * m * s;
         }
         let (s, c) = theta.sin_cos();
         let rho = radius * (1.0 + u);
@@ -35,70 +36,110 @@ pub fn ring(radius: f64, vertices: usize, perturbations: &[Perturbation]) -> Vec
         let tangent = Vec2::new(radius * du * c - rho * s, radius * du * s + rho * c);
         (point, tangent)
     };
-    let full = std::f64::consts::TAU;
-    // How far `vertices` equal chords of length `chord` overshoot the full turn: smooth
-    // and increasing in the chord, −2π at zero, and +∞ for a chord longer than the curve
-    // ever gets from some vertex (on a triangle, the mean arc L/3 is longer than the
-    // circle's diameter).
-    let overshoot = |chord: f64| {
-        walk(&curve, 0.0, chord, vertices, full).map_or(f64::INFINITY, |(_, t)| t - full)
-    };
-    let mut hi = polygon_length(&curve, full, 16 * vertices) / vertices as f64;
-    let mut g_hi = overshoot(hi);
-    while g_hi < 0.0 {
-        hi *= 1.01;
-        g_hi = overshoot(hi);
-    }
-    let chord = closing_chord((0.0, -full), (hi, g_hi), overshoot);
-    walk(&curve, 0.0, chord, vertices - 1, full)
-        .expect("the closing chord is reachable")
-        .0
+    equal_chords_closed(&curve, vertices)
 }
 
-/// The root of an increasing function `g` bracketed by `(lo, g(lo) < 0)` and
-/// `(hi, g(hi) ≥ 0)`, to the last ulp, by the Illinois
-/// variant of false position (superlinear; each walk of the ring costs O(N), so this
-/// takes a handful of walks where bisection took about sixty).
-fn closing_chord(
-    (mut lo, mut g_lo): (f64, f64),
-    (mut hi, mut g_hi): (f64, f64),
-    g: impl Fn(f64) -> f64,
-) -> f64 {
-    let mut best = if g_hi < -g_lo { hi } else { lo };
-    let mut best_gap = g_hi.min(-g_lo);
-    let mut last_side = 0;
-    for _ in 0..200 {
-        let secant = hi - g_hi * (hi - lo) / (g_hi - g_lo);
-        let c = if secant > lo && secant < hi {
-            secant
-        } else {
-            0.5 * (lo + hi)
-        };
-        if c <= lo || c >= hi {
-            break;
+/// Samples of the closed curve per vertex for the arclength start of
+/// [`equal_chords_closed`] (its parameters start within about `(N/K)²` of an edge).
+const ARCLENGTH_SAMPLES_PER_VERTEX: usize = 4;
+
+/// Newton corrections allowed in [`equal_chords_closed`] (from the arclength start it
+/// takes three to five).
+const EQUAL_CHORD_ITERATIONS: usize = 50;
+
+/// `n` points on the closed curve `x(t)`, `t ∈ [0, 2π)` (`curve` returns `x` and
+/// `dx/dt`), starting at `t = 0`, whose `n` chords (the last back to the start) are all
+/// equal.
+///
+/// The parameters `t_1 < … < t_{n−1}` and the common chord `c` solve the `n` equations
+/// `F_i = |x(t_{i+1}) − x(t_i)| − c = 0` (`t_0 = 0`, `t_n = 2π`) at once, by Newton's
+/// method from points equally spaced in arclength. The Jacobian is bidiagonal in the `t`
+/// with a column for `c`: the correction `δt_{i+1}` is affine in `δc` by forward
+/// substitution and the last equation fixes `δc`, so each iteration costs O(n) and one
+/// curve evaluation per vertex. Every chord is equal to round-off (the common chord of a
+/// walk along the curve, shot to close it, left the walk's accumulated error in the
+/// closing edge).
+fn equal_chords_closed(curve: &impl Fn(f64) -> (Vec2, Vec2), n: usize) -> Vec<Vec2> {
+    let full = std::f64::consts::TAU;
+    let mut t = arclength_parameters(curve, full, n);
+    let mut chord = 0.0;
+    let mut points = vec![Vec2::zeros(); n + 1];
+    let mut tangents = vec![Vec2::zeros(); n + 1];
+    let evaluate = |t: &[f64], points: &mut [Vec2], tangents: &mut [Vec2]| {
+        for ((&ti, p), d) in t.iter().zip(points.iter_mut()).zip(tangents.iter_mut()) {
+            (*p, *d) = curve(ti);
         }
-        let gc = g(c);
-        if gc.abs() < best_gap {
-            (best, best_gap) = (c, gc.abs());
-        }
-        if gc == 0.0 {
-            break;
-        }
-        if gc < 0.0 {
-            (lo, g_lo) = (c, gc);
-            if last_side < 0 {
-                g_hi *= 0.5;
-            }
-            last_side = -1;
-        } else {
-            (hi, g_hi) = (c, gc);
-            if last_side > 0 {
-                g_lo *= 0.5;
-            }
-            last_side = 1;
-        }
+        // The closing point is the start, exactly.
+        (points[n], tangents[n]) = (points[0], tangents[0]);
+    };
+    evaluate(&t, &mut points, &mut tangents);
+    for i in 0..n {
+        chord += (points[i + 1] - points[i]).norm() / n as f64;
     }
-    best
+    // δt_i = alpha[i] + beta[i] δc.
+    let (mut alpha, mut beta) = (vec![0.0; n + 1], vec![0.0; n + 1]);
+    let mut last_correction = f64::INFINITY;
+    for _ in 0..EQUAL_CHORD_ITERATIONS {
+        for i in 0..n - 1 {
+            let e = points[i + 1] - points[i];
+            let length = e.norm();
+            let u = e / length;
+            // F_i + (u·x'_{i+1}) δt_{i+1} − (u·x'_i) δt_i − δc = 0.
+            let ahead = u.dot(&tangents[i + 1]);
+            let behind = u.dot(&tangents[i]);
+            let residual = length - chord;
+            alpha[i + 1] = (behind * alpha[i] - residual) / ahead;
+            beta[i + 1] = (behind * beta[i] + 1.0) / ahead;
+        }
+        let e = points[n] - points[n - 1];
+        let length = e.norm();
+        let behind = (e / length).dot(&tangents[n - 1]);
+        // F_{n−1} − (u·x'_{n−1}) δt_{n−1} − δc = 0.
+        let dc = ((length - chord) - behind * alpha[n - 1]) / (1.0 + behind * beta[n - 1]);
+        let mut correction = 0.0f64;
+        for i in 1..n {
+            let dt = alpha[i] + beta[i] * dc;
+            t[i] += dt;
+            correction = correction.max(dt.abs());
+        }
+        chord += dc;
+        evaluate(&t, &mut points, &mut tangents);
+        // Converged at round-off of the parameter, or once corrections stop shrinking.
+        if correction <= 4.0 * f64::EPSILON * full || correction >= 0.5 * last_correction {
+            break;
+        }
+        last_correction = correction;
+    }
+    points.truncate(n);
+    points
+}
+
+/// `n` parameters `0 = t_0 < … < t_{n−1}` of points equally spaced in arclength along
+/// the closed curve `x(t)`, `t ∈ [0, span)`, from its inscribed polygon of
+/// [`ARCLENGTH_SAMPLES_PER_VERTEX`]`· n` equal parameter steps.
+fn arclength_parameters(curve: &impl Fn(f64) -> (Vec2, Vec2), span: f64, n: usize) -> Vec<f64> {
+    let samples = ARCLENGTH_SAMPLES_PER_VERTEX * n;
+    let step = span / samples as f64;
+    let mut arclength = Vec::with_capacity(samples + 1);
+    arclength.push(0.0);
+    let mut previous = curve(0.0).0;
+    for k in 1..=samples {
+        let here = curve(k as f64 * step).0;
+        arclength.push(arclength[k - 1] + (here - previous).norm());
+        previous = here;
+    }
+    let total = arclength[samples];
+    let mut k = 0;
+    (0..n)
+        .map(|i| {
+            let s = total * i as f64 / n as f64;
+            while arclength[k + 1] < s {
+                k += 1;
+            }
+            let within = (s - arclength[k]) / (arclength[k + 1] - arclength[k]);
+            (k as f64 + within) * step
+        })
+        .collect()
 }
 
 /// Points of a line along +x from the origin, `y(x) = Σ a sin(mπx/L + phase)`, with
@@ -114,62 +155,37 @@ pub fn line(length: f64, vertices: usize, perturbations: &[Perturbation]) -> Vec
         (Vec2::new(x, y), Vec2::new(1.0, dy))
     };
     let steps = vertices - 1;
-    walk(&curve, 0.0, length / steps as f64, steps, f64::INFINITY)
-        .expect("a graph over x reaches every chord")
-        .0
-}
-
-/// Length of the inscribed polygon with `samples` equal parameter steps on `[0, span]`.
-fn polygon_length(curve: &impl Fn(f64) -> (Vec2, Vec2), span: f64, samples: usize) -> f64 {
-    (0..samples)
-        .map(|k| {
-            let a = curve(span * k as f64 / samples as f64).0;
-            let b = curve(span * (k + 1) as f64 / samples as f64).0;
-            (b - a).norm()
-        })
-        .sum()
+    walk(&curve, 0.0, length / steps as f64, steps)
 }
 
 /// Walks `steps` chords of length `chord` along `curve` from parameter `t0`; returns the
-/// visited points (the start and every chord's end) and the final parameter, or `None`
-/// if a chord is not reached within `span` of parameter from where it starts.
-fn walk(
-    curve: &impl Fn(f64) -> (Vec2, Vec2),
-    t0: f64,
-    chord: f64,
-    steps: usize,
-    span: f64,
-) -> Option<(Vec<Vec2>, f64)> {
+/// visited points (the start and every chord's end).
+fn walk(curve: &impl Fn(f64) -> (Vec2, Vec2), t0: f64, chord: f64, steps: usize) -> Vec<Vec2> {
     let mut points = Vec::with_capacity(steps + 1);
     let mut t = t0;
     let (mut here, _) = curve(t);
     points.push(here);
     for _ in 0..steps {
-        t = next_chord_parameter(curve, t, here, chord, span)?;
+        t = next_chord_parameter(curve, t, here, chord);
         here = curve(t).0;
         points.push(here);
     }
-    Some((points, t))
+    points
 }
 
 /// The parameter `t > t0` at which `|x(t) − x(t0)| = chord` (first crossing), by
-/// bracketing and then bisection refined with Newton steps; `None` if it is not reached
-/// by `t0 + span`.
+/// bracketing and then bisection refined with Newton steps.
 fn next_chord_parameter(
     curve: &impl Fn(f64) -> (Vec2, Vec2),
     t0: f64,
     start: Vec2,
     chord: f64,
-    span: f64,
-) -> Option<f64> {
+) -> f64 {
     let gap = |t: f64| (curve(t).0 - start).norm() - chord;
     let speed = curve(t0).1.norm();
     let guess = chord / speed;
     let (mut lo, mut hi) = (t0, t0 + guess);
     while gap(hi) < 0.0 {
-        if hi > t0 + span {
-            return None;
-        }
         lo = hi;
         hi += guess;
     }
@@ -179,7 +195,7 @@ fn next_chord_parameter(
         let d = point - start;
         let g = d.norm() - chord;
         if g.abs() <= 2.0 * f64::EPSILON * chord {
-            return Some(t);
+            return t;
         }
         if g < 0.0 {
             lo = t
@@ -194,11 +210,11 @@ fn next_chord_parameter(
             0.5 * (lo + hi)
         };
         if (next - t).abs() <= f64::EPSILON * t.abs().max(1.0) {
-            return Some(next);
+            return next;
         }
         t = next;
     }
-    Some(t)
+    t
 }
 
 #[cfg(test)]
@@ -229,19 +245,28 @@ mod tests {
         for (vertices, perturbations) in [
             (3, &wavy[..0]),
             (4, &wavy[..1]),
+            (5, &wavy[..]),
             (16, &wavy[..0]),
             (128, &wavy[..]),
             (4096, &wavy[..1]),
+            (100_000, &wavy[..]),
         ] {
-            let lengths = edges(&ring(1.0, vertices, perturbations));
+            let points = ring(1.0, vertices, perturbations);
+            let lengths = edges(&points);
             let mean = lengths.iter().sum::<f64>() / vertices as f64;
             let spread = lengths
                 .iter()
                 .fold(0.0f64, |m, l| m.max((l / mean - 1.0).abs()));
-            // Round-off accumulates along the walk: well below an ulp per vertex.
-            println!("{vertices} vertices: edges spread {spread:.1e}");
+            // An ulp of the coordinates, in units of the edge: edge lengths computed from
+            // coordinates in floating point are not equal to better than a few of these.
+            let extent = points.iter().fold(0.0f64, |m, p| m.max(p.amax()));
+            let ulp = f64::EPSILON * extent / mean;
+            println!(
+                "{vertices} vertices: edges spread {spread:.1e} ({:.1} ulps)",
+                spread / ulp
+            );
             assert!(
-                spread < vertices as f64 * 1e-14,
+                spread < 8.0 * ulp,
                 "{vertices} vertices: edges spread {spread:e}"
             );
         }

@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::linear::Grid;
 use crate::output::run_dir::{self, RunLock};
-use crate::output::run_files::{names, read_summary, run_outputs};
+use crate::output::run_files::{self, read_summary, run_outputs};
 use crate::output::{Checkpoint, RunFiles, Summary};
 use crate::scenario::{RunStatus, Scenario, ScenarioError, Simulation};
 
@@ -327,7 +327,7 @@ impl Sweep {
             let _lock = RunLock::acquire(&pdir)?;
             let (sim, files) = match point_status(&pdir).as_deref() {
                 Some("completed") => return Ok(PointOutcome::Skipped),
-                Some("running") if pdir.join(names::CHECKPOINT).exists() => {
+                _ if run_files::resumable(&pdir) => {
                     let c = Checkpoint::read(&pdir)?;
                     let sim = Simulation::restore(c.simulation).map_err(|e| e.0)?;
                     let files =

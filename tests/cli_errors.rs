@@ -216,3 +216,111 @@ fn an_unresolvable_contact_fails_the_run_naming_the_pair() {
         );
     }
 }
+
+/// Values that would run, but not as asked: refused with the key and what is wrong.
+#[test]
+fn values_that_cannot_mean_what_they_say_are_refused() {
+    let set = |kv: &'static str| vec!["--set", kv];
+    let cases: Vec<(&str, Vec<&str>, &str)> = vec![
+        (
+            "max_vertices",
+            set("filament.vertices=1000000000"),
+            "raise solver.max_vertices",
+        ),
+        (
+            "mode",
+            set("filament.perturbation=[{mode=4294967295, amplitude=0.01}]"),
+            "perturbation[0].mode = 4294967295 is above 8",
+        ),
+        (
+            "dt",
+            set("time.dt=0.5"),
+            "time.dt (0.5) must be ≤ time.duration",
+        ),
+        (
+            "tolerance",
+            set("solver.tolerance=1e-30"),
+            "solver.tolerance must be between",
+        ),
+        (
+            "protocol",
+            set("protocol=[{at=5.0, set={zeta=2.0}}]"),
+            "protocol[0].at = 5 is after time.duration",
+        ),
+        (
+            "exclusion",
+            set("environment.contact={thickness=2.5}"),
+            "environment.contact.thickness = 2.5 leaves nothing to touch",
+        ),
+        (
+            "field",
+            set("environment.field=[0, 1, 2]"),
+            "--set environment.field=[0, 1, 2]: invalid length 3, expected two numbers",
+        ),
+        (
+            "type",
+            set("material.zeta=abc"),
+            "--set material.zeta=abc: invalid type",
+        ),
+    ];
+    for (name, extra, mentions) in cases {
+        assert_refused(name, GOOD, &extra, mentions);
+    }
+    // A vector with an extra element in the file, and the file's line kept under --set.
+    let three = GOOD.replace("[time]", "[environment]\nfield = [0.0, 1.0, 2.0]\n[time]");
+    assert_refused("file field", &three, &[], "line 8: invalid length 3");
+    assert_refused(
+        "file field with set",
+        &three,
+        &["--set", "material.zeta=2"],
+        "line 8: invalid length 3",
+    );
+    let line = GOOD.replace(
+        "vertices = 16",
+        "vertices = 16\nperturbation = [{ mode = 2, amplitude = 0.01, phase = 0.0 }]\n\
+         [boundary.start]\nforce = [1.0, 2.0, 3.0]",
+    );
+    assert_refused("force", &line, &[], "invalid length 3");
+}
+
+/// The smallest ring runs; sweeps too large to list, or sweeping a key twice, are
+/// refused at once, before anything is written.
+#[test]
+fn sizes_at_the_edges_are_handled_at_once() {
+    let (code, stderr, _) = run(
+        "triangle",
+        GOOD,
+        &["--quiet", "--set", "filament.vertices=3"],
+    );
+    assert_eq!(code, 0, "{stderr}");
+    let dir = scratch("huge sweep");
+    let file = dir.join("scenario.toml");
+    std::fs::write(&file, GOOD).unwrap();
+    for (params, mentions) in [
+        (
+            ["zeta=1:2:100000000", "beta=0:1:1"],
+            "more than a sweep's 1000000 points",
+        ),
+        (
+            ["zeta=1:2:2000", "beta=0:1:2000"],
+            "4000000 points, more than 1000000",
+        ),
+        (
+            ["zeta=1:2:2", "material.zeta=1:2:3"],
+            "material.zeta is swept twice",
+        ),
+    ] {
+        let out = dir.join("out");
+        let o = Command::new(env!("CARGO_BIN_EXE_oddrod"))
+            .arg("sweep")
+            .arg(&file)
+            .args(["--param", params[0], "--param", params[1], "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{stderr}");
+        assert!(stderr.contains(mentions), "{stderr}");
+        assert!(!out.exists(), "{params:?} left a directory behind");
+    }
+}

@@ -348,3 +348,54 @@ fn resume_says_what_is_the_matter() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(status_of(&dir), "completed");
 }
+
+/// A run whose final outputs cannot be written (a full disk; here a directory in the
+/// way of `series.csv`) ends `failed` with the error in its summary, not `running`; once
+/// the obstacle is gone, `resume` writes the outputs, identical to an untroubled run's.
+#[test]
+fn outputs_that_cannot_be_written_fail_the_run_and_resume_later() {
+    use oddrod::output::RunFiles;
+    use oddrod::scenario::{RunStatus, Scenario, Simulation};
+    let base = scratch("blocked");
+    let text = SCENARIO.replace("duration = 20.0", "duration = 0.5");
+    let simulate = |dir: &Path| {
+        std::fs::create_dir_all(dir).unwrap();
+        let mut sim = Simulation::new(Scenario::parse(&text, &[]).unwrap()).unwrap();
+        let mut files = RunFiles::create(dir, &sim).unwrap();
+        let status = sim.run(&mut files, |_| {});
+        assert_eq!(status, RunStatus::Completed);
+        (sim, files, status)
+    };
+    let clean = base.join("clean");
+    let (sim, files, status) = simulate(&clean);
+    files.finish(&sim, &status).unwrap();
+
+    let blocked = base.join("blocked");
+    let (sim, files, status) = simulate(&blocked);
+    std::fs::create_dir_all(blocked.join("series.csv/obstacle")).unwrap();
+    assert!(files.finish(&sim, &status).is_err());
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(blocked.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["status"], "failed");
+    assert!(
+        summary["error"]
+            .as_str()
+            .unwrap()
+            .contains("writing outputs failed"),
+        "{summary}"
+    );
+
+    std::fs::remove_dir_all(blocked.join("series.csv")).unwrap();
+    let o = oddrod(&["resume", blocked.to_str().unwrap(), "--quiet"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(status_of(&blocked), "completed");
+    for name in ["series.csv", "frames.npz"] {
+        assert!(
+            std::fs::read(clean.join(name)).unwrap() == std::fs::read(blocked.join(name)).unwrap(),
+            "{name} differs"
+        );
+    }
+}

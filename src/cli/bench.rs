@@ -10,7 +10,7 @@ use oddrod::bench::{
 };
 use oddrod::output::run_files::read_summary;
 use oddrod::output::{LIMIT_CYCLE_FRACTION, Recorder, limit_cycle};
-use oddrod::scenario::{RunStatus, Scenario, Simulation};
+use oddrod::scenario::{DEFAULT_MAX_VERTICES, RunStatus, Scenario, Simulation};
 use oddrod::sweep::{Sweep, SweptParameter};
 
 use super::Failure;
@@ -30,6 +30,9 @@ pub struct BenchArgs {
     /// Skip the parallel-sweep measurement.
     #[arg(long)]
     no_sweep: bool,
+    /// Vertex counts for the set-up table (0 to skip it).
+    #[arg(long, value_delimiter = ',', default_value = "10000,100000,1000000")]
+    setup_sizes: Vec<usize>,
     /// The reference scenario.
     #[arg(long, default_value = "examples/bench_reference.toml")]
     reference: PathBuf,
@@ -239,6 +242,39 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
             println!(
                 "{n:>7} {dt:>8} {steps:>7} {:>12.2} {error:>12} {:>8}",
                 wall.fastest,
+                wall.text()
+            );
+        }
+    }
+
+    let setup_sizes: Vec<usize> = args
+        .setup_sizes
+        .iter()
+        .copied()
+        .filter(|&n| n > 0)
+        .collect();
+    if !setup_sizes.is_empty() {
+        println!();
+        println!(
+            "Set-up (scenario to a simulation ready to step): the step-cost ring with its wave"
+        );
+        println!("{:>8} {:>10} {:>12} {:>8}", "N", "s", "ns/vertex", "spread");
+        for n in setup_sizes {
+            let (_, wall) = fastest(repeat, || {
+                let raised = [format!(
+                    "solver.max_vertices={}",
+                    n.max(DEFAULT_MAX_VERTICES)
+                )];
+                let scenario =
+                    Scenario::parse(&step_cost_text(n, 1), &raised).map_err(Failure::bad_input)?;
+                let clock = Instant::now();
+                let sim = Simulation::new(scenario).map_err(Failure::bad_input)?;
+                Ok((sim.steps_taken, clock.elapsed().as_secs_f64()))
+            })?;
+            println!(
+                "{n:>8} {:>10.3} {:>12.0} {:>8}",
+                wall.fastest,
+                wall.fastest * 1e9 / n as f64,
                 wall.text()
             );
         }

@@ -11,6 +11,10 @@ use oddrod::scenario::{RunStatus, Scenario, Simulation};
 
 use super::Failure;
 
+/// Filaments from this many vertices take long enough to set up (about 0.9 µs per
+/// vertex) that the run says it is setting up.
+const SLOW_SETUP_VERTICES: usize = 500_000;
+
 #[derive(clap::Args, Debug)]
 pub struct RunArgs {
     /// Scenario file (TOML).
@@ -40,6 +44,12 @@ pub struct ResumeArgs {
 
 pub fn run(args: RunArgs) -> Result<(), Failure> {
     let scenario = Scenario::load(&args.scenario, &args.overrides).map_err(Failure::bad_input)?;
+    if !args.quiet && scenario.filament.vertices >= SLOW_SETUP_VERTICES {
+        eprintln!(
+            "setting up {} vertices (about a second per million)…",
+            scenario.filament.vertices
+        );
+    }
     let sim = Simulation::new(scenario).map_err(Failure::bad_input)?;
     let _lock = claim_directory(&args.out, &run_outputs(&sim.scenario.output), args.force)?;
     let files = RunFiles::create(&args.out, &sim).map_err(|e| io_failure(&args.out, e))?;
@@ -72,7 +82,7 @@ pub fn resume(args: ResumeArgs) -> Result<(), Failure> {
             }
             return Ok(());
         }
-        Some("failed") => {
+        Some("failed") if !run_files::resumable(dir) => {
             let error = summary.as_ref().and_then(|s| s["error"].as_str());
             return Err(Failure::bad_input(format!(
                 "{}: the run failed ({}); it cannot be resumed, only run again (oddrod run \

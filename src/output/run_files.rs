@@ -29,6 +29,14 @@ pub fn read_summary(dir: &std::path::Path) -> Option<serde_json::Value> {
     serde_json::from_str(&text).ok()
 }
 
+/// Whether the run in `dir` can be continued from its checkpoint: it has one, and its
+/// partial outputs are still there (a run that ended, even by a failed step, has turned
+/// them into its final outputs; one whose final outputs could not be written, say on a
+/// full disk, has not, and resumes to write them).
+pub fn resumable(dir: &Path) -> bool {
+    dir.join(names::CHECKPOINT).exists() && dir.join(names::SERIES_PARTIAL).exists()
+}
+
 /// File names inside a run directory.
 pub mod names {
     /// Run summary.
@@ -171,8 +179,22 @@ impl RunFiles {
         })
     }
 
-    /// Ends the run: the final series, frames, plots, and a summary with `status`.
-    pub fn finish(mut self, sim: &Simulation, status: &RunStatus) -> std::io::Result<Summary> {
+    /// Ends the run: the final series, frames, plots, and a summary with `status`. If
+    /// the outputs cannot be written (a full disk), the summary says so — `failed`, with
+    /// the error — if it can still be written.
+    pub fn finish(self, sim: &Simulation, status: &RunStatus) -> std::io::Result<Summary> {
+        let dir = self.dir.clone();
+        self.write_outputs(sim, status).inspect_err(|e| {
+            let error = match status {
+                RunStatus::Completed => format!("writing outputs failed: {e}"),
+                RunStatus::Failed(why) => format!("{why}; then writing outputs failed: {e}"),
+            };
+            let failed = Summary::of(sim, Some(&RunStatus::Failed(error)));
+            let _ = failed.write(&dir.join(names::SUMMARY));
+        })
+    }
+
+    fn write_outputs(mut self, sim: &Simulation, status: &RunStatus) -> std::io::Result<Summary> {
         self.sync()?;
         let series_path = self.dir.join(names::SERIES_PARTIAL);
         let text = std::fs::read_to_string(&series_path)?;

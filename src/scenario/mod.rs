@@ -113,6 +113,27 @@ impl Default for Material {
     }
 }
 
+/// Pairs `[x, y]` read as exactly two numbers (serde reads an array of a fixed length
+/// from the front of a longer one and ignores the rest).
+mod pair {
+    use serde::de::{Deserialize, Deserializer, Error};
+
+    /// Exactly two numbers.
+    pub fn exact<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; 2], D::Error> {
+        two(Vec::<f64>::deserialize(d)?)
+    }
+
+    /// Exactly two numbers, or none (an absent key, or JSON's `null`).
+    pub fn optional<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[f64; 2]>, D::Error> {
+        Option::<Vec<f64>>::deserialize(d)?.map(two).transpose()
+    }
+
+    fn two<E: Error>(values: Vec<f64>) -> Result<[f64; 2], E> {
+        <[f64; 2]>::try_from(values.as_slice())
+            .map_err(|_| E::invalid_length(values.len(), &"two numbers [x, y]"))
+    }
+}
+
 /// `[environment]`
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -122,6 +143,7 @@ pub struct Environment {
     /// Pressure on a ring, `{ chi = …, target_area = … }`.
     pub pressure: Option<PressureSpec>,
     /// Uniform external force per unit length `[fx, fy]` (e.g. gravity `ρ g`).
+    #[serde(deserialize_with = "pair::optional")]
     pub field: Option<[f64; 2]>,
     /// Self-contact, `{ thickness = …, stiffness = … }`.
     pub contact: Option<ContactSpec>,
@@ -193,10 +215,12 @@ pub struct EndSpec {
     /// `"free"` (default), `"pinned"`, `"clamped"`, `"roller"` or `"sliding"`.
     pub condition: EndCondition,
     /// Applied force `[fx, fy]`.
+    #[serde(deserialize_with = "pair::exact")]
     pub force: [f64; 2],
     /// Applied torque (counter-clockwise positive).
     pub torque: f64,
     /// Prescribed velocity `[vx, vy]` of a pinned or clamped end.
+    #[serde(deserialize_with = "pair::exact")]
     pub velocity: [f64; 2],
     /// Time at which the prescribed motion stops (default: never).
     pub until: Option<f64>,
@@ -224,6 +248,13 @@ pub struct Time {
     pub output_interval: f64,
 }
 
+/// The tightest `solver.tolerance` accepted: a relative edge-length error below a few ulps
+/// cannot be reached (or measured) in double precision.
+const MIN_TOLERANCE: f64 = 1e-15;
+
+/// The loosest `solver.tolerance` accepted.
+const MAX_TOLERANCE: f64 = 1e-6;
+
 /// The most halvings of a step a scenario may allow (`solver.max_splits`).
 const MAX_SPLITS: u32 = 20;
 
@@ -244,7 +275,16 @@ pub struct Solver {
     /// How each step's Newton iteration starts: `"polynomial"` or `"travelling"`
     /// (default); see [`crate::integrator::Predictor`].
     pub predictor: crate::integrator::Predictor,
+    /// The most vertices a filament may have (default [`DEFAULT_MAX_VERTICES`]).
+    pub max_vertices: usize,
 }
+
+/// The default of `solver.max_vertices`: 2¹⁷ = 131 072. A step costs about a
+/// microsecond and six kilobytes per vertex, and beyond about 10⁵ vertices of a unit rod
+/// the round-off that the bending operator (∝ Δs⁻⁴) amplifies stalls the Newton
+/// iteration: at 3·10⁵ vertices of the Hopf ring a step had to be split, at 10⁶ it
+/// diverged even halved ten times (after 280 s and 6.4 GB).
+pub const DEFAULT_MAX_VERTICES: usize = 1 << 17;
 
 impl Default for Solver {
     fn default() -> Self {
@@ -255,6 +295,7 @@ impl Default for Solver {
             max_splits: p.max_splits,
             reuse: p.reuse,
             predictor: p.predictor,
+            max_vertices: DEFAULT_MAX_VERTICES,
         }
     }
 }
@@ -273,6 +314,7 @@ pub struct Output {
     /// from the last one.
     pub checkpoint_every: u64,
     /// Times `[from, to]` the kymograph covers (default: the whole run).
+    #[serde(deserialize_with = "pair::optional")]
     pub kymograph_window: Option<[f64; 2]>,
 }
 
@@ -343,12 +385,38 @@ impl Scenario {
         };
         let scenario: Scenario = toml::from_str(&resolved).map_err(|e| {
             let message = e.message().trim().replace('\n', " ");
-            bad(match e.span() {
-                Some(span) if overrides.is_empty() => {
-                    format!("line {}: {message}", line_of(&resolved, span.start))
+            let Some(span) = e.span() else {
+                return bad(message);
+            };
+            if overrides.is_empty() {
+                return bad(format!(
+                    "line {}: {message}",
+                    line_of(&resolved, span.start)
+                ));
+            }
+            // The same error from the file alone is the file's: its line. Otherwise it
+            // is an override's: named by its key.
+            let in_file = toml::from_str::<Scenario>(text)
+                .err()
+                .filter(|f| f.message() == e.message())
+                .and_then(|f| f.span());
+            if let Some(span) = in_file {
+                return bad(format!("line {}: {message}", line_of(text, span.start)));
+            }
+            match key_at(&resolved, span.start) {
+                Some(key) => {
+                    let set = overrides.iter().rev().find(|o| {
+                        o.split_once('=').is_some_and(|(k, _)| {
+                            key.starts_with(k.trim()) || k.trim().starts_with(&key)
+                        })
+                    });
+                    match set {
+                        Some(o) => bad(format!("--set {o}: {message}")),
+                        None => bad(format!("{key}: {message}")),
+                    }
                 }
-                _ => message,
-            })
+                None => bad(message),
+            }
         })?;
         scenario.validate()?;
         Ok(scenario)
@@ -362,6 +430,14 @@ impl Scenario {
             return Err(bad(format!(
                 "filament.vertices must be ≥ {min_vertices}, got {}",
                 f.vertices
+            )));
+        }
+        if f.vertices > self.solver.max_vertices {
+            return Err(bad(format!(
+                "filament.vertices = {} is more than solver.max_vertices = {} (beyond about \
+                 10⁵ vertices round-off stalls the implicit steps, and each vertex costs \
+                 about 1 µs and 6 kB per step); raise solver.max_vertices to try",
+                f.vertices, self.solver.max_vertices
             )));
         }
         match f.shape {
@@ -389,9 +465,22 @@ impl Scenario {
             }
         }
         let mut total_amplitude = 0.0;
+        // The highest mode the vertices resolve: N/2 around a ring (cos mθ at N angles),
+        // N − 1 along a line (sin(mπx/L) at N points); above it a mode aliases.
+        let highest_mode = match f.shape {
+            Shape::Ring => f.vertices / 2,
+            Shape::Line => f.vertices - 1,
+        };
         for (k, p) in f.perturbation.iter().enumerate() {
             if p.mode == 0 {
                 return Err(bad(format!("filament.perturbation[{k}].mode must be ≥ 1")));
+            }
+            if p.mode as usize > highest_mode {
+                return Err(bad(format!(
+                    "filament.perturbation[{k}].mode = {} is above {highest_mode}, the highest \
+                     mode {} vertices resolve",
+                    p.mode, f.vertices
+                )));
             }
             finite(
                 &format!("filament.perturbation[{k}].amplitude"),
@@ -425,6 +514,27 @@ impl Scenario {
         }
         if let Some(c) = &e.contact {
             positive("environment.contact.thickness", c.thickness)?;
+            // Points closer along the filament than π h / 2 never interact (see
+            // `SelfContact::exclusion_length`); no two are farther than L/2 on a ring, L
+            // on a line.
+            let (length, farthest) = match f.shape {
+                Shape::Ring => {
+                    let l = std::f64::consts::TAU * f.radius.unwrap_or(0.0);
+                    (l, 0.5 * l)
+                }
+                Shape::Line => {
+                    let l = f.length.unwrap_or(0.0);
+                    (l, l)
+                }
+            };
+            if 0.5 * std::f64::consts::PI * c.thickness >= farthest {
+                return Err(bad(format!(
+                    "environment.contact.thickness = {} leaves nothing to touch: points closer \
+                     than π·thickness/2 along the filament are excluded, and none of this \
+                     filament (length {length}) are farther apart than {farthest}",
+                    c.thickness
+                )));
+            }
             match c.stiffness {
                 Some(k) => positive("environment.contact.stiffness", k)?,
                 None if self.material.bending == 0.0 => {
@@ -474,6 +584,12 @@ impl Scenario {
         positive("time.dt", t.dt)?;
         positive("time.duration", t.duration)?;
         positive("time.output_interval", t.output_interval)?;
+        if t.dt > t.duration {
+            return Err(bad(format!(
+                "time.dt ({}) must be ≤ time.duration ({})",
+                t.dt, t.duration
+            )));
+        }
         if t.output_interval < t.dt {
             return Err(bad(format!(
                 "time.output_interval ({}) must be ≥ time.dt ({})",
@@ -493,7 +609,14 @@ impl Scenario {
         if self.output.checkpoint_every == 0 {
             return Err(bad("output.checkpoint_every must be ≥ 1"));
         }
-        positive("solver.tolerance", self.solver.tolerance)?;
+        let tolerance = self.solver.tolerance;
+        if !(MIN_TOLERANCE..=MAX_TOLERANCE).contains(&tolerance) {
+            return Err(bad(format!(
+                "solver.tolerance must be between {MIN_TOLERANCE:e} (an edge length is known to \
+                 a few ulps at best) and {MAX_TOLERANCE:e} (edges that far off are not an \
+                 inextensible rod), got {tolerance:e}"
+            )));
+        }
         if self.solver.max_iterations == 0 {
             return Err(bad("solver.max_iterations must be ≥ 1"));
         }
@@ -510,6 +633,12 @@ impl Scenario {
                 return Err(bad(format!(
                     "protocol[{k}].at must be ≥ 0, got {}",
                     step.at
+                )));
+            }
+            if step.at > t.duration {
+                return Err(bad(format!(
+                    "protocol[{k}].at = {} is after time.duration = {}: it would never apply",
+                    step.at, t.duration
                 )));
             }
             if step.set.is_empty() && step.ramp.is_empty() {
@@ -590,6 +719,25 @@ fn non_negative(key: &str, v: f64) -> Result<(), ScenarioError> {
     } else {
         Err(bad(format!("{key} must be ≥ 0, got {v}")))
     }
+}
+
+/// The dotted key of the TOML line at byte `offset` of `text` (its table's header, then
+/// the key before `=`), as in the serialised scenario: `material.zeta`.
+fn key_at(text: &str, offset: usize) -> Option<String> {
+    let before = &text[..offset.min(text.len())];
+    let line_start = before.rfind('\n').map_or(0, |k| k + 1);
+    let line = text[line_start..].lines().next()?;
+    let (key, _) = line.split_once('=')?;
+    let table = before[..line_start]
+        .lines()
+        .rev()
+        .find_map(|l| l.trim().strip_prefix('['))
+        .map(|h| h.trim_matches(|c| c == '[' || c == ']').trim().to_string());
+    let key = key.trim().trim_matches('"');
+    Some(match table {
+        Some(t) => format!("{t}.{key}"),
+        None => key.to_string(),
+    })
 }
 
 fn line_of(text: &str, offset: usize) -> usize {
