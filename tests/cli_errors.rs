@@ -324,3 +324,27 @@ fn sizes_at_the_edges_are_handled_at_once() {
         assert!(!out.exists(), "{params:?} left a directory behind");
     }
 }
+
+/// A missing required argument is named, on one line.
+#[test]
+fn a_missing_argument_is_named() {
+    let dir = scratch("missing");
+    let file = dir.join("scenario.toml");
+    std::fs::write(&file, GOOD).unwrap();
+    for (args, mentions) in [
+        (vec!["run", file.to_str().unwrap()], "--out"),
+        (
+            vec!["sweep", file.to_str().unwrap(), "--out", "x"],
+            "--param",
+        ),
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_oddrod"))
+            .args(&args)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{stderr}");
+        assert!(stderr.contains(mentions), "{stderr}");
+    }
+}

@@ -279,12 +279,13 @@ pub struct Solver {
     pub max_vertices: usize,
 }
 
-/// The default of `solver.max_vertices`: 2¹⁷ = 131 072. A step costs about a
-/// microsecond and six kilobytes per vertex, and beyond about 10⁵ vertices of a unit rod
-/// the round-off that the bending operator (∝ Δs⁻⁴) amplifies stalls the Newton
-/// iteration: at 3·10⁵ vertices of the Hopf ring a step had to be split, at 10⁶ it
-/// diverged even halved ten times (after 280 s and 6.4 GB).
-pub const DEFAULT_MAX_VERTICES: usize = 1 << 17;
+/// The default of `solver.max_vertices`: 2¹⁶ = 65 536. A step costs about a microsecond
+/// and six kilobytes per vertex, and on fine rods the round-off that the bending operator
+/// (∝ Δs⁻⁴) amplifies stalls the Newton iteration: a unit line released with a wave
+/// stepped at dt = 10⁻³ in 4–6 iterations up to 32 768 vertices, but needed 176 and
+/// split steps at 65 536; the unit Hopf ring diverged at 10⁶ vertices even halved ten
+/// times (after 280 s and 6.4 GB).
+pub const DEFAULT_MAX_VERTICES: usize = 1 << 16;
 
 impl Default for Solver {
     fn default() -> Self {
@@ -434,9 +435,9 @@ impl Scenario {
         }
         if f.vertices > self.solver.max_vertices {
             return Err(bad(format!(
-                "filament.vertices = {} is more than solver.max_vertices = {} (beyond about \
-                 10⁵ vertices round-off stalls the implicit steps, and each vertex costs \
-                 about 1 µs and 6 kB per step); raise solver.max_vertices to try",
+                "filament.vertices = {} is more than solver.max_vertices = {} (on rods that \
+                 fine round-off stalls the implicit steps, and each vertex costs about 1 µs \
+                 and 6 kB per step); raise solver.max_vertices to try",
                 f.vertices, self.solver.max_vertices
             )));
         }
