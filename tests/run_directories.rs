@@ -343,6 +343,22 @@ fn resume_says_what_is_the_matter() {
         println!("no kill fell inside the run; nothing to resume");
         return;
     }
+    // A copy without its partial series cannot be resumed, and says which file is gone.
+    let gone = base.join("gone");
+    std::fs::create_dir_all(&gone).unwrap();
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let entry = entry.unwrap();
+        std::fs::copy(entry.path(), gone.join(entry.file_name())).unwrap();
+    }
+    std::fs::remove_file(gone.join("series.partial.csv")).unwrap();
+    let o = oddrod(&["resume", gone.to_str().unwrap()]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("cannot resume: series.partial.csv"),
+        "{}",
+        stderr(&o)
+    );
+
     std::fs::remove_file(dir.join("summary.json")).unwrap();
     let o = oddrod(&["resume", d, "--quiet"]).output().unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
