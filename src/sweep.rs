@@ -15,7 +15,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use serde::{Deserialize, Serialize};
 
 use crate::linear::Grid;
-use crate::output::run_dir::{self, RunLock};
+use crate::output::run_dir::{self, LockError, RunLock};
 use crate::output::run_files::{self, read_summary, run_outputs};
 use crate::output::{Checkpoint, RunFiles, Summary};
 use crate::scenario::{RunStatus, Scenario, ScenarioError, Simulation};
@@ -153,6 +153,8 @@ pub enum PointOutcome {
     Completed,
     /// The run failed; the message says why.
     Failed(String),
+    /// Another process is running it (the message names the process).
+    Busy(String),
 }
 
 impl Sweep {
@@ -324,7 +326,11 @@ impl Sweep {
         let outcome = || -> Result<PointOutcome, String> {
             std::fs::create_dir_all(&pdir)
                 .map_err(|e| format!("cannot create {}: {e}", pdir.display()))?;
-            let _lock = RunLock::acquire(&pdir)?;
+            let _lock = match RunLock::acquire(&pdir) {
+                Ok(lock) => lock,
+                Err(LockError::Held(holder)) => return Ok(PointOutcome::Busy(holder)),
+                Err(e) => return Err(e.to_string()),
+            };
             let (sim, files) = match point_status(&pdir).as_deref() {
                 Some("completed") => return Ok(PointOutcome::Skipped),
                 _ if run_files::resumable(&pdir) => {

@@ -351,7 +351,9 @@ fn resume_says_what_is_the_matter() {
         std::fs::copy(entry.path(), gone.join(entry.file_name())).unwrap();
     }
     std::fs::remove_file(gone.join("series.partial.csv")).unwrap();
-    let o = oddrod(&["resume", gone.to_str().unwrap()]).output().unwrap();
+    let o = oddrod(&["resume", gone.to_str().unwrap()])
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("cannot resume: series.partial.csv"),
@@ -414,4 +416,30 @@ fn outputs_that_cannot_be_written_fail_the_run_and_resume_later() {
             "{name} differs"
         );
     }
+}
+
+/// Three identical sweeps started at once on one directory share its points: a point
+/// another process is running is left to it (not counted as failed), every process
+/// exits 0, and the points all complete once.
+#[test]
+fn identical_sweeps_at_once_share_their_points() {
+    let base = scratch("same sweep");
+    let file = base.join("s.toml");
+    std::fs::write(&file, SWEEP).unwrap();
+    let out = base.join("sweep");
+    let (f, o) = (file.to_str().unwrap(), out.to_str().unwrap());
+    // Points long enough (2000 steps) that the processes meet at them.
+    let mut args = sweep_args(f, o);
+    args.extend(["--set", "time.duration=20"]);
+    let children: Vec<Child> = (0..3).map(|_| spawn(&args)).collect();
+    for child in children {
+        let result = child.wait_with_output().unwrap();
+        assert!(result.status.success(), "{}", stderr(&result));
+    }
+    let merged = oddrod(&["merge", o]).output().unwrap();
+    assert!(
+        stderr(&merged).contains("16 completed, 0 failed, 0 pending"),
+        "{}",
+        stderr(&merged)
+    );
 }

@@ -96,9 +96,8 @@ pub fn resume(args: ResumeArgs) -> Result<(), Failure> {
     }
     let checkpoint = Checkpoint::read(dir).map_err(Failure::bad_input)?;
     let sim = Simulation::restore(checkpoint.simulation).map_err(Failure::bad_input)?;
-    let files = RunFiles::reopen(dir, &sim, checkpoint.outputs).map_err(|e| {
-        Failure::bad_input(format!("{}: cannot resume: {e}", dir.display()))
-    })?;
+    let files = RunFiles::reopen(dir, &sim, checkpoint.outputs)
+        .map_err(|e| Failure::bad_input(format!("{}: cannot resume: {e}", dir.display())))?;
     if !args.quiet {
         eprintln!(
             "resuming {} at step {} (t = {:.6})",

@@ -101,11 +101,20 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
         .iter()
         .filter(|(_, o)| *o == PointOutcome::Skipped)
         .count();
+    let busy = outcomes
+        .iter()
+        .filter(|(_, o)| matches!(o, PointOutcome::Busy(_)))
+        .count();
     if !args.quiet {
+        let elsewhere = if busy > 0 {
+            format!(", {busy} being run by another process (oddrod merge once it ends)")
+        } else {
+            String::new()
+        };
         eprintln!(
-            "{} points: {} ran, {skipped} already complete, {failed} failed; table in {}",
+            "{} points: {} ran, {skipped} already complete{elsewhere}, {failed} failed; table in {}",
             outcomes.len(),
-            outcomes.len() - skipped - failed,
+            outcomes.len() - skipped - failed - busy,
             out.join("sweep.csv").display()
         );
     }

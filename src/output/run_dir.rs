@@ -27,10 +27,23 @@ pub struct RunLock {
     _file: File,
 }
 
+/// Why a run directory's lock was not taken.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum LockError {
+    /// Another process holds it (the message names it).
+    #[error("{0}")]
+    Held(String),
+    /// The lock file could not be opened or written.
+    #[error("{0}")]
+    Io(String),
+}
+
 impl RunLock {
     /// Takes the lock of the existing directory `dir`, or fails naming the process
     /// that holds it.
-    pub fn acquire(dir: &Path) -> Result<Self, String> {
+    pub fn acquire(dir: &Path) -> Result<Self, LockError> {
+        let io =
+            |e: std::io::Error| LockError::Io(format!("{}: {e}", dir.join(names::LOCK).display()));
         let path = dir.join(names::LOCK);
         let mut file = OpenOptions::new()
             .read(true)
@@ -38,7 +51,7 @@ impl RunLock {
             .create(true)
             .truncate(false)
             .open(&path)
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+            .map_err(io)?;
         match file.try_lock() {
             Ok(()) => {}
             Err(TryLockError::WouldBlock) => {
@@ -58,12 +71,12 @@ impl RunLock {
                     "" => "another process".to_string(),
                     pid => format!("process {pid}"),
                 };
-                return Err(format!(
+                return Err(LockError::Held(format!(
                     "{} is in use by {holder} (another oddrod run, resume or sweep)",
                     dir.display()
-                ));
+                )));
             }
-            Err(TryLockError::Error(e)) => return Err(format!("{}: {e}", path.display())),
+            Err(TryLockError::Error(e)) => return Err(io(e)),
         }
         // Only the holder writes its pid, so a reader sees a whole pid or nothing.
         let pid = std::process::id().to_string();
@@ -71,7 +84,7 @@ impl RunLock {
             .set_len(0)
             .and_then(|()| file.rewind())
             .and_then(|()| file.write_all(pid.as_bytes()));
-        written.map_err(|e| format!("{}: {e}", path.display()))?;
+        written.map_err(io)?;
         Ok(Self { _file: file })
     }
 }
