@@ -241,6 +241,23 @@ fn nothing_a_user_wrote_is_deleted() {
         "mine"
     );
 
+    // A run is not mixed into a sweep's directory, even with --force.
+    let swept = base.join("swept");
+    let o = oddrod(&sweep_args(f, swept.to_str().unwrap()))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = oddrod(&["run", f, "--out", swept.to_str().unwrap(), "--force"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("is a sweep directory"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!swept.join("summary.json").exists());
+
     // A run, then the user's files beside it, then --force.
     let run = base.join("run");
     let r = run.to_str().unwrap();

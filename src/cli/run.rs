@@ -8,6 +8,7 @@ use oddrod::output::run_dir::{self, RunLock};
 use oddrod::output::run_files::{self, names, run_outputs};
 use oddrod::output::{Checkpoint, RunFiles, Summary};
 use oddrod::scenario::{RunStatus, Scenario, Simulation};
+use oddrod::sweep::SWEEP_FILE;
 
 use super::Failure;
 
@@ -161,6 +162,12 @@ fn io_failure(dir: &Path, e: std::io::Error) -> Failure {
 fn claim_directory(dir: &Path, files: &[String], force: bool) -> Result<RunLock, Failure> {
     std::fs::create_dir_all(dir)
         .map_err(|e| Failure::bad_input(format!("cannot create {}: {e}", dir.display())))?;
+    if dir.join(SWEEP_FILE).exists() {
+        return Err(Failure::bad_input(format!(
+            "{} is a sweep directory; a run needs its own",
+            dir.display()
+        )));
+    }
     let lock = RunLock::acquire(dir).map_err(Failure::bad_input)?;
     if !force && run_dir::is_occupied(dir).map_err(Failure::bad_input)? {
         return Err(Failure::bad_input(format!(
