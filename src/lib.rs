@@ -3,8 +3,9 @@
 //! Simulates inextensible, unshearable elastic rods and rings whose bending moment
 //! breaks reciprocity, `M = A (κ − κ₀) + ζ ∂ₛκ + η ∂ₜκ`, and analyses their linear
 //! stability. The physics is the model of Al-Izzi, Binysh, Du, Coulais & Carlson,
-//! "Tuning nonlinear waves in nonreciprocal active filaments"; the contract is
-//! `DESIGN.md`.
+//! "Tuning nonlinear waves in nonreciprocal active filaments". The repository's
+//! README is the user guide (scenarios, outputs, linear theory, figures); the
+//! integrator's design and its measurements are in `docs/integrator.md`.
 //!
 //! ## Conventions (used everywhere)
 //! * **Vertices and DOFs.** A rod has `N` vertices `x_i ∈ R²`; vertex `i` owns the

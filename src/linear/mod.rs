@@ -1,4 +1,4 @@
-//! Linear stability theory (DESIGN §4): continuum dispersion relations of the flat
+//! Linear stability theory: continuum dispersion relations of the flat
 //! filament and the ring with their closed forms, most-unstable-mode maps, and the
 //! spectrum of the discrete model itself.
 //!
