@@ -4,6 +4,7 @@
 
 mod limit_cycle;
 mod modes;
+#[cfg(feature = "plots")]
 pub mod plots;
 mod record;
 pub mod run_dir;

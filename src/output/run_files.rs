@@ -17,9 +17,11 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::{
-    Frame, Frames, Recorder, Series, Summary, csv_line, frame_of, plots, series_columns,
-    series_row, write_atomic,
+    Frame, Frames, Recorder, Series, Summary, csv_line, frame_of, series_columns, series_row,
+    write_atomic,
 };
+#[cfg(feature = "plots")]
+use super::plots;
 use crate::scenario::{Observer, RunStatus, Simulation, SimulationState};
 
 /// A run directory's summary as JSON, if it has a readable one (a run not started yet
@@ -69,6 +71,7 @@ pub fn run_outputs(output: &crate::scenario::Output) -> Vec<String> {
     if output.frames {
         files.extend([names::FRAMES, names::FRAMES_PARTIAL]);
     }
+    #[cfg(feature = "plots")]
     if output.plots {
         files.extend(plots::RUN_PLOTS);
     }
@@ -116,8 +119,17 @@ pub struct RunFiles {
 }
 
 impl RunFiles {
-    /// Starts the files of a new run in an existing, empty directory.
+    /// Starts the files of a new run in an existing, empty directory. Without the
+    /// `plots` feature, a run whose output settings ask for plots or an animation is
+    /// refused.
     pub fn create(dir: &Path, sim: &Simulation) -> std::io::Result<Self> {
+        let output = &sim.scenario.output;
+        if !cfg!(feature = "plots") && (output.plots || output.animation) {
+            return Err(std::io::Error::other(
+                "output.plots and output.animation need oddrod built with its `plots` \
+                 feature (set them to false)",
+            ));
+        }
         let mut header = series_columns(sim.model.rod.polyline().is_closed()).join(",");
         header.push('\n');
         let mut series = BufWriter::new(File::create(dir.join(names::SERIES_PARTIAL))?);
@@ -212,24 +224,28 @@ impl RunFiles {
             )?;
             recorder.frames.write_npz(&self.dir.join(names::FRAMES))?;
         }
-        let output = &sim.scenario.output;
-        if output.plots {
-            let closed = sim.model.rod.polyline().is_closed();
-            plots::write_run_plots(&self.dir, &recorder, closed, output.kymograph_window)?;
-        }
-        if output.animation && !recorder.frames.t.is_empty() {
-            plots::write_animation(
-                &self.dir.join(names::ANIMATION),
-                &recorder.frames,
-                sim.model.rod.polyline().is_closed(),
-            )?;
-        }
+        #[cfg(feature = "plots")]
+        self.draw(sim, &recorder)?;
         let summary = Summary::of(sim, Some(status)).with_analyses(sim, &recorder.series);
         summary.write(&self.dir.join(names::SUMMARY))?;
         drop(self.frames.take());
         let _ = std::fs::remove_file(&series_path);
         let _ = std::fs::remove_file(self.dir.join(names::FRAMES_PARTIAL));
         Ok(summary)
+    }
+
+    /// The plots and the animation the output settings ask for.
+    #[cfg(feature = "plots")]
+    fn draw(&self, sim: &Simulation, recorder: &Recorder) -> std::io::Result<()> {
+        let output = &sim.scenario.output;
+        let closed = sim.model.rod.polyline().is_closed();
+        if output.plots {
+            plots::write_run_plots(&self.dir, recorder, closed, output.kymograph_window)?;
+        }
+        if output.animation && !recorder.frames.t.is_empty() {
+            plots::write_animation(&self.dir.join(names::ANIMATION), &recorder.frames, closed)?;
+        }
+        Ok(())
     }
 
     fn sync(&mut self) -> std::io::Result<()> {
