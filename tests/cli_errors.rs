@@ -348,3 +348,26 @@ fn a_missing_argument_is_named() {
         assert!(stderr.contains(mentions), "{stderr}");
     }
 }
+
+/// `oddrod completions SHELL` prints a completion script that knows the subcommands;
+/// an unknown shell is refused.
+#[test]
+fn completions_are_printed_for_each_shell() {
+    for shell in ["bash", "zsh", "fish", "elvish", "powershell"] {
+        let o = Command::new(env!("CARGO_BIN_EXE_oddrod"))
+            .args(["completions", shell])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{shell}");
+        let script = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            script.contains("resume") && script.contains("sweep"),
+            "{shell}"
+        );
+    }
+    let o = Command::new(env!("CARGO_BIN_EXE_oddrod"))
+        .args(["completions", "tcsh"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+}

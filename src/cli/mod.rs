@@ -19,20 +19,43 @@ struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Run a scenario file and write its outputs into a directory.
+    #[command(
+        after_help = "Example:\n  oddrod run examples/ring_hopf.toml --out runs/hopf --set material.zeta=1.4"
+    )]
     Run(run::RunArgs),
     /// Continue an interrupted run from its last checkpoint (bit for bit).
+    #[command(after_help = "Example:\n  oddrod resume runs/hopf")]
     Resume(run::ResumeArgs),
     /// Dispersion relations of the flat filament and the ring (linear theory).
-    #[command(subcommand)]
+    #[command(
+        subcommand,
+        after_help = "Examples:\n  oddrod dispersion flat --zeta 2 --beta 0.5\n  oddrod dispersion ring --radius 1 --zeta 1.5 --vertices 128 --json"
+    )]
     Dispersion(linear::Dispersion),
     /// Map of the most unstable ring mode over (ζ, β).
+    #[command(
+        after_help = "Example:\n  oddrod phase --zeta 0:6:61 --beta 0:20:41 --out runs/phase"
+    )]
     Phase(linear::PhaseArgs),
     /// Run a scenario over a grid of parameter values, in parallel.
+    #[command(
+        after_help = "Examples:\n  oddrod sweep examples/ring_hopf.toml --param zeta=1.36:1.6:13 --out runs/hopf-sweep\n  oddrod sweep examples/ring_hopf.toml --param zeta=1.36:1.6:13 --plan\n  oddrod sweep examples/ring_hopf.toml --param zeta=1.36:1.6:13 --out runs/hopf-sweep --shard 0/4 --jobs 1"
+    )]
     Sweep(sweep::SweepArgs),
     /// Rebuild the table of a (sharded) sweep from its point directories.
+    #[command(after_help = "Example:\n  oddrod merge runs/hopf-sweep")]
     Merge(sweep::MergeArgs),
     /// Measure step costs, the reference problem and parallel sweeps.
+    #[command(after_help = "Example:\n  oddrod bench --sizes 128,1024 --no-sweep")]
     Bench(bench::BenchArgs),
+    /// Print a shell completion script.
+    #[command(
+        after_help = "Example (bash):\n  oddrod completions bash > ~/.local/share/bash-completion/completions/oddrod"
+    )]
+    Completions {
+        /// The shell: bash, elvish, fish, powershell or zsh.
+        shell: clap_complete::Shell,
+    },
 }
 
 /// Exit code for input the tool refuses (bad scenario, bad flags).
@@ -74,6 +97,11 @@ pub fn main() -> ExitCode {
         Command::Sweep(args) => sweep::sweep(args),
         Command::Merge(args) => sweep::merge(args),
         Command::Bench(args) => bench::bench(args),
+        Command::Completions { shell } => {
+            use clap::CommandFactory;
+            clap_complete::generate(shell, &mut Cli::command(), "oddrod", &mut std::io::stdout());
+            Ok(())
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

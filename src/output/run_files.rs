@@ -16,12 +16,12 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+#[cfg(feature = "plots")]
+use super::plots;
 use super::{
     Frame, Frames, Recorder, Series, Summary, csv_line, frame_of, series_columns, series_row,
     write_atomic,
 };
-#[cfg(feature = "plots")]
-use super::plots;
 use crate::scenario::{Observer, RunStatus, Simulation, SimulationState};
 
 /// A run directory's summary as JSON, if it has a readable one (a run not started yet
