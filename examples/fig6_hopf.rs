@@ -257,8 +257,9 @@ fn quadratic_fit(points: impl Iterator<Item = (f64, f64)> + Clone) -> [f64; 3] {
     for k in 0..3 {
         for r in k + 1..3 {
             let f = a[r][k] / a[k][k];
-            for c in k..3 {
-                a[r][c] -= f * a[k][c];
+            let pivot = a[k];
+            for (x, p) in a[r][k..].iter_mut().zip(&pivot[k..]) {
+                *x -= f * p;
             }
             b[r] -= f * b[k];
         }
