@@ -58,6 +58,7 @@ fn energy(c: &SelfContact, rest: &RestShape, x: &[Vec2]) -> f64 {
         positions: x,
         velocities: &v,
         geometry: &g,
+        time: 0.0,
     })
     .unwrap()
 }

@@ -34,6 +34,7 @@ fn dense_rates(model: &Model) -> Vec<Complex64> {
         positions: &rod.positions,
         velocities: &rod.velocities,
         geometry: &geometry,
+        time: 0.0,
     };
     let dense = |scale: JacobianScale| {
         let mut m = Mat::<f64>::zeros(2 * n, 2 * n);

@@ -395,6 +395,7 @@ fn the_velocity_update_matches_the_midpoint_force() {
             positions: &mid,
             velocities: &big_v,
             geometry: &geometry,
+            time: 0.0,
         };
         add_forces(&model.forces, &state, &mut force);
         let inverse_mass: Vec<f64> = (0..mid.len()).map(|i| 1.0 / rod.mass(i)).collect();

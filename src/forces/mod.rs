@@ -16,6 +16,7 @@
 pub mod contact;
 mod elastic;
 mod field;
+pub mod finite_difference;
 mod friction;
 mod load;
 pub mod moment;
@@ -26,6 +27,7 @@ mod viscous;
 pub use contact::{SelfContact, VertexContact};
 pub use elastic::ElasticBending;
 pub use field::ExternalField;
+pub use finite_difference::{JacobianCheck, check_jacobian, finite_difference_jacobian};
 pub use friction::SubstrateFriction;
 pub use load::EndLoad;
 pub use moment::HingeMoment;
@@ -59,6 +61,10 @@ pub struct RodState<'a> {
     pub velocities: &'a [Vec2],
     /// Geometry of `positions` (edges, turning angles, curvatures, their gradients).
     pub geometry: &'a CurveGeometry,
+    /// The time the state is at (time units): in a step from `t` of length `h` (a split
+    /// step's own), the midpoint `t + h/2` at which the implicit midpoint rule evaluates
+    /// every force.
+    pub time: f64,
 }
 
 /// Weights of the two Jacobians a force adds: `position · ∂F/∂x + velocity · ∂F/∂v`.
@@ -170,7 +176,13 @@ pub trait Force: std::fmt::Debug + Send + Sync {
     fn add_force(&self, state: &RodState<'_>, out: &mut [Vec2]);
 
     /// Adds `scale.position · ∂F/∂x + scale.velocity · ∂F/∂v` as vertex blocks.
-    fn add_jacobian(&self, state: &RodState<'_>, scale: JacobianScale, jac: &mut JacobianBlocks);
+    ///
+    /// Defaults to central finite differences of [`add_force`](Self::add_force) (see
+    /// [`finite_difference_jacobian`]): right, but `O(N)` force evaluations per Jacobian.
+    /// A force meant for long rods implements it, checked with [`check_jacobian`].
+    fn add_jacobian(&self, state: &RodState<'_>, scale: JacobianScale, jac: &mut JacobianBlocks) {
+        finite_difference_jacobian(self, state, scale, jac);
+    }
 
     /// For a force that keeps filaments from passing through themselves: the first
     /// vertex the linear motion from `from` to `to` would bring near a segment, with the

@@ -84,6 +84,7 @@ impl Model {
             positions: &self.rod.positions,
             velocities: &velocities,
             geometry: &geometry,
+            time: self.rod.time,
         };
         let powers = powers(&self.forces, &state, &mut Vec::new());
         EnergyBudget {
@@ -103,6 +104,7 @@ impl Model {
             positions: &self.rod.positions,
             velocities: &self.rod.velocities,
             geometry: &geometry,
+            time: self.rod.time,
         };
         self.forces
             .iter()

@@ -162,6 +162,7 @@ impl Integrator {
                 positions: &ws.x_mid,
                 velocities: &ws.big_v,
                 geometry: &ws.geometry,
+                time: rod.time + 0.5 * h,
             };
             ws.powers = crate::forces::add_forces_with_powers(&model.forces, &state, &mut ws.force);
         }
@@ -252,6 +253,7 @@ impl Integrator {
             positions: &ws.x_mid,
             velocities: &ws.big_v,
             geometry: &ws.geometry,
+            time: rod.time + 0.5 * h,
         };
         // ∂R_v/∂V = M − (h/2) [(h/2) ∂F/∂x + ∂F/∂v] − …
         let scale = JacobianScale {

@@ -131,6 +131,10 @@ pub struct Integrator {
     /// Whether some force dissipated energy when this integrator was built (the end
     /// velocities are then projected onto the constraints).
     pub(super) dissipative: bool,
+    /// The addresses and names of the model's force objects when the integrator was
+    /// built (a boxed zero-sized force has no address of its own, hence the names): a
+    /// model whose forces were replaced, added or removed since needs a new integrator.
+    pub(super) forces: Vec<(usize, &'static str)>,
     pub(super) ws: Workspace,
     pub(super) kkt: KktSolver,
     /// Time step of the predictor history and of the current factorisation.
@@ -281,6 +285,7 @@ impl Integrator {
             gauge: vec![vec![Vec2::zeros(); n]; gauge_count],
             damped,
             dissipative: model.forces.iter().any(|f| f.dissipates()),
+            forces: force_addresses(model).collect(),
             ws,
             kkt,
             factorized_dt: f64::NAN,
@@ -317,6 +322,25 @@ impl Integrator {
         if let Some(moving) = &mut self.moving {
             moving.forget();
         }
+    }
+
+    /// Whether this integrator was built for `model` as it is now: the same force
+    /// objects, supports, scheme and size, and [`fits`](Self::fits) its parameters.
+    fn built_for(&self, model: &Model) -> bool {
+        let scheme = if model.rod.density > 0.0 {
+            Scheme::Inertial
+        } else {
+            Scheme::Overdamped
+        };
+        self.forces.len() == model.forces.len()
+            && self
+                .forces
+                .iter()
+                .zip(force_addresses(model))
+                .all(|(a, b)| *a == b)
+            && self.supports == model.supports
+            && self.scheme == scheme
+            && self.fits(model)
     }
 
     /// Whether this integrator still fits `model` after a parameter change (switching
@@ -376,6 +400,14 @@ impl Integrator {
             return Err(StepError::IllPosed(format!(
                 "time step must be > 0, got {dt}"
             )));
+        }
+        if !self.built_for(model) {
+            return Err(StepError::IllPosed(
+                "the model changed after its integrator was built (its forces, supports, \
+                 density or size, or a parameter that switches friction or dissipation on \
+                 or off): build a new Integrator for it"
+                    .into(),
+            ));
         }
         self.spent = (0, 0);
         let mut info = self.split_step(model, dt, 0)?;
@@ -598,4 +630,13 @@ pub(super) enum InverseMasses {
     Isotropic(Vec<f64>),
     /// Some vertex is held across a direction.
     General(Vec<Mat2>),
+}
+
+/// The addresses and names of `model`'s force objects (what [`Integrator::built_for`]
+/// compares).
+fn force_addresses(model: &Model) -> impl Iterator<Item = (usize, &'static str)> + '_ {
+    model.forces.iter().map(|f| {
+        let address = (&**f as *const dyn crate::forces::Force).cast::<()>() as usize;
+        (address, f.name())
+    })
 }

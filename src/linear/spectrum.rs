@@ -80,6 +80,7 @@ pub fn ring_spectrum(
         positions: x,
         velocities: &rod.velocities,
         geometry: &geometry,
+        time: rod.time,
     };
     let frame = |j: usize| {
         let (s, c) = angle(j).sin_cos();

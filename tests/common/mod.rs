@@ -71,6 +71,7 @@ pub fn force_at(force: &dyn Force, rest: &RestShape, x: &[Vec2], v: &[Vec2]) -> 
         positions: x,
         velocities: v,
         geometry: &g,
+        time: 0.0,
     };
     let mut out = vec![Vec2::zeros(); x.len()];
     force.add_force(&state, &mut out);
@@ -92,6 +93,7 @@ pub fn dense_jacobian(
         positions: x,
         velocities: v,
         geometry: &g,
+        time: 0.0,
     };
     let mut blocks = JacobianBlocks::new(rest.polyline);
     force.add_jacobian(&state, scale, &mut blocks);

@@ -1,0 +1,282 @@
+//! Forces written outside the crate.
+//!
+//! * A force sees the time of the state it is evaluated at: the step's midpoint, and a
+//!   split step's own midpoints.
+//! * A force without an analytic Jacobian runs on the finite-difference default, and
+//!   steps as its analytic twin does; the exported checker tells the two apart from a
+//!   wrong Jacobian.
+//! * A model whose forces change after its integrator was built is refused, not
+//!   stepped with stale information.
+
+mod common;
+
+use std::sync::Mutex;
+
+use common::*;
+use oddrod::Vec2;
+use oddrod::forces::*;
+
+/// A transverse travelling traction `f = F₀ sin(k x − ω t) ŷ` per unit length (a
+/// patterned, moving substrate), on each vertex's Voronoi length.
+#[derive(Debug)]
+struct TravellingTraction {
+    strength: f64,
+    wavenumber: f64,
+    frequency: f64,
+}
+
+impl TravellingTraction {
+    fn phase(&self, x: Vec2, t: f64) -> f64 {
+        self.wavenumber * x.x - self.frequency * t
+    }
+}
+
+impl Force for TravellingTraction {
+    fn name(&self) -> &'static str {
+        "travelling traction"
+    }
+
+    fn kind(&self) -> ForceKind {
+        ForceKind::Active
+    }
+
+    fn exerts_net_load(&self) -> bool {
+        true
+    }
+
+    fn add_force(&self, state: &RodState<'_>, out: &mut [Vec2]) {
+        for (i, (o, x)) in out.iter_mut().zip(state.positions).enumerate() {
+            let f = self.strength * self.phase(*x, state.time).sin();
+            o.y += f * state.rest.voronoi[i];
+        }
+    }
+    // No add_jacobian: the finite-difference default.
+}
+
+/// The same force with its analytic Jacobian `∂f_y/∂x = F₀ k cos(k x − ω t) ℓ̄`.
+#[derive(Debug)]
+struct AnalyticTraction(TravellingTraction);
+
+impl Force for AnalyticTraction {
+    fn name(&self) -> &'static str {
+        "travelling traction (analytic)"
+    }
+
+    fn kind(&self) -> ForceKind {
+        ForceKind::Active
+    }
+
+    fn exerts_net_load(&self) -> bool {
+        true
+    }
+
+    fn add_force(&self, state: &RodState<'_>, out: &mut [Vec2]) {
+        self.0.add_force(state, out);
+    }
+
+    fn add_jacobian(&self, state: &RodState<'_>, scale: JacobianScale, jac: &mut JacobianBlocks) {
+        let t = &self.0;
+        for (i, x) in state.positions.iter().enumerate() {
+            let d = t.strength * t.wavenumber * t.phase(*x, state.time).cos();
+            let block = oddrod::Mat2::new(0.0, 0.0, d * state.rest.voronoi[i], 0.0);
+            jac.add(i, i, block * scale.position);
+        }
+    }
+}
+
+const FILAMENT: &str = "[filament]\nshape = \"line\"\nlength = 1.0\nvertices = 24\n\
+    perturbation = [{ mode = 2, amplitude = 0.05 }]\n[environment]\nfriction = 1.0\n\
+    [time]\ndt = 0.01\nduration = 1\noutput_interval = 0.1\n";
+
+fn traction() -> TravellingTraction {
+    TravellingTraction {
+        strength: 0.8,
+        wavenumber: 2.0 * std::f64::consts::PI,
+        frequency: 3.0,
+    }
+}
+
+/// The finite-difference default matches the analytic Jacobian (to the checker's
+/// accuracy), a deliberately wrong Jacobian does not, and the built-in forces pass.
+#[test]
+fn the_jacobian_checker_tells_right_from_wrong() {
+    let model = model_from(FILAMENT);
+    let geometry = model.geometry();
+    let velocities: Vec<Vec2> = (0..24).map(|i| Vec2::new(0.1 * i as f64, -0.3)).collect();
+    let state = RodState {
+        rest: &model.rod.rest,
+        positions: &model.rod.positions,
+        velocities: &velocities,
+        geometry: &geometry,
+        time: 0.37,
+    };
+    let analytic = check_jacobian(&AnalyticTraction(traction()), &state);
+    assert!(
+        analytic.position < 1e-8 && analytic.velocity == 0.0,
+        "{analytic:?}"
+    );
+    // The default is the finite differences themselves.
+    let default = check_jacobian(&traction(), &state);
+    assert_eq!(default.position, 0.0, "{default:?}");
+
+    /// The analytic traction with its Jacobian's sign flipped.
+    #[derive(Debug)]
+    struct Wrong(AnalyticTraction);
+    impl Force for Wrong {
+        fn name(&self) -> &'static str {
+            "wrong"
+        }
+        fn kind(&self) -> ForceKind {
+            ForceKind::Active
+        }
+        fn add_force(&self, state: &RodState<'_>, out: &mut [Vec2]) {
+            self.0.add_force(state, out);
+        }
+        fn add_jacobian(&self, s: &RodState<'_>, scale: JacobianScale, jac: &mut JacobianBlocks) {
+            let flipped = JacobianScale {
+                position: -scale.position,
+                velocity: -scale.velocity,
+            };
+            self.0.add_jacobian(s, flipped, jac);
+        }
+    }
+    let wrong = check_jacobian(&Wrong(AnalyticTraction(traction())), &state);
+    assert!(wrong.position > 1.0, "{wrong:?}");
+
+    for force in [
+        Box::new(ElasticBending {
+            rigidity: 1.3,
+            spontaneous_curvature: -0.7,
+        }) as Box<dyn Force>,
+        Box::new(NonreciprocalMoment { zeta: 2.1 }),
+        Box::new(BendingViscosity { eta: 0.8 }),
+        Box::new(SubstrateFriction {
+            tangential: 0.4,
+            normal: 2.3,
+        }),
+    ] {
+        let check = check_jacobian(force.as_ref(), &state);
+        assert!(
+            check.position < 1e-6 && check.velocity < 1e-6,
+            "{}: {check:?}",
+            force.name()
+        );
+    }
+}
+
+/// A force without an analytic Jacobian steps on the finite-difference default as its
+/// analytic twin does (the Newton iteration converges to the same round-off).
+#[test]
+fn a_force_without_a_jacobian_steps_like_its_analytic_twin() {
+    let run = |force: Box<dyn Force>| {
+        let mut model = model_from(FILAMENT);
+        model.forces.push(force);
+        let mut integrator = integrator_for(&model);
+        for _ in 0..100 {
+            integrator.step(&mut model, 0.01).expect("step");
+        }
+        model.rod.positions
+    };
+    let numeric = run(Box::new(traction()));
+    let analytic = run(Box::new(AnalyticTraction(traction())));
+    let gap = numeric
+        .iter()
+        .zip(&analytic)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).norm()));
+    let moved = numeric
+        .iter()
+        .zip(&model_from(FILAMENT).rod.positions)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).norm()));
+    println!("moved {moved:.3e}, finite-difference and analytic runs differ by {gap:.1e}");
+    assert!(moved > 1e-2, "the traction moved the filament");
+    assert!(gap < 1e-10, "{gap:e}");
+}
+
+/// Records the time of every state the force is evaluated at (and exerts nothing).
+#[derive(Debug, Default)]
+struct Clock(Mutex<Vec<f64>>);
+
+impl Force for Clock {
+    fn name(&self) -> &'static str {
+        "clock"
+    }
+    fn kind(&self) -> ForceKind {
+        ForceKind::Conservative
+    }
+    fn add_force(&self, state: &RodState<'_>, _: &mut [Vec2]) {
+        self.0.lock().unwrap().push(state.time);
+    }
+    fn add_jacobian(&self, _: &RodState<'_>, _: JacobianScale, _: &mut JacobianBlocks) {}
+}
+
+/// A force sees the midpoint time of the step that evaluates it; on a split step, the
+/// midpoints of the halves it is taken as.
+#[test]
+fn a_force_sees_the_time_of_its_step() {
+    let text = "[filament]\nshape = \"ring\"\nradius = 1.0\nvertices = 64\n\
+        perturbation = [{ mode = 2, amplitude = 0.3 }]\n[material]\nzeta = 2.0\n\
+        [time]\ndt = 0.2\nduration = 2\noutput_interval = 0.2\n";
+    let clock = std::sync::Arc::new(Clock::default());
+    #[derive(Debug)]
+    struct Shared(std::sync::Arc<Clock>);
+    impl Force for Shared {
+        fn name(&self) -> &'static str {
+            "clock"
+        }
+        fn kind(&self) -> ForceKind {
+            ForceKind::Conservative
+        }
+        fn add_force(&self, state: &RodState<'_>, out: &mut [Vec2]) {
+            self.0.add_force(state, out);
+        }
+        fn add_jacobian(&self, _: &RodState<'_>, _: JacobianScale, _: &mut JacobianBlocks) {}
+    }
+    let mut model = model_from(text);
+    model.forces.push(Box::new(Shared(clock.clone())));
+    let mut integrator = integrator_for(&model);
+    let dt = 0.4;
+    let mut split = None;
+    for _ in 0..25 {
+        let t0 = model.rod.time;
+        clock.0.lock().unwrap().clear();
+        let info = integrator.step(&mut model, dt).expect("step");
+        let times = clock.0.lock().unwrap().clone();
+        if info.substeps == 1 {
+            assert!(
+                times.iter().all(|&t| t == t0 + 0.5 * dt),
+                "a whole step evaluated at {times:?}, from t = {t0}"
+            );
+        } else if split.is_none() {
+            split = Some((t0, info.substeps, times));
+        }
+    }
+    let (t0, substeps, times) = split.expect("a step was split");
+    println!("a step from t = {t0} split into {substeps}: forces at {times:?}");
+    // The failed whole step at its midpoint, then each half at its own.
+    assert!(times.contains(&(t0 + 0.25 * dt)), "{times:?}");
+    let last = *times.last().unwrap();
+    assert!(
+        (last - (t0 + dt - 0.5 * dt / substeps as f64)).abs() < 1e-12,
+        "{times:?}"
+    );
+}
+
+/// Forces added to a model after its integrator was built are not stepped stale.
+#[test]
+fn a_model_changed_under_its_integrator_is_refused() {
+    let mut model = model_from(FILAMENT);
+    let mut integrator = integrator_for(&model);
+    integrator.step(&mut model, 0.01).expect("step");
+    model.forces.push(Box::new(traction()));
+    let error = integrator
+        .step(&mut model, 0.01)
+        .expect_err("stale integrator");
+    assert!(
+        error.to_string().contains("build a new Integrator"),
+        "{error}"
+    );
+    let mut fresh = integrator_for(&model);
+    fresh
+        .step(&mut model, 0.01)
+        .expect("a new integrator steps");
+}
