@@ -17,17 +17,18 @@ use oddrod::{Mat2, Vec2};
 
 /// `f = F₀ sin(k x − ω t) ŷ` (force per length) on each vertex's Voronoi length.
 #[derive(Debug)]
-struct TravellingTraction {
+pub struct TravellingTraction {
     /// `F₀` (force/length).
-    strength: f64,
+    pub strength: f64,
     /// `k` (1/length).
-    wavenumber: f64,
+    pub wavenumber: f64,
     /// `ω` (1/time).
-    frequency: f64,
+    pub frequency: f64,
 }
 
 impl TravellingTraction {
-    fn phase(&self, x: Vec2, t: f64) -> f64 {
+    /// The pattern's phase `k x − ω t` at a point and time.
+    pub fn phase(&self, x: Vec2, t: f64) -> f64 {
         self.wavenumber * x.x - self.frequency * t
     }
 }
@@ -68,7 +69,7 @@ impl Force for TravellingTraction {
     }
 }
 
-fn main() {
+pub fn main() {
     let out = std::env::args()
         .nth(1)
         .unwrap_or_else(|| "custom_force.csv".into());

@@ -16,50 +16,21 @@ use common::*;
 use oddrod::Vec2;
 use oddrod::forces::*;
 
-/// A transverse travelling traction `f = F₀ sin(k x − ω t) ŷ` per unit length (a
-/// patterned, moving substrate), on each vertex's Voronoi length.
-#[derive(Debug)]
-struct TravellingTraction {
-    strength: f64,
-    wavenumber: f64,
-    frequency: f64,
-}
+/// The example's force, `f = F₀ sin(k x − ω t) ŷ` per length, with its analytic
+/// Jacobian.
+#[path = "../examples/custom_force.rs"]
+#[allow(dead_code)]
+mod example;
 
-impl TravellingTraction {
-    fn phase(&self, x: Vec2, t: f64) -> f64 {
-        self.wavenumber * x.x - self.frequency * t
-    }
-}
+use example::TravellingTraction as AnalyticTraction;
+
+/// The same force without its Jacobian: the finite-difference default.
+#[derive(Debug)]
+struct TravellingTraction(AnalyticTraction);
 
 impl Force for TravellingTraction {
     fn name(&self) -> &'static str {
-        "travelling traction"
-    }
-
-    fn kind(&self) -> ForceKind {
-        ForceKind::Active
-    }
-
-    fn exerts_net_load(&self) -> bool {
-        true
-    }
-
-    fn add_force(&self, state: &RodState<'_>, out: &mut [Vec2]) {
-        for (i, (o, x)) in out.iter_mut().zip(state.positions).enumerate() {
-            let f = self.strength * self.phase(*x, state.time).sin();
-            o.y += f * state.rest.voronoi[i];
-        }
-    }
-    // No add_jacobian: the finite-difference default.
-}
-
-/// The same force with its analytic Jacobian `∂f_y/∂x = F₀ k cos(k x − ω t) ℓ̄`.
-#[derive(Debug)]
-struct AnalyticTraction(TravellingTraction);
-
-impl Force for AnalyticTraction {
-    fn name(&self) -> &'static str {
-        "travelling traction (analytic)"
+        "travelling traction (finite differences)"
     }
 
     fn kind(&self) -> ForceKind {
@@ -73,27 +44,22 @@ impl Force for AnalyticTraction {
     fn add_force(&self, state: &RodState<'_>, out: &mut [Vec2]) {
         self.0.add_force(state, out);
     }
-
-    fn add_jacobian(&self, state: &RodState<'_>, scale: JacobianScale, jac: &mut JacobianBlocks) {
-        let t = &self.0;
-        for (i, x) in state.positions.iter().enumerate() {
-            let d = t.strength * t.wavenumber * t.phase(*x, state.time).cos();
-            let block = oddrod::Mat2::new(0.0, 0.0, d * state.rest.voronoi[i], 0.0);
-            jac.add(i, i, block * scale.position);
-        }
-    }
 }
 
 const FILAMENT: &str = "[filament]\nshape = \"line\"\nlength = 1.0\nvertices = 24\n\
     perturbation = [{ mode = 2, amplitude = 0.05 }]\n[environment]\nfriction = 1.0\n\
     [time]\ndt = 0.01\nduration = 1\noutput_interval = 0.1\n";
 
-fn traction() -> TravellingTraction {
-    TravellingTraction {
+fn analytic() -> AnalyticTraction {
+    AnalyticTraction {
         strength: 0.8,
         wavenumber: 2.0 * std::f64::consts::PI,
         frequency: 3.0,
     }
+}
+
+fn traction() -> TravellingTraction {
+    TravellingTraction(analytic())
 }
 
 /// The finite-difference default matches the analytic Jacobian (to the checker's
@@ -110,11 +76,8 @@ fn the_jacobian_checker_tells_right_from_wrong() {
         geometry: &geometry,
         time: 0.37,
     };
-    let analytic = check_jacobian(&AnalyticTraction(traction()), &state);
-    assert!(
-        analytic.position < 1e-8 && analytic.velocity == 0.0,
-        "{analytic:?}"
-    );
+    let right = check_jacobian(&analytic(), &state);
+    assert!(right.position < 1e-8 && right.velocity == 0.0, "{right:?}");
     // The default is the finite differences themselves.
     let default = check_jacobian(&traction(), &state);
     assert_eq!(default.position, 0.0, "{default:?}");
@@ -140,7 +103,7 @@ fn the_jacobian_checker_tells_right_from_wrong() {
             self.0.add_jacobian(s, flipped, jac);
         }
     }
-    let wrong = check_jacobian(&Wrong(AnalyticTraction(traction())), &state);
+    let wrong = check_jacobian(&Wrong(analytic()), &state);
     assert!(wrong.position > 1.0, "{wrong:?}");
 
     for force in [
@@ -178,10 +141,10 @@ fn a_force_without_a_jacobian_steps_like_its_analytic_twin() {
         model.rod.positions
     };
     let numeric = run(Box::new(traction()));
-    let analytic = run(Box::new(AnalyticTraction(traction())));
+    let twin = run(Box::new(analytic()));
     let gap = numeric
         .iter()
-        .zip(&analytic)
+        .zip(&twin)
         .fold(0.0f64, |m, (a, b)| m.max((a - b).norm()));
     let moved = numeric
         .iter()
