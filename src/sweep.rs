@@ -425,5 +425,8 @@ fn finish(mut sim: Simulation, mut files: RunFiles) -> PointOutcome {
         (_, Err(e)) => PointOutcome::Failed(format!("writing outputs: {e}")),
         (RunStatus::Completed, Ok(_)) => PointOutcome::Completed,
         (RunStatus::Failed(e), Ok(_)) => PointOutcome::Failed(e),
+        (RunStatus::Stopped(steps), Ok(_)) => {
+            PointOutcome::Failed(format!("stopped after {steps} steps"))
+        }
     }
 }

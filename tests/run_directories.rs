@@ -460,3 +460,62 @@ fn identical_sweeps_at_once_share_their_points() {
         stderr(&merged)
     );
 }
+
+/// A run its caller stops (a cancellation flag, a budget) ends `Stopped` with its state
+/// intact: run again, it continues bit for bit as if it had not stopped. A run writing
+/// files is left resumable, and `oddrod resume` finishes it identically too.
+#[test]
+fn a_run_stopped_by_its_caller_continues_bit_for_bit() {
+    use oddrod::output::{Recorder, RunFiles};
+    use oddrod::scenario::{RunStatus, Scenario, Simulation};
+    use std::ops::ControlFlow;
+    let text = SCENARIO.replace("duration = 20.0", "duration = 1.0");
+    let scenario = || Scenario::parse(&text, &[]).unwrap();
+
+    let mut whole = Recorder::new(true);
+    let status = Simulation::new(scenario()).unwrap().run(&mut whole, |_| {});
+    assert_eq!(status, RunStatus::Completed);
+
+    let mut sim = Simulation::new(scenario()).unwrap();
+    let mut parts = Recorder::new(true);
+    let stop_at = 337;
+    let status = sim.run_until(&mut parts, |step| {
+        if step == stop_at {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    });
+    assert_eq!(status, RunStatus::Stopped(stop_at));
+    assert_eq!(sim.run(&mut parts, |_| {}), RunStatus::Completed);
+    assert!(parts.series.rows == whole.series.rows, "series differ");
+    assert!(parts.frames.x == whole.frames.x, "frames differ");
+
+    // With files: stopped, left running and resumable.
+    let base = scratch("stopped");
+    let (clean, stopped) = (base.join("clean"), base.join("stopped"));
+    for (dir, stop) in [(&clean, u64::MAX), (&stopped, stop_at)] {
+        std::fs::create_dir_all(dir).unwrap();
+        let mut sim = Simulation::new(scenario()).unwrap();
+        let mut files = RunFiles::create(dir, &sim).unwrap();
+        let status = sim.run_until(&mut files, |step| {
+            if step == stop {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        });
+        files.finish(&sim, &status).unwrap();
+    }
+    assert_eq!(status_of(&stopped), "running");
+    let o = oddrod(&["resume", stopped.to_str().unwrap(), "--quiet"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    for name in ["series.csv", "frames.npz"] {
+        assert!(
+            std::fs::read(clean.join(name)).unwrap() == std::fs::read(stopped.join(name)).unwrap(),
+            "{name} differs"
+        );
+    }
+}

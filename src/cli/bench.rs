@@ -116,6 +116,9 @@ fn run(scenario: Scenario) -> Result<(Simulation, f64), Failure> {
             Ok((sim, wall))
         }
         RunStatus::Failed(e) => Err(Failure::run_failed(e)),
+        RunStatus::Stopped(steps) => {
+            Err(Failure::run_failed(format!("stopped after {steps} steps")))
+        }
     }
 }
 

@@ -149,6 +149,10 @@ fn execute(
             "{e} (outputs up to the failure are in {})",
             dir.display()
         ))),
+        RunStatus::Stopped(steps) => Err(Failure::run_failed(format!(
+            "stopped after {steps} steps (oddrod resume {} continues it)",
+            dir.display()
+        ))),
     }
 }
 

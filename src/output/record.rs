@@ -341,7 +341,7 @@ impl Summary {
     pub fn of(sim: &Simulation, status: Option<&RunStatus>) -> Self {
         let rod = &sim.model.rod;
         let (status, error) = match status {
-            None => ("running".to_string(), None),
+            None | Some(RunStatus::Stopped(_)) => ("running".to_string(), None),
             Some(RunStatus::Completed) => ("completed".to_string(), None),
             Some(RunStatus::Failed(e)) => ("failed".to_string(), Some(e.clone())),
         };

@@ -193,13 +193,20 @@ impl RunFiles {
 
     /// Ends the run: the final series, frames, plots, and a summary with `status`. If
     /// the outputs cannot be written (a full disk), the summary says so — `failed`, with
-    /// the error — if it can still be written.
-    pub fn finish(self, sim: &Simulation, status: &RunStatus) -> std::io::Result<Summary> {
+    /// the error — if it can still be written. A run its caller stopped is left as an
+    /// interrupted one, resumable from its last checkpoint: its summary says `running`.
+    pub fn finish(mut self, sim: &Simulation, status: &RunStatus) -> std::io::Result<Summary> {
+        if let RunStatus::Stopped(_) = status {
+            self.sync()?;
+            let summary = Summary::of(sim, Some(status));
+            summary.write(&self.dir.join(names::SUMMARY))?;
+            return Ok(summary);
+        }
         let dir = self.dir.clone();
         self.write_outputs(sim, status).inspect_err(|e| {
             let error = match status {
-                RunStatus::Completed => format!("writing outputs failed: {e}"),
                 RunStatus::Failed(why) => format!("{why}; then writing outputs failed: {e}"),
+                _ => format!("writing outputs failed: {e}"),
             };
             let failed = Summary::of(sim, Some(&RunStatus::Failed(error)));
             let _ = failed.write(&dir.join(names::SUMMARY));

@@ -2,6 +2,7 @@
 //! checkpoints from which a run continues bit for bit.
 
 use std::collections::BTreeMap;
+use std::ops::ControlFlow;
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
@@ -36,6 +37,9 @@ pub enum RunStatus {
     Completed,
     /// A step failed; the message says why and when.
     Failed(String),
+    /// The caller stopped the run (see [`Simulation::run_until`]) after this many steps;
+    /// running it again continues exactly where it stopped.
+    Stopped(u64),
 }
 
 /// A scenario being run: the model, its integrator, the protocol and statistics.
@@ -285,6 +289,22 @@ impl Simulation {
     /// Runs to the end (or the first failure), calling the observer at output times and
     /// checkpoints, and `progress(step)` after every step.
     pub fn run(&mut self, observer: &mut dyn Observer, mut progress: impl FnMut(u64)) -> RunStatus {
+        self.run_until(observer, |step| {
+            progress(step);
+            ControlFlow::Continue(())
+        })
+    }
+
+    /// [`run`](Self::run), with `control(step)` after every step deciding whether to go
+    /// on: on `Break` the run returns [`RunStatus::Stopped`] with the state as it is
+    /// (no extra output or checkpoint), and a later `run` or `run_until` continues it
+    /// bit for bit as if it had not stopped. A caller stops on a cancellation flag (an
+    /// interrupt), a wall-clock budget or a condition on the state.
+    pub fn run_until(
+        &mut self,
+        observer: &mut dyn Observer,
+        mut control: impl FnMut(u64) -> ControlFlow<()>,
+    ) -> RunStatus {
         let total = self.total_steps();
         let every = self.scenario.output_every();
         let checkpoint_every = every * self.scenario.output.checkpoint_every;
@@ -340,7 +360,10 @@ impl Simulation {
                 status = write_failed(e);
                 break;
             }
-            progress(self.steps_taken);
+            if control(self.steps_taken).is_break() && self.steps_taken < total {
+                status = RunStatus::Stopped(self.steps_taken);
+                break;
+            }
         }
         status
     }
