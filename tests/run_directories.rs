@@ -519,3 +519,36 @@ fn a_run_stopped_by_its_caller_continues_bit_for_bit() {
         );
     }
 }
+
+/// Outputs are written aside and renamed into place, but get the permissions of any
+/// file the user creates there (temporary files default to owner-only).
+#[cfg(unix)]
+#[test]
+fn outputs_are_as_readable_as_any_file() {
+    use std::os::unix::fs::PermissionsExt;
+    let base = scratch("modes");
+    let file = base.join("s.toml");
+    std::fs::write(&file, SWEEP).unwrap();
+    let out = base.join("run");
+    let o = oddrod(&[
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ])
+    .output()
+    .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let reference = base.join("reference");
+    std::fs::write(&reference, "").unwrap();
+    let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+    for name in ["summary.json", "series.csv", "checkpoint.json"] {
+        assert_eq!(
+            mode(&out.join(name)),
+            mode(&reference),
+            "{name}: {:o} against {:o}",
+            mode(&out.join(name)),
+            mode(&reference)
+        );
+    }
+}

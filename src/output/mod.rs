@@ -52,8 +52,7 @@ pub fn write_atomic_with(
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
-    let tmp = tempfile::Builder::new()
-        .prefix(TEMPORARY_PREFIX)
+    let tmp = temporary_builder()
         .suffix(&format!("-{name}"))
         .tempfile_in(dir)?
         .into_temp_path();
@@ -70,9 +69,7 @@ pub fn create_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<bool> {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(TEMPORARY_PREFIX)
-        .tempfile_in(dir)?;
+    let mut tmp = temporary_builder().tempfile_in(dir)?;
     tmp.write_all(bytes)?;
     tmp.as_file().sync_all()?;
     match tmp.persist_noclobber(path) {
@@ -80,4 +77,18 @@ pub fn create_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<bool> {
         Err(e) if e.error.kind() == std::io::ErrorKind::AlreadyExists => Ok(false),
         Err(e) => Err(e.error),
     }
+}
+
+/// Temporary files named `.partial-…`, created with the permissions of any other file
+/// (`0666` less the umask: readable by the group and others, as outputs should be; a
+/// temporary file's own default is `0600`).
+fn temporary_builder() -> tempfile::Builder<'static, 'static> {
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(TEMPORARY_PREFIX);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    builder
 }
