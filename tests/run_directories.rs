@@ -552,3 +552,52 @@ fn outputs_are_as_readable_as_any_file() {
         );
     }
 }
+
+/// Ctrl-C stops a run after its current step with exit code 130, saying how to continue;
+/// the run is left resumable, and `oddrod resume` finishes it as if never interrupted.
+#[cfg(unix)]
+#[test]
+fn an_interrupted_run_stops_cleanly_and_resumes() {
+    let base = scratch("sigint");
+    let file = base.join("s.toml");
+    std::fs::write(&file, SCENARIO.replace("duration = 20.0", "duration = 6.0")).unwrap();
+    let f = file.to_str().unwrap();
+    let whole = base.join("whole");
+    let o = oddrod(&["run", f, "--out", whole.to_str().unwrap(), "--quiet"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let dir = base.join("interrupted");
+    let child = spawn(&["run", f, "--out", dir.to_str().unwrap(), "--quiet"]);
+    while !dir.join("checkpoint.json").exists() {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    std::thread::sleep(Duration::from_millis(50));
+    let sent = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let o = child.wait_with_output().unwrap();
+    if o.status.code() == Some(0) {
+        println!("the run ended before the interrupt arrived");
+        return;
+    }
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("interrupted after step") && stderr(&o).contains("oddrod resume"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(status_of(&dir), "running");
+    let o = oddrod(&["resume", dir.to_str().unwrap(), "--quiet"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    for name in ["series.csv", "frames.npz"] {
+        assert!(
+            std::fs::read(whole.join(name)).unwrap() == std::fs::read(dir.join(name)).unwrap(),
+            "{name} differs"
+        );
+    }
+}

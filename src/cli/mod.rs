@@ -1,6 +1,7 @@
 //! Command-line interface (clap).
 
 mod bench;
+mod interrupt;
 mod linear;
 mod run;
 mod sweep;
@@ -62,6 +63,8 @@ enum Command {
 const BAD_INPUT: u8 = 2;
 /// Exit code for a run that started but failed.
 const RUN_FAILED: u8 = 1;
+/// Exit code for a run stopped by Ctrl-C (128 + SIGINT, as a shell reports it).
+const INTERRUPTED: u8 = 130;
 
 /// Parses the command line and runs the command.
 pub fn main() -> ExitCode {
@@ -120,6 +123,14 @@ pub struct Failure {
 }
 
 impl Failure {
+    /// A run stopped by an interrupt.
+    pub fn interrupted(message: impl std::fmt::Display) -> Self {
+        Self {
+            message: message.to_string(),
+            code: INTERRUPTED,
+        }
+    }
+
     /// Input the tool refuses.
     pub fn bad_input(message: impl std::fmt::Display) -> Self {
         Self {

@@ -1,6 +1,7 @@
 //! `oddrod run SCENARIO.toml --out DIR [--set key=value]…` and `oddrod resume DIR`.
 
 use std::io::IsTerminal;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 use indicatif::{ProgressBar, ProgressStyle};
@@ -119,9 +120,15 @@ fn execute(
 ) -> Result<(), Failure> {
     let total = sim.total_steps();
     let bar = progress_bar(total, sim.steps_taken, quiet);
-    let status = sim.run(&mut files, |step| {
+    super::interrupt::install();
+    let status = sim.run_until(&mut files, |step| {
         if step % 256 == 0 || step == total {
             bar.set_position(step);
+        }
+        if super::interrupt::interrupted() {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
         }
     });
     bar.finish_and_clear();
@@ -149,8 +156,10 @@ fn execute(
             "{e} (outputs up to the failure are in {})",
             dir.display()
         ))),
-        RunStatus::Stopped(steps) => Err(Failure::run_failed(format!(
-            "stopped after {steps} steps (oddrod resume {} continues it)",
+        RunStatus::Stopped(steps) => Err(Failure::interrupted(format!(
+            "interrupted after step {steps} (t = {:.6}); oddrod resume {} continues from \
+             its last checkpoint",
+            sim.model.rod.time,
             dir.display()
         ))),
     }
