@@ -71,7 +71,11 @@ fn concurrent_processes_on_one_run_directory_are_refused() {
         let dir = base.join(format!("run{attempt}"));
         let d = dir.to_str().unwrap();
         let mut first = spawn(&["run", f, "--out", d, "--quiet"]);
-        std::thread::sleep(Duration::from_millis(150));
+        // Once it has written its first checkpoint, it is running.
+        let start = std::time::Instant::now();
+        while !dir.join("checkpoint.json").exists() && start.elapsed() < Duration::from_secs(10) {
+            std::thread::sleep(Duration::from_millis(2));
+        }
         // A second run on the running directory, even with --force, is refused.
         let second = oddrod(&["run", f, "--out", d, "--force", "--quiet"])
             .output()
