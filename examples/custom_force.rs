@@ -4,15 +4,18 @@
 //! It shows the three things a new force needs: `add_force` (enough to run, with the
 //! finite-difference Jacobian as the default), its analytic Jacobian checked against
 //! finite differences, and the time of the state, which the integrator sets to each
-//! step's midpoint. The filament (free, on isotropic friction) is then stepped in a loop:
-//! the pattern bends it into a wave that travels with it, at ω/k, and the table follows
-//! the wave's amplitude and the filament's length (exact).
+//! step's midpoint. The model extended with it runs as a simulation with the scenario's
+//! outputs (series, frames, plots, checkpoints). A pattern one wavelength long exerts a
+//! torque that turns with it, so the filament (free, on isotropic friction) rocks about
+//! its middle at the pattern's frequency, bending slightly, its length exact.
 //!
-//!     cargo run --release --example custom_force [-- OUT.csv]
+//!     cargo run --release --example custom_force [-- OUT_DIR]     (default runs/custom_force)
 
 use oddrod::forces::{Force, ForceKind, JacobianBlocks, JacobianScale, RodState, check_jacobian};
-use oddrod::integrator::{Integrator, IntegratorParams};
-use oddrod::scenario::{Scenario, build};
+use oddrod::output::RunFiles;
+use oddrod::output::run_dir::{self, RunLock};
+use oddrod::output::run_files::run_outputs;
+use oddrod::scenario::{Scenario, Simulation, build};
 use oddrod::{Mat2, Vec2};
 
 /// `f = F₀ sin(k x − ω t) ŷ` (force per length) on each vertex's Voronoi length.
@@ -70,13 +73,15 @@ impl Force for TravellingTraction {
 }
 
 pub fn main() {
-    let out = std::env::args()
-        .nth(1)
-        .unwrap_or_else(|| "custom_force.csv".into());
+    let out = std::path::PathBuf::from(
+        std::env::args()
+            .nth(1)
+            .unwrap_or_else(|| "runs/custom_force".into()),
+    );
     let scenario = Scenario::parse(
         "[filament]\nshape = \"line\"\nlength = 1.0\nvertices = 64\n\
          [material]\nzeta = 0.5\n[environment]\nfriction = 2.0\n\
-         [time]\ndt = 0.005\nduration = 10\noutput_interval = 0.1\n",
+         [time]\ndt = 0.005\nduration = 10\noutput_interval = 0.05\n",
         &[],
     )
     .expect("scenario");
@@ -87,7 +92,7 @@ pub fn main() {
         frequency: 4.0,
     };
 
-    // Check the analytic Jacobian at a bent, moving state (here: the start, at t = 0.3).
+    // Check the analytic Jacobian at a moving state (the start, at t = 0.3).
     let geometry = model.geometry();
     let velocities = vec![Vec2::new(0.1, -0.2); model.rod.positions.len()];
     let state = RodState {
@@ -104,40 +109,22 @@ pub fn main() {
     );
     assert!(check.position < 1e-6, "the analytic Jacobian is wrong");
 
+    // Run the extended model with the scenario's outputs, checkpoints included, into a
+    // run directory of its own (an earlier run's files there are replaced, nothing else).
     model.forces.push(Box::new(traction));
-    let mut integrator = Integrator::new(&model, IntegratorParams::default()).expect("integrator");
-    let mut csv = String::from("t,amplitude,centroid_y,length_change\n");
-    // Half the transverse extent of the shape about its centre of mass.
-    let amplitude = |positions: &[Vec2]| {
-        let (lo, hi) = positions
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-                (lo.min(p.y), hi.max(p.y))
-            });
-        0.5 * (hi - lo)
-    };
-    let length = model.rod.length();
-    let dt = scenario.time.dt;
-    for step in 0..=scenario.steps() {
-        if step % 20 == 0 {
-            let c = model.rod.centroid();
-            csv.push_str(&format!(
-                "{},{},{},{:e}\n",
-                model.rod.time,
-                amplitude(&model.rod.positions),
-                c.y,
-                model.rod.length() / length - 1.0
-            ));
-        }
-        if step < scenario.steps() {
-            integrator.step(&mut model, dt).expect("step");
-        }
-    }
-    std::fs::write(&out, csv).expect("write the table");
+    let mut sim = Simulation::with_model(scenario, model).expect("simulation");
+    std::fs::create_dir_all(&out).expect("output directory");
+    let _lock = RunLock::acquire(&out).expect("the directory is free");
+    run_dir::replace_run(&out, &run_outputs(&sim.scenario.output)).expect("replaceable");
+    let mut files = RunFiles::create(&out, &sim).expect("run files");
+    let status = sim.run(&mut files, |_| {});
+    let summary = files.finish(&sim, &status).expect("outputs");
     println!(
-        "after t = {:.1}: wave amplitude {:.4}, length changed by {:.1e}; wrote {out}",
-        model.rod.time,
-        amplitude(&model.rod.positions),
-        model.rod.length() / length - 1.0
+        "{}: t = {:.1}, length changed by {:.1e}, active power injected {:.3}; outputs in {}",
+        summary.status,
+        summary.time,
+        summary.relative_length_change,
+        sim.stats.work.active,
+        out.display()
     );
 }

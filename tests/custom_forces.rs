@@ -243,3 +243,62 @@ fn a_model_changed_under_its_integrator_is_refused() {
         .step(&mut model, 0.01)
         .expect("a new integrator steps");
 }
+
+/// A model extended in code runs as a simulation with outputs and checkpoints: stopped
+/// and continued from its checkpoint (the model rebuilt the same way), its outputs are
+/// bit for bit an uninterrupted run's.
+#[test]
+fn a_model_built_in_code_runs_with_outputs_and_resumes() {
+    use oddrod::output::{Checkpoint, RunFiles};
+    use oddrod::scenario::{RunStatus, Scenario, Simulation};
+    use std::ops::ControlFlow;
+    let text = FILAMENT.replace("duration = 1", "duration = 2");
+    let scenario = Scenario::parse(&text, &[]).unwrap();
+    let model = || {
+        let mut model = oddrod::scenario::build(&scenario).unwrap();
+        model.forces.push(Box::new(analytic()));
+        model
+    };
+    let base = std::env::temp_dir().join(format!("oddrod-custom-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    let (clean, stopped) = (base.join("clean"), base.join("stopped"));
+    for (dir, stop) in [(&clean, u64::MAX), (&stopped, 77)] {
+        std::fs::create_dir_all(dir).unwrap();
+        let mut sim = Simulation::with_model(scenario.clone(), model()).unwrap();
+        let mut files = RunFiles::create(dir, &sim).unwrap();
+        let status = sim.run_until(&mut files, |step| {
+            if step == stop {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        });
+        files.finish(&sim, &status).unwrap();
+    }
+    let checkpoint = Checkpoint::read(&stopped).unwrap();
+    let mut sim = Simulation::restore_with_model(checkpoint.simulation, model()).unwrap();
+    let mut files = RunFiles::reopen(&stopped, &sim, checkpoint.outputs).unwrap();
+    let status = sim.run(&mut files, |_| {});
+    assert_eq!(status, RunStatus::Completed);
+    files.finish(&sim, &status).unwrap();
+    for name in ["series.csv", "frames.npz"] {
+        assert!(
+            std::fs::read(clean.join(name)).unwrap() == std::fs::read(stopped.join(name)).unwrap(),
+            "{name} differs"
+        );
+    }
+    // The traction did work on the filament: the series shows it in active_power.
+    let series = std::fs::read_to_string(clean.join("series.csv")).unwrap();
+    let header: Vec<&str> = series.lines().next().unwrap().split(',').collect();
+    let column = header.iter().position(|&c| c == "active_power").unwrap();
+    let powered = series.lines().skip(2).any(|l| {
+        l.split(',')
+            .nth(column)
+            .unwrap()
+            .parse::<f64>()
+            .unwrap()
+            .abs()
+            > 1e-6
+    });
+    assert!(powered, "no active power from the custom force");
+}

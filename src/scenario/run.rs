@@ -150,6 +150,15 @@ impl Simulation {
     /// Builds the model and integrator of a validated scenario.
     pub fn new(scenario: Scenario) -> Result<Self, ScenarioError> {
         let model = build(&scenario)?;
+        Self::with_model(scenario, model)
+    }
+
+    /// A simulation of `model` — built or extended in code, say with a force of one's
+    /// own — run with the settings of `scenario`: its time stepping, outputs, protocol
+    /// and solver. The scenario's filament, material and environment are not consulted
+    /// (they stay in the summary as the scenario reads); its protocol may change only
+    /// the parameters of the model's own forces.
+    pub fn with_model(scenario: Scenario, model: Model) -> Result<Self, ScenarioError> {
         let integrator = Integrator::new(&model, integrator_params(&scenario))
             .map_err(|e| ScenarioError(e.to_string()))?;
         let protocol = Protocol::new(&scenario.protocol);
@@ -195,12 +204,24 @@ impl Simulation {
 
     /// Continues a run from a saved state.
     pub fn restore(state: SimulationState) -> Result<Self, ScenarioError> {
+        // (Validated before it is built: a checkpoint's scenario may have been edited.)
         state.scenario.validate()?;
-        let mut model = build(&state.scenario)?;
+        let model = build(&state.scenario)?;
+        Self::restore_with_model(state, model)
+    }
+
+    /// Continues a run of a model built in code (see [`with_model`](Self::with_model))
+    /// from a saved state: `model` as it was built (the same forces and supports), whose
+    /// positions, velocities, time and parameters the state then sets.
+    pub fn restore_with_model(
+        state: SimulationState,
+        mut model: Model,
+    ) -> Result<Self, ScenarioError> {
+        state.scenario.validate()?;
         let n = model.rod.positions.len();
         if state.positions.len() != n || state.velocities.len() != n {
             return Err(ScenarioError(
-                "checkpoint: the saved rod does not match its scenario".into(),
+                "checkpoint: the saved rod does not match its model".into(),
             ));
         }
         let vec = |v: &[[f64; 2]]| v.iter().map(|p| Vec2::new(p[0], p[1])).collect();
