@@ -5,13 +5,17 @@
 //! finite-difference Jacobian as the default), its analytic Jacobian checked against
 //! finite differences, and the time of the state, which the integrator sets to each
 //! step's midpoint. The model extended with it runs as a simulation with the scenario's
-//! outputs (series, frames, plots, checkpoints). A pattern one wavelength long exerts a
-//! torque that turns with it, so the filament (free, on isotropic friction) rocks about
-//! its middle at the pattern's frequency, bending slightly, its length exact.
+//! outputs (series, frames, plots, checkpoints), and the scenario's protocol ramps the
+//! force's own parameter (`traction`) down over the second half. A pattern one
+//! wavelength long exerts a torque that turns with it, so the filament (free, on
+//! isotropic friction) rocks about its middle at the pattern's frequency, bending
+//! slightly, its length exact.
 //!
 //!     cargo run --release --example custom_force [-- OUT_DIR]     (default runs/custom_force)
 
-use oddrod::forces::{Force, ForceKind, JacobianBlocks, JacobianScale, RodState, check_jacobian};
+use oddrod::forces::{
+    Force, ForceKind, JacobianBlocks, JacobianScale, Parameter, Range, RodState, check_jacobian,
+};
 use oddrod::output::RunFiles;
 use oddrod::output::run_dir::{self, RunLock};
 use oddrod::output::run_files::run_outputs;
@@ -28,6 +32,10 @@ pub struct TravellingTraction {
     /// `ω` (1/time).
     pub frequency: f64,
 }
+
+/// The traction's one parameter, `F₀`.
+const TRACTION_PARAMETERS: &[Parameter] =
+    &[Parameter::new("traction", "force/length", Range::Finite)];
 
 impl TravellingTraction {
     /// The pattern's phase `k x − ω t` at a point and time.
@@ -57,6 +65,23 @@ impl Force for TravellingTraction {
         }
     }
 
+    /// `traction` (F₀) may be set and ramped by a scenario's protocol, and checkpoints
+    /// save it.
+    fn parameters(&self) -> &'static [Parameter] {
+        TRACTION_PARAMETERS
+    }
+
+    fn parameter(&self, name: &str) -> Option<f64> {
+        (name == "traction").then_some(self.strength)
+    }
+
+    fn set_parameter(&mut self, name: &str, value: f64) -> bool {
+        if name == "traction" {
+            self.strength = value;
+        }
+        name == "traction"
+    }
+
     /// `∂f_y/∂x = F₀ k cos(k x − ω t) ℓ̄` on the diagonal; no velocity dependence.
     /// (Leaving this out runs too, on finite differences, at O(N) force evaluations per
     /// Jacobian.)
@@ -81,7 +106,8 @@ pub fn main() {
     let scenario = Scenario::parse(
         "[filament]\nshape = \"line\"\nlength = 1.0\nvertices = 64\n\
          [material]\nzeta = 0.5\n[environment]\nfriction = 2.0\n\
-         [time]\ndt = 0.005\nduration = 10\noutput_interval = 0.05\n",
+         [time]\ndt = 0.005\nduration = 10\noutput_interval = 0.05\n\
+         [[protocol]]\nat = 5.0\nuntil = 10.0\nramp = { traction = 0.0 }\n",
         &[],
     )
     .expect("scenario");

@@ -221,8 +221,17 @@ impl Sweep {
                  several sweeps"
             ));
         }
-        for p in self.points() {
-            self.scenario(&p).map_err(|e| e.0)?;
+        let points = self.points();
+        for p in &points {
+            self.scenario(p).map_err(|e| e.0)?;
+        }
+        // Whether the protocol's parameters are the model's is known once it is built.
+        if let Some(first) = points.first() {
+            let scenario = self.scenario(first).map_err(|e| e.0)?;
+            if !scenario.protocol.is_empty() {
+                Simulation::new(scenario)
+                    .map_err(|e| format!("sweep point {}: {}", first.index, e.0))?;
+            }
         }
         let path = dir.join(SWEEP_FILE);
         if !path.exists() {

@@ -244,15 +244,19 @@ fn a_model_changed_under_its_integrator_is_refused() {
         .expect("a new integrator steps");
 }
 
-/// A model extended in code runs as a simulation with outputs and checkpoints: stopped
-/// and continued from its checkpoint (the model rebuilt the same way), its outputs are
-/// bit for bit an uninterrupted run's.
+/// A model extended in code runs as a simulation with outputs, checkpoints and a protocol
+/// that ramps the custom force's own parameter: stopped inside the ramp and continued
+/// from its checkpoint (the model rebuilt the same way), its outputs are bit for bit an
+/// uninterrupted run's. A protocol naming a parameter no force of the model owns is
+/// refused.
 #[test]
 fn a_model_built_in_code_runs_with_outputs_and_resumes() {
     use oddrod::output::{Checkpoint, RunFiles};
     use oddrod::scenario::{RunStatus, Scenario, Simulation};
     use std::ops::ControlFlow;
-    let text = FILAMENT.replace("duration = 1", "duration = 2");
+    // The protocol ramps the custom force's own parameter; the stop falls inside the ramp.
+    let text = FILAMENT.replace("duration = 1", "duration = 2")
+        + "[[protocol]]\nat = 0.5\nuntil = 1.5\nramp = { traction = 0.0 }\n";
     let scenario = Scenario::parse(&text, &[]).unwrap();
     let model = || {
         let mut model = oddrod::scenario::build(&scenario).unwrap();
@@ -280,6 +284,11 @@ fn a_model_built_in_code_runs_with_outputs_and_resumes() {
     let mut files = RunFiles::reopen(&stopped, &sim, checkpoint.outputs).unwrap();
     let status = sim.run(&mut files, |_| {});
     assert_eq!(status, RunStatus::Completed);
+    assert_eq!(
+        sim.model.parameter("traction"),
+        Some(0.0),
+        "the ramp ended at 0"
+    );
     files.finish(&sim, &status).unwrap();
     for name in ["series.csv", "frames.npz"] {
         assert!(
@@ -287,6 +296,12 @@ fn a_model_built_in_code_runs_with_outputs_and_resumes() {
             "{name} differs"
         );
     }
+    let orphan = Scenario::parse(&text.replace("traction", "tractor"), &[]).unwrap();
+    let refused = Simulation::with_model(orphan, model()).expect_err("unknown parameter");
+    assert!(
+        refused.0.contains("unknown parameter `tractor`"),
+        "{refused}"
+    );
     // The traction did work on the filament: the series shows it in active_power.
     let series = std::fs::read_to_string(clean.join("series.csv")).unwrap();
     let header: Vec<&str> = series.lines().next().unwrap().split(',').collect();

@@ -24,6 +24,7 @@ use parry2d_f64::partitioning::{Bvh, BvhBuildStrategy, BvhWorkspace};
 use parry2d_f64::query::details::closest_points_segment_segment_2d;
 use parry2d_f64::shape::SegmentPointLocation;
 
+use super::parameters::{Parameter, Range};
 use super::{Force, ForceKind, Impact, JacobianBlocks, JacobianScale, RodState};
 use crate::ddg::{PointSegmentMotion, Polyline};
 use crate::rod::RestShape;
@@ -260,6 +261,15 @@ impl SelfContact {
     }
 }
 
+impl SelfContact {
+    /// The parameters this force owns (see [`Force::parameters`]).
+    pub const PARAMETERS: &'static [Parameter] = &[Parameter::new(
+        "contact_stiffness",
+        "energy/length²",
+        Range::Positive,
+    )];
+}
+
 impl Force for SelfContact {
     fn name(&self) -> &'static str {
         "self-contact"
@@ -324,6 +334,10 @@ impl Force for SelfContact {
 
     fn guards_crossings(&self) -> bool {
         true
+    }
+
+    fn parameters(&self) -> &'static [Parameter] {
+        Self::PARAMETERS
     }
 
     fn parameter(&self, name: &str) -> Option<f64> {

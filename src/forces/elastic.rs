@@ -5,6 +5,7 @@
 use super::moment::{
     HingeMoment, MomentGradient, add_curvature_gradient, add_moment_forces, add_moment_jacobians,
 };
+use super::parameters::{Parameter, Range};
 use super::{Force, ForceKind, JacobianBlocks, JacobianScale, RodState};
 use crate::{Mat2, Vec2};
 
@@ -35,6 +36,14 @@ impl HingeMoment for ElasticBending {
     ) {
         add_curvature_gradient(state, i, 0, scale.position * self.rigidity, dm);
     }
+}
+
+impl ElasticBending {
+    /// The parameters this force owns (see [`Force::parameters`]).
+    pub const PARAMETERS: &'static [Parameter] = &[
+        Parameter::new("bending", "energy·length", Range::NonNegative),
+        Parameter::new("kappa0", "1/length", Range::Finite),
+    ];
 }
 
 impl Force for ElasticBending {
@@ -69,6 +78,10 @@ impl Force for ElasticBending {
             })
             .sum();
         Some(e)
+    }
+
+    fn parameters(&self) -> &'static [Parameter] {
+        Self::PARAMETERS
     }
 
     fn parameter(&self, name: &str) -> Option<f64> {

@@ -3,6 +3,7 @@
 //! `F_i = ℓ̄_i f` with `f` a force per unit length (for gravity `ρ g`); conservative,
 //! with energy `E = −Σ_i ℓ̄_i f · x_i`.
 
+use super::parameters::{Parameter, Range};
 use super::{Force, ForceKind, JacobianBlocks, JacobianScale, RodState};
 use crate::Vec2;
 
@@ -11,6 +12,14 @@ use crate::Vec2;
 pub struct ExternalField {
     /// Force per unit length `f` (force/length).
     pub force_density: Vec2,
+}
+
+impl ExternalField {
+    /// The parameters this force owns (see [`Force::parameters`]).
+    pub const PARAMETERS: &'static [Parameter] = &[
+        Parameter::new("field_x", "force/length", Range::Finite),
+        Parameter::new("field_y", "force/length", Range::Finite),
+    ];
 }
 
 impl Force for ExternalField {
@@ -43,6 +52,10 @@ impl Force for ExternalField {
 
     fn exerts_net_load(&self) -> bool {
         self.force_density != Vec2::zeros()
+    }
+
+    fn parameters(&self) -> &'static [Parameter] {
+        Self::PARAMETERS
     }
 
     fn parameter(&self, name: &str) -> Option<f64> {

@@ -6,6 +6,7 @@
 //! `t_i = d_i/|d_i|`, `d_i = x_{i+1} − x_{i−1}` (one-sided at open ends). With
 //! `β_t = β_n = β` it is the isotropic `F_i = −β ℓ̄_i v_i`.
 
+use super::parameters::{Parameter, Range};
 use super::{Force, ForceKind, JacobianBlocks, JacobianScale, RodState};
 use crate::{Mat2, Vec2};
 
@@ -38,6 +39,19 @@ impl SubstrateFriction {
             after,
         )
     }
+}
+
+impl SubstrateFriction {
+    /// The parameters this force owns (see [`Force::parameters`]).
+    pub const PARAMETERS: &'static [Parameter] = &[
+        Parameter::new("friction", "force·time/length²", Range::NonNegative),
+        Parameter::new(
+            "friction_tangential",
+            "force·time/length²",
+            Range::NonNegative,
+        ),
+        Parameter::new("friction_normal", "force·time/length²", Range::NonNegative),
+    ];
 }
 
 impl Force for SubstrateFriction {
@@ -90,6 +104,10 @@ impl Force for SubstrateFriction {
 
     fn damps_rigid_motion(&self) -> bool {
         self.tangential > 0.0 && self.normal > 0.0
+    }
+
+    fn parameters(&self) -> &'static [Parameter] {
+        Self::PARAMETERS
     }
 
     fn parameter(&self, name: &str) -> Option<f64> {

@@ -21,6 +21,7 @@ mod friction;
 mod load;
 pub mod moment;
 mod nonreciprocal;
+pub mod parameters;
 mod pressure;
 mod viscous;
 
@@ -32,6 +33,7 @@ pub use friction::SubstrateFriction;
 pub use load::EndLoad;
 pub use moment::HingeMoment;
 pub use nonreciprocal::NonreciprocalMoment;
+pub use parameters::{Parameter, Range};
 pub use pressure::Pressure;
 pub use viscous::BendingViscosity;
 
@@ -228,8 +230,16 @@ pub trait Force: std::fmt::Debug + Send + Sync {
         false
     }
 
-    /// Sets a named material parameter (e.g. `"zeta"`), returning whether this force owns
-    /// it. Used by protocols that change parameters during a run.
+    /// The parameters this force owns (name, unit, range), which
+    /// [`set_parameter`](Self::set_parameter) and [`parameter`](Self::parameter) take:
+    /// protocols may set and ramp them, and checkpoints save them.
+    fn parameters(&self) -> &'static [Parameter] {
+        &[]
+    }
+
+    /// Sets a named parameter (one of [`parameters`](Self::parameters), e.g. `"zeta"`),
+    /// returning whether this force owns it. Used by protocols that change parameters
+    /// during a run.
     fn set_parameter(&mut self, _name: &str, _value: f64) -> bool {
         false
     }

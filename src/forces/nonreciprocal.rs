@@ -10,6 +10,7 @@ use super::moment::{
     HingeMoment, MomentGradient, add_curvature_gradient, add_moment_forces, add_moment_jacobians,
     hinge_vertices,
 };
+use super::parameters::{Parameter, Range};
 use super::{Force, ForceKind, JacobianBlocks, JacobianScale, RodState};
 use crate::{Mat2, Vec2};
 
@@ -44,6 +45,12 @@ impl HingeMoment for NonreciprocalMoment {
     }
 }
 
+impl NonreciprocalMoment {
+    /// The parameters this force owns (see [`Force::parameters`]).
+    pub const PARAMETERS: &'static [Parameter] =
+        &[Parameter::new("zeta", "energy·length²", Range::Finite)];
+}
+
 impl Force for NonreciprocalMoment {
     fn name(&self) -> &'static str {
         "nonreciprocal moment"
@@ -63,6 +70,10 @@ impl Force for NonreciprocalMoment {
 
     fn as_moment(&self) -> Option<&dyn HingeMoment> {
         Some(self)
+    }
+
+    fn parameters(&self) -> &'static [Parameter] {
+        Self::PARAMETERS
     }
 
     fn parameter(&self, name: &str) -> Option<f64> {

@@ -8,6 +8,7 @@
 //! banded part `−U' ∇²Area` is added (the Newton iteration converges to the exact
 //! residual regardless; the rank-one term is small against the mass and viscous terms).
 
+use super::parameters::{Parameter, Range};
 use super::{Force, ForceKind, JacobianBlocks, JacobianScale, RodState};
 use crate::Vec2;
 use crate::ddg::{area, area_hessian_block, perp};
@@ -26,6 +27,14 @@ impl Pressure {
     pub fn pressure_difference(&self, area: f64) -> f64 {
         self.chi * (1.0 / self.target_area - 1.0 / area)
     }
+}
+
+impl Pressure {
+    /// The parameters this force owns (see [`Force::parameters`]).
+    pub const PARAMETERS: &'static [Parameter] = &[
+        Parameter::new("chi", "energy", Range::NonNegative),
+        Parameter::new("target_area", "length²", Range::Positive),
+    ];
 }
 
 impl Force for Pressure {
@@ -62,6 +71,10 @@ impl Force for Pressure {
     fn energy(&self, state: &RodState<'_>) -> Option<f64> {
         let a = area(state.positions);
         Some(self.chi * (a / self.target_area - a.ln()))
+    }
+
+    fn parameters(&self) -> &'static [Parameter] {
+        Self::PARAMETERS
     }
 
     fn parameter(&self, name: &str) -> Option<f64> {

@@ -8,6 +8,7 @@ use super::moment::{
     HingeMoment, MOMENT_REACH, MomentGradient, add_curvature_gradient, add_moment_forces,
     add_moment_jacobians, hinge_vertices,
 };
+use super::parameters::{Parameter, Range};
 use super::{Force, ForceKind, JacobianBlocks, JacobianScale, RodState};
 use crate::{Mat2, Vec2};
 
@@ -43,6 +44,15 @@ impl HingeMoment for BendingViscosity {
     }
 }
 
+impl BendingViscosity {
+    /// The parameters this force owns (see [`Force::parameters`]).
+    pub const PARAMETERS: &'static [Parameter] = &[Parameter::new(
+        "viscosity",
+        "energy·length·time",
+        Range::NonNegative,
+    )];
+}
+
 impl Force for BendingViscosity {
     fn name(&self) -> &'static str {
         "bending viscosity"
@@ -66,6 +76,10 @@ impl Force for BendingViscosity {
 
     fn dissipates(&self) -> bool {
         self.eta > 0.0
+    }
+
+    fn parameters(&self) -> &'static [Parameter] {
+        Self::PARAMETERS
     }
 
     fn parameter(&self, name: &str) -> Option<f64> {

@@ -9,7 +9,7 @@ mod protocol;
 mod run;
 
 pub use build::build;
-pub use protocol::{PROTOCOL_PARAMETERS, Protocol};
+pub use protocol::Protocol;
 pub use run::{Invariants, Observer, RunStats, RunStatus, Simulation, SimulationState};
 
 use crate::constraints::EndCondition;
@@ -659,17 +659,16 @@ impl Scenario {
                 _ => {}
             }
             for (name, value) in step.set.iter().chain(&step.ramp) {
-                if !PROTOCOL_PARAMETERS.contains(&name.as_str()) {
+                // The built-in forces' parameters are checked here; any other name must
+                // be owned by a force of the model the scenario runs (see
+                // `Simulation::with_model`).
+                if let Some(p) = crate::forces::parameters::built_in().find(|p| p.name == name)
+                    && !p.range.contains(*value)
+                {
                     return Err(bad(format!(
-                        "protocol[{k}]: unknown parameter `{name}` (one of: {})",
-                        PROTOCOL_PARAMETERS.join(", ")
+                        "protocol[{k}].{name} must be {}, got {value}",
+                        p.range.describe()
                     )));
-                }
-                let key = format!("protocol[{k}].{name}");
-                match name.as_str() {
-                    "zeta" | "kappa0" | "field_x" | "field_y" => finite(&key, *value)?,
-                    "target_area" => positive(&key, *value)?,
-                    _ => non_negative(&key, *value)?,
                 }
                 let needs = match name.as_str() {
                     "chi" | "target_area" if e.pressure.is_none() => Some("environment.pressure"),

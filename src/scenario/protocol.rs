@@ -4,22 +4,6 @@ use serde::{Deserialize, Serialize};
 
 use super::ProtocolStep;
 
-/// The parameters a protocol may change; each is owned by one force model.
-pub const PROTOCOL_PARAMETERS: &[&str] = &[
-    "zeta",
-    "bending",
-    "kappa0",
-    "viscosity",
-    "friction",
-    "friction_tangential",
-    "friction_normal",
-    "chi",
-    "target_area",
-    "field_x",
-    "field_y",
-    "contact_stiffness",
-];
-
 /// A ramp in progress: `name` goes linearly from `from` at `start` to `to` at `end`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 struct Ramp {

@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use super::{PROTOCOL_PARAMETERS, Protocol, Scenario, ScenarioError, build};
+use super::{Protocol, Scenario, ScenarioError, build};
 use crate::Vec2;
 use num_complex::Complex64;
 
@@ -159,6 +159,7 @@ impl Simulation {
     /// (they stay in the summary as the scenario reads); its protocol may change only
     /// the parameters of the model's own forces.
     pub fn with_model(scenario: Scenario, model: Model) -> Result<Self, ScenarioError> {
+        check_protocol(&scenario, &model)?;
         let integrator = Integrator::new(&model, integrator_params(&scenario))
             .map_err(|e| ScenarioError(e.to_string()))?;
         let protocol = Protocol::new(&scenario.protocol);
@@ -190,9 +191,16 @@ impl Simulation {
             time: rod.time,
             positions: vec(&rod.positions),
             velocities: vec(&rod.velocities),
-            parameters: PROTOCOL_PARAMETERS
+            parameters: self
+                .model
+                .forces
                 .iter()
-                .filter_map(|&name| self.model.parameter(name).map(|v| (name.to_string(), v)))
+                .flat_map(|f| f.parameters())
+                .filter_map(|p| {
+                    self.model
+                        .parameter(p.name)
+                        .map(|v| (p.name.to_string(), v))
+                })
                 .collect(),
             protocol: self.protocol.clone(),
             integrator: self.integrator.state(),
@@ -437,4 +445,30 @@ fn integrator_params(s: &Scenario) -> IntegratorParams {
         reuse: s.solver.reuse,
         predictor: s.solver.predictor,
     }
+}
+
+/// Every parameter a scenario's protocol changes is owned by a force of `model`, and the
+/// values are in the range that force declares.
+fn check_protocol(scenario: &Scenario, model: &Model) -> Result<(), ScenarioError> {
+    let owned: Vec<&crate::forces::Parameter> =
+        model.forces.iter().flat_map(|f| f.parameters()).collect();
+    for (k, step) in scenario.protocol.iter().enumerate() {
+        for (name, value) in step.set.iter().chain(&step.ramp) {
+            let Some(p) = owned.iter().find(|p| p.name == name) else {
+                let mut names: Vec<&str> = owned.iter().map(|p| p.name).collect();
+                names.dedup();
+                return Err(ScenarioError(format!(
+                    "protocol[{k}]: unknown parameter `{name}` (this model's: {})",
+                    names.join(", ")
+                )));
+            };
+            if !p.range.contains(*value) {
+                return Err(ScenarioError(format!(
+                    "protocol[{k}].{name} must be {}, got {value}",
+                    p.range.describe()
+                )));
+            }
+        }
+    }
+    Ok(())
 }
