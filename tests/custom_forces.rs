@@ -253,7 +253,6 @@ fn a_model_changed_under_its_integrator_is_refused() {
 fn a_model_built_in_code_runs_with_outputs_and_resumes() {
     use oddrod::output::{Checkpoint, RunFiles};
     use oddrod::scenario::{RunStatus, Scenario, Simulation};
-    use std::ops::ControlFlow;
     // The protocol ramps the custom force's own parameter; the stop falls inside the ramp.
     let text = FILAMENT.replace("duration = 1", "duration = 2")
         + "[[protocol]]\nat = 0.5\nuntil = 1.5\nramp = { traction = 0.0 }\n";
@@ -270,13 +269,7 @@ fn a_model_built_in_code_runs_with_outputs_and_resumes() {
         std::fs::create_dir_all(dir).unwrap();
         let mut sim = Simulation::with_model(scenario.clone(), model()).unwrap();
         let mut files = RunFiles::create(dir, &sim).unwrap();
-        let status = sim.run_until(&mut files, |step| {
-            if step == stop {
-                ControlFlow::Break(())
-            } else {
-                ControlFlow::Continue(())
-            }
-        });
+        let status = sim.run_until(&mut files, stop_after(stop));
         files.finish(&sim, &status).unwrap();
     }
     let checkpoint = Checkpoint::read(&stopped).unwrap();
@@ -290,12 +283,7 @@ fn a_model_built_in_code_runs_with_outputs_and_resumes() {
         "the ramp ended at 0"
     );
     files.finish(&sim, &status).unwrap();
-    for name in ["series.csv", "frames.npz"] {
-        assert!(
-            std::fs::read(clean.join(name)).unwrap() == std::fs::read(stopped.join(name)).unwrap(),
-            "{name} differs"
-        );
-    }
+    assert_same_outputs(&clean, &stopped);
     let orphan = Scenario::parse(&text.replace("traction", "tractor"), &[]).unwrap();
     let refused = Simulation::with_model(orphan, model()).expect_err("unknown parameter");
     assert!(

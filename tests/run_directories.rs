@@ -6,6 +6,9 @@
 //! * `--force` and sweeps remove only the files an oddrod run wrote: never a user's.
 //! * Resuming a failed run, or a run whose summary is gone, says what is the matter.
 
+mod common;
+
+use common::{assert_same_outputs, stop_after};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::Duration;
@@ -107,12 +110,7 @@ fn concurrent_processes_on_one_run_directory_are_refused() {
             assert!(stderr(o).contains("is in use by process"), "{}", stderr(o));
         }
         assert_eq!(status_of(&dir), "completed");
-        for name in ["series.csv", "frames.npz"] {
-            assert!(
-                std::fs::read(whole.join(name)).unwrap() == std::fs::read(dir.join(name)).unwrap(),
-                "{name} differs from the uninterrupted run's"
-            );
-        }
+        assert_same_outputs(&whole, &dir);
         trials += 1;
     }
     assert!(trials >= 3, "only {trials} runs were caught running");
@@ -431,12 +429,7 @@ fn outputs_that_cannot_be_written_fail_the_run_and_resume_later() {
         .unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(status_of(&blocked), "completed");
-    for name in ["series.csv", "frames.npz"] {
-        assert!(
-            std::fs::read(clean.join(name)).unwrap() == std::fs::read(blocked.join(name)).unwrap(),
-            "{name} differs"
-        );
-    }
+    assert_same_outputs(&clean, &blocked);
 }
 
 /// Three identical sweeps started at once on one directory share its points: a point
@@ -472,7 +465,6 @@ fn identical_sweeps_at_once_share_their_points() {
 fn a_run_stopped_by_its_caller_continues_bit_for_bit() {
     use oddrod::output::{Recorder, RunFiles};
     use oddrod::scenario::{RunStatus, Scenario, Simulation};
-    use std::ops::ControlFlow;
     let text = SCENARIO.replace("duration = 20.0", "duration = 1.0");
     let scenario = || Scenario::parse(&text, &[]).unwrap();
 
@@ -483,13 +475,7 @@ fn a_run_stopped_by_its_caller_continues_bit_for_bit() {
     let mut sim = Simulation::new(scenario()).unwrap();
     let mut parts = Recorder::new(true);
     let stop_at = 337;
-    let status = sim.run_until(&mut parts, |step| {
-        if step == stop_at {
-            ControlFlow::Break(())
-        } else {
-            ControlFlow::Continue(())
-        }
-    });
+    let status = sim.run_until(&mut parts, stop_after(stop_at));
     assert_eq!(status, RunStatus::Stopped(stop_at));
     assert_eq!(sim.run(&mut parts, |_| {}), RunStatus::Completed);
     assert!(parts.series.rows == whole.series.rows, "series differ");
@@ -502,13 +488,7 @@ fn a_run_stopped_by_its_caller_continues_bit_for_bit() {
         std::fs::create_dir_all(dir).unwrap();
         let mut sim = Simulation::new(scenario()).unwrap();
         let mut files = RunFiles::create(dir, &sim).unwrap();
-        let status = sim.run_until(&mut files, |step| {
-            if step == stop {
-                ControlFlow::Break(())
-            } else {
-                ControlFlow::Continue(())
-            }
-        });
+        let status = sim.run_until(&mut files, stop_after(stop));
         files.finish(&sim, &status).unwrap();
     }
     assert_eq!(status_of(&stopped), "running");
@@ -516,12 +496,7 @@ fn a_run_stopped_by_its_caller_continues_bit_for_bit() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
-    for name in ["series.csv", "frames.npz"] {
-        assert!(
-            std::fs::read(clean.join(name)).unwrap() == std::fs::read(stopped.join(name)).unwrap(),
-            "{name} differs"
-        );
-    }
+    assert_same_outputs(&clean, &stopped);
 }
 
 /// Outputs are written aside and renamed into place, but get the permissions of any
@@ -598,10 +573,5 @@ fn an_interrupted_run_stops_cleanly_and_resumes() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
-    for name in ["series.csv", "frames.npz"] {
-        assert!(
-            std::fs::read(whole.join(name)).unwrap() == std::fs::read(dir.join(name)).unwrap(),
-            "{name} differs"
-        );
-    }
+    assert_same_outputs(&whole, &dir);
 }

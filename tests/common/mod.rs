@@ -151,3 +151,28 @@ pub fn model_from(text: &str) -> oddrod::integrator::Model {
 pub fn integrator_for(model: &oddrod::integrator::Model) -> oddrod::integrator::Integrator {
     oddrod::integrator::Integrator::new(model, Default::default()).expect("integrator")
 }
+
+/// A `run_until` control that stops after step `stop`.
+pub fn stop_after(stop: u64) -> impl FnMut(u64) -> std::ops::ControlFlow<()> {
+    move |step| {
+        if step == stop {
+            std::ops::ControlFlow::Break(())
+        } else {
+            std::ops::ControlFlow::Continue(())
+        }
+    }
+}
+
+/// Asserts that two run directories hold the same `series.csv` and `frames.npz`, bit for
+/// bit.
+pub fn assert_same_outputs(a: &std::path::Path, b: &std::path::Path) {
+    for name in ["series.csv", "frames.npz"] {
+        let (x, y) = (std::fs::read(a.join(name)), std::fs::read(b.join(name)));
+        assert!(
+            x.unwrap() == y.unwrap(),
+            "{name} differs between {} and {}",
+            a.display(),
+            b.display()
+        );
+    }
+}
