@@ -30,6 +30,14 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
+/// A scratch directory `name` holding the scenario `text` as `s.toml`: (directory, file).
+fn scenario_in(name: &str, text: &str) -> (PathBuf, PathBuf) {
+    let base = scratch(name);
+    let file = base.join("s.toml");
+    std::fs::write(&file, text).unwrap();
+    (base, file)
+}
+
 fn oddrod(args: &[&str]) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_oddrod"));
     c.args(args);
@@ -48,6 +56,12 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// Asserts that a command was refused as bad input (exit 2), saying `mentions`.
+fn assert_refused(o: &Output, mentions: &str) {
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(o));
+    assert!(stderr(o).contains(mentions), "{}", stderr(o));
+}
+
 fn status_of(dir: &Path) -> String {
     let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
@@ -59,9 +73,7 @@ fn status_of(dir: &Path) -> String {
 /// bit for bit the uninterrupted run's. Likewise `run --force` on a running directory.
 #[test]
 fn concurrent_processes_on_one_run_directory_are_refused() {
-    let base = scratch("concurrent");
-    let file = base.join("s.toml");
-    std::fs::write(&file, SCENARIO).unwrap();
+    let (base, file) = scenario_in("concurrent", SCENARIO);
     let f = file.to_str().unwrap();
     let whole = base.join("whole");
     let o = oddrod(&["run", f, "--out", whole.to_str().unwrap(), "--quiet"])
@@ -137,9 +149,7 @@ fn sweep_args<'a>(file: &'a str, out: &'a str) -> Vec<&'a str> {
 /// counts the rest pending and exits 1 unless `--allow-incomplete`.
 #[test]
 fn shards_started_at_once_on_a_fresh_directory_all_run() {
-    let base = scratch("shards");
-    let file = base.join("s.toml");
-    std::fs::write(&file, SWEEP).unwrap();
+    let (base, file) = scenario_in("shards", SWEEP);
     let f = file.to_str().unwrap();
 
     let half = base.join("half");
@@ -198,9 +208,7 @@ fn shards_started_at_once_on_a_fresh_directory_all_run() {
 /// `--plan` prints the point count and each point's values, and runs nothing.
 #[test]
 fn a_sweep_plan_lists_its_points() {
-    let base = scratch("plan");
-    let file = base.join("s.toml");
-    std::fs::write(&file, SWEEP).unwrap();
+    let (_, file) = scenario_in("plan", SWEEP);
     let o = oddrod(&[
         "sweep",
         file.to_str().unwrap(),
@@ -225,9 +233,7 @@ fn a_sweep_plan_lists_its_points() {
 /// refuses to overwrite a user's file that has the name of an output.
 #[test]
 fn nothing_a_user_wrote_is_deleted() {
-    let base = scratch("user");
-    let file = base.join("s.toml");
-    std::fs::write(&file, SWEEP).unwrap();
+    let (base, file) = scenario_in("user", SWEEP);
     let f = file.to_str().unwrap();
 
     let out = base.join("sweep");
@@ -236,8 +242,7 @@ fn nothing_a_user_wrote_is_deleted() {
     let o = oddrod(&sweep_args(f, out.to_str().unwrap()))
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("is not empty"), "{}", stderr(&o));
+    assert_refused(&o, "is not empty");
     assert_eq!(
         std::fs::read_to_string(out.join("point-00000/notes.txt")).unwrap(),
         "mine"
@@ -252,12 +257,7 @@ fn nothing_a_user_wrote_is_deleted() {
     let o = oddrod(&["run", f, "--out", swept.to_str().unwrap(), "--force"])
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(
-        stderr(&o).contains("is a sweep directory"),
-        "{}",
-        stderr(&o)
-    );
+    assert_refused(&o, "is a sweep directory");
     assert!(!swept.join("summary.json").exists());
 
     // A run, then the user's files beside it, then --force.
@@ -292,12 +292,7 @@ fn nothing_a_user_wrote_is_deleted() {
     ])
     .output()
     .unwrap();
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(
-        stderr(&o).contains("energy.png exists and was not written by an oddrod run"),
-        "{}",
-        stderr(&o)
-    );
+    assert_refused(&o, "energy.png exists and was not written by an oddrod run");
     assert_eq!(
         std::fs::read_to_string(run.join("energy.png")).unwrap(),
         "my plot"
@@ -311,9 +306,7 @@ fn nothing_a_user_wrote_is_deleted() {
 /// from its checkpoint.
 #[test]
 fn resume_says_what_is_the_matter() {
-    let base = scratch("resume");
-    let file = base.join("s.toml");
-    std::fs::write(&file, SCENARIO).unwrap();
+    let (base, file) = scenario_in("resume", SCENARIO);
     let f = file.to_str().unwrap();
 
     // A run whose steps cannot converge fails.
@@ -373,12 +366,7 @@ fn resume_says_what_is_the_matter() {
     let o = oddrod(&["resume", gone.to_str().unwrap()])
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(
-        stderr(&o).contains("cannot resume: series.partial.csv"),
-        "{}",
-        stderr(&o)
-    );
+    assert_refused(&o, "cannot resume: series.partial.csv");
 
     std::fs::remove_file(dir.join("summary.json")).unwrap();
     let o = oddrod(&["resume", d, "--quiet"]).output().unwrap();
@@ -437,9 +425,7 @@ fn outputs_that_cannot_be_written_fail_the_run_and_resume_later() {
 /// exits 0, and the points all complete once.
 #[test]
 fn identical_sweeps_at_once_share_their_points() {
-    let base = scratch("same sweep");
-    let file = base.join("s.toml");
-    std::fs::write(&file, SWEEP).unwrap();
+    let (base, file) = scenario_in("same sweep", SWEEP);
     let out = base.join("sweep");
     let (f, o) = (file.to_str().unwrap(), out.to_str().unwrap());
     // Points long enough (2000 steps) that the processes meet at them.
@@ -505,9 +491,7 @@ fn a_run_stopped_by_its_caller_continues_bit_for_bit() {
 #[test]
 fn outputs_are_as_readable_as_any_file() {
     use std::os::unix::fs::PermissionsExt;
-    let base = scratch("modes");
-    let file = base.join("s.toml");
-    std::fs::write(&file, SWEEP).unwrap();
+    let (base, file) = scenario_in("modes", SWEEP);
     let out = base.join("run");
     let o = oddrod(&[
         "run",
@@ -537,9 +521,10 @@ fn outputs_are_as_readable_as_any_file() {
 #[cfg(unix)]
 #[test]
 fn an_interrupted_run_stops_cleanly_and_resumes() {
-    let base = scratch("sigint");
-    let file = base.join("s.toml");
-    std::fs::write(&file, SCENARIO.replace("duration = 20.0", "duration = 6.0")).unwrap();
+    let (base, file) = scenario_in(
+        "sigint",
+        &SCENARIO.replace("duration = 20.0", "duration = 6.0"),
+    );
     let f = file.to_str().unwrap();
     let whole = base.join("whole");
     let o = oddrod(&["run", f, "--out", whole.to_str().unwrap(), "--quiet"])
