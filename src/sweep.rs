@@ -8,6 +8,7 @@
 //! of an unsharded one).
 
 use std::fmt::Write as _;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -155,6 +156,8 @@ pub enum PointOutcome {
     Failed(String),
     /// Another process is running it (the message names the process).
     Busy(String),
+    /// Stopped after this many steps (see [`Sweep::run_until`]), resumable.
+    Stopped(u64),
 }
 
 impl Sweep {
@@ -293,6 +296,21 @@ impl Sweep {
         jobs: usize,
         done: impl Fn(&Point, &PointOutcome) + Sync,
     ) -> Result<Vec<(Point, PointOutcome)>, String> {
+        self.run_until(dir, shard, jobs, done, || false)
+    }
+
+    /// [`run`](Self::run), stopping once `stop()` says so (an interrupt): the points
+    /// running then stop after their current step, left resumable
+    /// ([`PointOutcome::Stopped`]), and no further point starts (those are not in the
+    /// outcomes).
+    pub fn run_until(
+        &self,
+        dir: &Path,
+        shard: Option<Shard>,
+        jobs: usize,
+        done: impl Fn(&Point, &PointOutcome) + Sync,
+        stop: impl Fn() -> bool + Sync,
+    ) -> Result<Vec<(Point, PointOutcome)>, String> {
         let mut points: Vec<(f64, Point)> = self
             .points()
             .into_iter()
@@ -308,7 +326,10 @@ impl Sweep {
         let outcomes = Mutex::new(Vec::with_capacity(points.len()));
         pool.broadcast(|_| {
             while let Some((_, p)) = points.get(next.fetch_add(1, Ordering::Relaxed)) {
-                let outcome = self.run_point(dir, p);
+                if stop() {
+                    break;
+                }
+                let outcome = self.run_point(dir, p, &stop);
                 done(p, &outcome);
                 let mut outcomes = outcomes.lock().unwrap_or_else(|e| e.into_inner());
                 outcomes.push((p.clone(), outcome));
@@ -330,7 +351,7 @@ impl Sweep {
     /// Runs one point in its directory, locked while it runs: skipped if complete,
     /// resumed from its checkpoint if interrupted, else (never run, or failed) started
     /// afresh, replacing only the files of an earlier attempt there (see [`run_dir::replace_run`]).
-    fn run_point(&self, dir: &Path, point: &Point) -> PointOutcome {
+    fn run_point(&self, dir: &Path, point: &Point, stop: &dyn Fn() -> bool) -> PointOutcome {
         let pdir = Self::point_dir(dir, point);
         let outcome = || -> Result<PointOutcome, String> {
             std::fs::create_dir_all(&pdir)
@@ -357,7 +378,7 @@ impl Sweep {
                     (sim, files)
                 }
             };
-            Ok(finish(sim, files))
+            Ok(finish(sim, files, stop))
         };
         outcome().unwrap_or_else(PointOutcome::Failed)
     }
@@ -427,15 +448,19 @@ fn point_status(dir: &Path) -> Option<String> {
     read_summary(dir)?["status"].as_str().map(String::from)
 }
 
-fn finish(mut sim: Simulation, mut files: RunFiles) -> PointOutcome {
-    let status = sim.run(&mut files, |_| {});
+fn finish(mut sim: Simulation, mut files: RunFiles, stop: &dyn Fn() -> bool) -> PointOutcome {
+    let status = sim.run_until(&mut files, |_| {
+        if stop() {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    });
     let summary: Result<Summary, _> = files.finish(&sim, &status);
     match (status, summary) {
         (_, Err(e)) => PointOutcome::Failed(format!("writing outputs: {e}")),
         (RunStatus::Completed, Ok(_)) => PointOutcome::Completed,
         (RunStatus::Failed(e), Ok(_)) => PointOutcome::Failed(e),
-        (RunStatus::Stopped(steps), Ok(_)) => {
-            PointOutcome::Failed(format!("stopped after {steps} steps"))
-        }
+        (RunStatus::Stopped(steps), Ok(_)) => PointOutcome::Stopped(steps),
     }
 }

@@ -560,3 +560,72 @@ fn an_interrupted_run_stops_cleanly_and_resumes() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert_same_outputs(&whole, &dir);
 }
+
+/// Ctrl-C stops a sweep (exit 130): its running points stop after their current step,
+/// no other starts, and the same sweep run again completes it with the uninterrupted
+/// sweep's table and each point's series, bit for bit.
+#[cfg(unix)]
+#[test]
+fn an_interrupted_sweep_continues_where_it_stopped() {
+    let (base, file) = scenario_in("sweep sigint", SCENARIO);
+    let f = file.to_str().unwrap();
+    let args = |out: &Path| -> Vec<String> {
+        [
+            "sweep",
+            f,
+            "--param",
+            "zeta=1:3:4",
+            "--jobs",
+            "1",
+            "--quiet",
+            "--out",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([out.to_str().unwrap().to_string()])
+        .collect()
+    };
+    let run = |out: &Path| {
+        let a = args(out);
+        oddrod(&a.iter().map(String::as_str).collect::<Vec<_>>())
+            .output()
+            .unwrap()
+    };
+    let whole = base.join("whole");
+    let o = run(&whole);
+    assert!(o.status.success(), "{}", stderr(&o));
+
+    let cut = base.join("cut");
+    let a = args(&cut);
+    let child = spawn(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let first = cut.join("point-00000/checkpoint.json");
+    let start = std::time::Instant::now();
+    while !first.exists() && start.elapsed() < Duration::from_secs(10) {
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let sent = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let o = child.wait_with_output().unwrap();
+    if o.status.code() == Some(0) {
+        println!("the sweep ended before the interrupt arrived");
+        return;
+    }
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    assert!(stderr(&o).contains("interrupted"), "{}", stderr(&o));
+    let merged = oddrod(&["merge", cut.to_str().unwrap()]).output().unwrap();
+    assert_eq!(merged.status.code(), Some(1), "{}", stderr(&merged));
+
+    let o = run(&cut);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read_to_string(whole.join("sweep.csv")).unwrap(),
+        std::fs::read_to_string(cut.join("sweep.csv")).unwrap()
+    );
+    for k in 0..4 {
+        let point = format!("point-{k:05}");
+        assert_same_outputs(&whole.join(&point), &cut.join(&point));
+    }
+}

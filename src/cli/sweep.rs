@@ -81,13 +81,20 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
         );
         bar
     };
+    super::interrupt::install();
     let outcomes = sweep
-        .run(&out, args.shard, jobs, |point, outcome| {
-            if let PointOutcome::Failed(e) = outcome {
-                bar.println(format!("point {} failed: {e}", point.index));
-            }
-            bar.inc(1);
-        })
+        .run_until(
+            &out,
+            args.shard,
+            jobs,
+            |point, outcome| {
+                if let PointOutcome::Failed(e) = outcome {
+                    bar.println(format!("point {} failed: {e}", point.index));
+                }
+                bar.inc(1);
+            },
+            super::interrupt::interrupted,
+        )
         .map_err(Failure::run_failed)?;
     bar.finish_and_clear();
     sweep
@@ -105,7 +112,11 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
         .iter()
         .filter(|(_, o)| matches!(o, PointOutcome::Busy(_)))
         .count();
-    if !args.quiet {
+    let stopped = outcomes
+        .iter()
+        .filter(|(_, o)| matches!(o, PointOutcome::Stopped(_)))
+        .count();
+    if !args.quiet && !super::interrupt::interrupted() {
         let elsewhere = if busy > 0 {
             format!(", {busy} being run by another process (oddrod merge once it ends)")
         } else {
@@ -114,9 +125,15 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
         eprintln!(
             "{} points: {} ran, {skipped} already complete{elsewhere}, {failed} failed; table in {}",
             outcomes.len(),
-            outcomes.len() - skipped - failed - busy,
+            outcomes.len() - skipped - failed - busy - stopped,
             out.join("sweep.csv").display()
         );
+    }
+    if super::interrupt::interrupted() {
+        return Err(Failure::interrupted(format!(
+            "interrupted: {stopped} running point(s) stopped, resumable; running the same \
+             sweep again continues it"
+        )));
     }
     if failed > 0 {
         return Err(Failure::run_failed(format!(
