@@ -48,14 +48,7 @@ pub fn write_atomic_with(
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let tmp = temporary_builder()
-        .suffix(&format!("-{name}"))
-        .tempfile_in(dir)?
-        .into_temp_path();
+    let tmp = temporary_beside(path, &format!("-{name}"))?.into_temp_path();
     write(&tmp)?;
     std::fs::File::open(&tmp)?.sync_all()?;
     tmp.persist(path).map_err(|e| e.error)
@@ -65,11 +58,7 @@ pub fn write_atomic_with(
 /// appears at once or not at all, and of processes creating it at once exactly one
 /// succeeds. `Ok(false)` if it existed.
 pub fn create_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<bool> {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let mut tmp = temporary_builder().tempfile_in(dir)?;
+    let mut tmp = temporary_beside(path, "")?;
     tmp.write_all(bytes)?;
     tmp.as_file().sync_all()?;
     match tmp.persist_noclobber(path) {
@@ -79,16 +68,21 @@ pub fn create_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<bool> {
     }
 }
 
-/// Temporary files named `.partial-…`, created with the permissions of any other file
-/// (`0666` less the umask: readable by the group and others, as outputs should be; a
-/// temporary file's own default is `0600`).
-fn temporary_builder() -> tempfile::Builder<'static, 'static> {
+/// A temporary file `.partial-XXXXXX{suffix}` in the directory of `path` (so that it
+/// can be renamed over it), created with the permissions of any other file (`0666` less
+/// the umask: readable by the group and others, as outputs should be; a temporary file's
+/// own default is `0600`).
+fn temporary_beside(path: &Path, suffix: &str) -> std::io::Result<tempfile::NamedTempFile> {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
     let mut builder = tempfile::Builder::new();
-    builder.prefix(TEMPORARY_PREFIX);
+    builder.prefix(TEMPORARY_PREFIX).suffix(suffix);
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt;
         builder.permissions(std::fs::Permissions::from_mode(0o666));
     }
-    builder
+    builder.tempfile_in(dir)
 }
