@@ -24,7 +24,7 @@ impl Range {
     }
 
     /// The range in words, for error messages.
-    pub fn describe(self) -> &'static str {
+    fn describe(self) -> &'static str {
         match self {
             Self::Finite => "a finite number",
             Self::NonNegative => "≥ 0",
@@ -48,6 +48,18 @@ impl Parameter {
     /// A parameter.
     pub const fn new(name: &'static str, unit: &'static str, range: Range) -> Self {
         Self { name, unit, range }
+    }
+
+    /// `Ok` if `value` is in the range; else the error, naming the value by `key`.
+    pub fn check(&self, key: &str, value: f64) -> Result<(), String> {
+        if self.range.contains(value) {
+            Ok(())
+        } else {
+            Err(format!(
+                "{key} must be {}, got {value}",
+                self.range.describe()
+            ))
+        }
     }
 }
 

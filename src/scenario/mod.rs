@@ -662,13 +662,9 @@ impl Scenario {
                 // The built-in forces' parameters are checked here; any other name must
                 // be owned by a force of the model the scenario runs (see
                 // `Simulation::with_model`).
-                if let Some(p) = crate::forces::parameters::built_in().find(|p| p.name == name)
-                    && !p.range.contains(*value)
-                {
-                    return Err(bad(format!(
-                        "protocol[{k}].{name} must be {}, got {value}",
-                        p.range.describe()
-                    )));
+                if let Some(p) = crate::forces::parameters::built_in().find(|p| p.name == name) {
+                    p.check(&format!("protocol[{k}].{name}"), *value)
+                        .map_err(bad)?;
                 }
                 let needs = match name.as_str() {
                     "chi" | "target_area" if e.pressure.is_none() => Some("environment.pressure"),

@@ -462,12 +462,8 @@ fn check_protocol(scenario: &Scenario, model: &Model) -> Result<(), ScenarioErro
                     names.join(", ")
                 )));
             };
-            if !p.range.contains(*value) {
-                return Err(ScenarioError(format!(
-                    "protocol[{k}].{name} must be {}, got {value}",
-                    p.range.describe()
-                )));
-            }
+            p.check(&format!("protocol[{k}].{name}"), *value)
+                .map_err(ScenarioError)?;
         }
     }
     Ok(())
