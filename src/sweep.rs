@@ -217,13 +217,7 @@ impl Sweep {
                 return Err(format!("{} is swept twice (--param)", p.key));
             }
         }
-        let count = self.point_count();
-        if count > MAX_POINTS {
-            return Err(format!(
-                "the sweep has {count} points, more than {MAX_POINTS}: split it into \
-                 several sweeps"
-            ));
-        }
+        self.check_size()?;
         let points = self.points();
         for p in &points {
             self.scenario(p).map_err(|e| e.0)?;
@@ -259,6 +253,18 @@ impl Sweep {
             return Err(format!(
                 "{} holds a different sweep; use another --out",
                 dir.display()
+            ));
+        }
+        Ok(())
+    }
+
+    /// Refuses a sweep of more than [`MAX_POINTS`] points (before listing any).
+    pub fn check_size(&self) -> Result<(), String> {
+        let count = self.point_count();
+        if count > MAX_POINTS {
+            return Err(format!(
+                "the sweep has {count} points, more than {MAX_POINTS}: split it into \
+                 several sweeps"
             ));
         }
         Ok(())

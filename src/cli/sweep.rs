@@ -5,7 +5,7 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 
 use indicatif::{ProgressBar, ProgressStyle};
-use oddrod::sweep::{MAX_POINTS, PointOutcome, Shard, Sweep, SweptParameter};
+use oddrod::sweep::{PointOutcome, Shard, Sweep, SweptParameter};
 
 use super::Failure;
 
@@ -100,40 +100,29 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
     sweep
         .write_table(&out)
         .map_err(|e| Failure::run_failed(format!("writing sweep.csv: {e}")))?;
-    let failed = outcomes
-        .iter()
-        .filter(|(_, o)| matches!(o, PointOutcome::Failed(_)))
-        .count();
-    let skipped = outcomes
-        .iter()
-        .filter(|(_, o)| *o == PointOutcome::Skipped)
-        .count();
-    let busy = outcomes
-        .iter()
-        .filter(|(_, o)| matches!(o, PointOutcome::Busy(_)))
-        .count();
-    let stopped = outcomes
-        .iter()
-        .filter(|(_, o)| matches!(o, PointOutcome::Stopped(_)))
-        .count();
-    if !args.quiet && !super::interrupt::interrupted() {
+    let count = |kind: fn(&PointOutcome) -> bool| outcomes.iter().filter(|(_, o)| kind(o)).count();
+    let ran = count(|o| *o == PointOutcome::Completed);
+    let skipped = count(|o| *o == PointOutcome::Skipped);
+    let failed = count(|o| matches!(o, PointOutcome::Failed(_)));
+    let busy = count(|o| matches!(o, PointOutcome::Busy(_)));
+    let stopped = count(|o| matches!(o, PointOutcome::Stopped(_)));
+    if super::interrupt::interrupted() {
+        return Err(Failure::interrupted(format!(
+            "interrupted: {stopped} running point(s) stopped, resumable; running the same \
+             sweep again continues it"
+        )));
+    }
+    if !args.quiet {
         let elsewhere = if busy > 0 {
             format!(", {busy} being run by another process (oddrod merge once it ends)")
         } else {
             String::new()
         };
         eprintln!(
-            "{} points: {} ran, {skipped} already complete{elsewhere}, {failed} failed; table in {}",
+            "{} points: {ran} ran, {skipped} already complete{elsewhere}, {failed} failed; table in {}",
             outcomes.len(),
-            outcomes.len() - skipped - failed - busy - stopped,
             out.join("sweep.csv").display()
         );
-    }
-    if super::interrupt::interrupted() {
-        return Err(Failure::interrupted(format!(
-            "interrupted: {stopped} running point(s) stopped, resumable; running the same \
-             sweep again continues it"
-        )));
     }
     if failed > 0 {
         return Err(Failure::run_failed(format!(
@@ -146,13 +135,8 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
 
 /// `--plan`: the point count, then a line per point, `index key=value …`.
 fn plan(sweep: &Sweep) -> Result<(), Failure> {
-    let count = sweep.point_count();
-    if count > MAX_POINTS {
-        return Err(Failure::bad_input(format!(
-            "the sweep has {count} points, more than {MAX_POINTS}: split it into several sweeps"
-        )));
-    }
-    println!("{count} points");
+    sweep.check_size().map_err(Failure::bad_input)?;
+    println!("{} points", sweep.point_count());
     for point in sweep.points() {
         let values: Vec<String> = sweep
             .parameters
