@@ -56,6 +56,14 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// Resumes the run in `dir` and asserts that `oddrod resume` succeeds.
+fn resume_succeeds(dir: &Path) {
+    let o = oddrod(&["resume", dir.to_str().unwrap(), "--quiet"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
 /// Asserts that a command was refused as bad input (exit 2), saying `mentions`.
 fn assert_refused(o: &Output, mentions: &str) {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(o));
@@ -369,8 +377,7 @@ fn resume_says_what_is_the_matter() {
     assert_refused(&o, "cannot resume: series.partial.csv");
 
     std::fs::remove_file(dir.join("summary.json")).unwrap();
-    let o = oddrod(&["resume", d, "--quiet"]).output().unwrap();
-    assert!(o.status.success(), "{}", stderr(&o));
+    resume_succeeds(&dir);
     assert_eq!(status_of(&dir), "completed");
 }
 
@@ -412,10 +419,7 @@ fn outputs_that_cannot_be_written_fail_the_run_and_resume_later() {
     );
 
     std::fs::remove_dir_all(blocked.join("series.csv")).unwrap();
-    let o = oddrod(&["resume", blocked.to_str().unwrap(), "--quiet"])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", stderr(&o));
+    resume_succeeds(&blocked);
     assert_eq!(status_of(&blocked), "completed");
     assert_same_outputs(&clean, &blocked);
 }
@@ -478,10 +482,7 @@ fn a_run_stopped_by_its_caller_continues_bit_for_bit() {
         files.finish(&sim, &status).unwrap();
     }
     assert_eq!(status_of(&stopped), "running");
-    let o = oddrod(&["resume", stopped.to_str().unwrap(), "--quiet"])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", stderr(&o));
+    resume_succeeds(&stopped);
     assert_same_outputs(&clean, &stopped);
 }
 
@@ -554,10 +555,7 @@ fn an_interrupted_run_stops_cleanly_and_resumes() {
         stderr(&o)
     );
     assert_eq!(status_of(&dir), "running");
-    let o = oddrod(&["resume", dir.to_str().unwrap(), "--quiet"])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", stderr(&o));
+    resume_succeeds(&dir);
     assert_same_outputs(&whole, &dir);
 }
 
