@@ -32,6 +32,19 @@ fn oddrod() -> Command {
     Command::new(env!("CARGO_BIN_EXE_oddrod"))
 }
 
+/// `oddrod run FILE --out OUT --quiet`, not yet waited for.
+fn run_command(file: &Path, out: &Path) -> Command {
+    let mut c = oddrod();
+    c.args([
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    c
+}
+
 fn checkpoint_step(dir: &Path) -> u64 {
     std::fs::read_to_string(dir.join("checkpoint.json"))
         .ok()
@@ -46,26 +59,10 @@ fn a_killed_run_resumes_bit_for_bit() {
     let file = base.join("s.toml");
     std::fs::write(&file, SCENARIO).unwrap();
     let (whole, cut) = (base.join("whole"), base.join("cut"));
-    let status = oddrod()
-        .args([
-            "run",
-            file.to_str().unwrap(),
-            "--out",
-            whole.to_str().unwrap(),
-            "--quiet",
-        ])
-        .status()
-        .unwrap();
+    let status = run_command(&file, &whole).status().unwrap();
     assert!(status.success());
 
-    let mut child = oddrod()
-        .args([
-            "run",
-            file.to_str().unwrap(),
-            "--out",
-            cut.to_str().unwrap(),
-            "--quiet",
-        ])
+    let mut child = run_command(&file, &cut)
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
@@ -121,16 +118,7 @@ fn a_run_killed_before_its_second_checkpoint_resumes_bit_for_bit() {
         .replace("duration = 40.0", "duration = 2.0");
     std::fs::write(&file, &text).unwrap();
     let whole = base.join("whole");
-    let status = oddrod()
-        .args([
-            "run",
-            file.to_str().unwrap(),
-            "--out",
-            whole.to_str().unwrap(),
-            "--quiet",
-        ])
-        .status()
-        .unwrap();
+    let status = run_command(&file, &whole).status().unwrap();
     assert!(status.success());
     let resume_matches = |dir: &Path, what: &str| {
         let status = oddrod()
@@ -161,14 +149,7 @@ fn a_run_killed_before_its_second_checkpoint_resumes_bit_for_bit() {
     let mut resumed = 0;
     for (k, delay) in [2u64, 5, 9, 14, 20, 27].into_iter().enumerate() {
         let dir = base.join(format!("kill{k}"));
-        let mut child = oddrod()
-            .args([
-                "run",
-                file.to_str().unwrap(),
-                "--out",
-                dir.to_str().unwrap(),
-                "--quiet",
-            ])
+        let mut child = run_command(&file, &dir)
             .stderr(Stdio::null())
             .spawn()
             .unwrap();
