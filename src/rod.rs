@@ -1,10 +1,11 @@
 //! The rod: its reference (rest) shape, mass density, and dynamic state.
 
 use crate::Vec2;
-use crate::ddg::{self, Polyline, cross};
+use crate::ddg::{self, CurveGeometry, Polyline, cross};
 
 /// The reference configuration: constrained edge lengths and the Voronoi lengths built
-/// from them. Fixed for the whole run (edges are inextensible).
+/// from them, and the tangents held at clamped ends. Fixed for the whole run (edges are
+/// inextensible).
 #[derive(Clone, Debug, PartialEq)]
 pub struct RestShape {
     /// Topology of the polyline.
@@ -13,17 +14,27 @@ pub struct RestShape {
     pub edge_lengths: Vec<f64>,
     /// Rest Voronoi lengths `ℓ̄_i = (ℓ⁰_{i−1} + ℓ⁰_i)/2` (length).
     pub voronoi: Vec<f64>,
+    /// The unit tangents at the start and the end of the initial shape
+    /// ([`ddg::end_tangents`]), which an end whose polyline holds its tangent keeps
+    /// (the clamp's direction); `x̂` on a ring.
+    pub held_tangents: [Vec2; 2],
 }
 
 impl RestShape {
-    /// The rest shape whose edge lengths are those of `points`.
+    /// The rest shape whose edge lengths, and held tangents, are those of `points`.
     pub fn from_points(polyline: Polyline, points: &[Vec2]) -> Self {
         let edge_lengths = ddg::edge_lengths(polyline, points);
         let voronoi = ddg::voronoi_lengths(polyline, &edge_lengths);
+        let held_tangents = if polyline.is_closed() {
+            [Vec2::x(); 2]
+        } else {
+            ddg::end_tangents(points)
+        };
         Self {
             polyline,
             edge_lengths,
             voronoi,
+            held_tangents,
         }
     }
 
@@ -115,8 +126,11 @@ impl Rod {
             .fold(0.0, f64::max)
     }
 
-    /// Curvature at every vertex, measured with the rest Voronoi lengths.
+    /// Curvature `κ_i = −φ_i / ℓ̄_i` at every vertex (1/length, the paper's sign),
+    /// measured with the rest Voronoi lengths; zero at a free end.
     pub fn curvatures(&self) -> Vec<f64> {
-        ddg::curvatures(self.polyline(), &self.positions, &self.rest.voronoi)
+        let mut geometry = CurveGeometry::new(&self.rest);
+        geometry.update(&self.positions, &self.rest.voronoi);
+        geometry.curvature
     }
 }

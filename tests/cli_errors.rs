@@ -281,6 +281,24 @@ fn values_that_cannot_mean_what_they_say_are_refused() {
          [boundary.start]\nforce = [1.0, 2.0, 3.0]",
     );
     assert_refused("force", &line, &[], "invalid length 3");
+    // Loads a support would take itself.
+    let held = |end: &str| {
+        GOOD.replace("shape = \"ring\"", "shape = \"line\"")
+            .replace("radius = 1.0", "length = 1.0")
+            .replace("[time]", &format!("[boundary]\nend = {end}\n[time]"))
+    };
+    assert_refused(
+        "force at a pin",
+        &held("{ condition = \"pinned\", force = [1.0, 0.0] }"),
+        &[],
+        "boundary.end.force: a pinned end takes a force itself",
+    );
+    assert_refused(
+        "torque at a clamp",
+        &held("{ condition = \"sliding\", torque = 1.0 }"),
+        &[],
+        "boundary.end.torque: a clamp takes a torque itself",
+    );
 }
 
 /// The smallest ring runs; sweeps too large to list, or sweeping a key twice, are

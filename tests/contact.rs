@@ -50,7 +50,7 @@ fn hairpin() -> impl Strategy<Value = (Vec<Vec2>, f64)> {
 }
 
 fn energy(c: &SelfContact, rest: &RestShape, x: &[Vec2]) -> f64 {
-    let mut g = CurveGeometry::new(rest.polyline);
+    let mut g = CurveGeometry::new(rest);
     g.update(x, &rest.voronoi);
     let v = vec![Vec2::zeros(); x.len()];
     c.energy(&RodState {

@@ -1,11 +1,12 @@
 //! Analytic gradients and Hessians of the discrete geometry against central finite
 //! differences, on random edge pairs and random polylines (proptest): turning angles,
-//! curvature, enclosed area.
+//! curvature (with held end tangents too), end tangents, enclosed area.
 
 mod common;
 
 use common::*;
 use oddrod::ddg::{self, CurveGeometry, Polyline};
+use oddrod::rod::RestShape;
 use oddrod::{Mat2, Vec2};
 use proptest::prelude::*;
 
@@ -63,26 +64,84 @@ proptest! {
         }
     }
 
+    /// On rings, and on open filaments with and without held end tangents (clamps),
+    /// whose end hinges turn from a fixed ghost edge: `∇κ_i` over the hinge's stencil,
+    /// and `∇²κ_i` against differences of the gradient.
     #[test]
-    fn curvature_gradient_matches_finite_differences(s in sample(true)) {
-        let voronoi = ddg::voronoi_lengths(s.polyline, &ddg::edge_lengths(s.polyline, &s.positions));
-        let mut g = CurveGeometry::new(s.polyline);
-        g.update(&s.positions, &voronoi);
-        for i in s.polyline.hinges() {
-            let (p, n) = s.polyline.neighbours(i).unwrap();
-            for (slot, v) in [p, i, n].into_iter().enumerate() {
+    fn curvature_gradient_and_hessian_match_finite_differences(
+        s in prop_oneof![sample(true), sample(false)],
+        held in any::<[bool; 2]>(),
+    ) {
+        let polyline = if s.polyline.is_closed() { s.polyline } else { s.polyline.holding_tangents(held) };
+        let rest = RestShape::from_points(polyline, &s.positions);
+        let geometry_at = |x: &[Vec2]| {
+            let mut g = CurveGeometry::new(&rest);
+            g.update(x, &rest.voronoi);
+            g
+        };
+        let g = geometry_at(&s.positions);
+        // Gradients summed per vertex (a held end's stencil names the end vertex twice).
+        let per_vertex = |g: &CurveGeometry, i: usize| {
+            let mut out = vec![Vec2::zeros(); s.positions.len()];
+            for (&v, gv) in polyline.hinge_stencil(i).unwrap().iter().zip(&g.curvature_gradient[i]) {
+                out[v] += gv;
+            }
+            out
+        };
+        for i in polyline.hinges() {
+            let analytic = per_vertex(&g, i);
+            let stencil = polyline.hinge_stencil(i).unwrap();
+            let hessian = g.curvature_hessian(i, rest.voronoi[i]);
+            for v in 0..s.positions.len() {
                 for d in 0..2 {
                     let mut xp = s.positions.clone();
                     let mut xm = s.positions.clone();
                     xp[v][d] += EPS;
                     xm[v][d] -= EPS;
-                    let kp = ddg::curvatures(s.polyline, &xp, &voronoi)[i];
-                    let km = ddg::curvatures(s.polyline, &xm, &voronoi)[i];
-                    let fd = (kp - km) / (2.0 * EPS);
-                    let an = g.curvature_gradient[i][slot][d];
-                    prop_assert!((fd - an).abs() < 1e-6 * (1.0 + fd.abs()), "∇κ_{i}: {fd} vs {an}");
+                    let (gp, gm) = (geometry_at(&xp), geometry_at(&xm));
+                    let fd = (gp.curvature[i] - gm.curvature[i]) / (2.0 * EPS);
+                    let an = analytic[v][d];
+                    prop_assert!((fd - an).abs() < 1e-6 * (1.0 + fd.abs()), "∇κ_{i} at {v}: {fd} vs {an}");
+                    // Column (v, d) of the Hessian, per vertex, from the gradient's differences.
+                    let (dp, dm) = (per_vertex(&gp, i), per_vertex(&gm, i));
+                    for w in 0..s.positions.len() {
+                        let mut an = Vec2::zeros();
+                        for (a, &sa) in stencil.iter().enumerate() {
+                            for (b, &sb) in stencil.iter().enumerate() {
+                                if sa == w && sb == v {
+                                    an += hessian[a][b].column(d);
+                                }
+                            }
+                        }
+                        for e in 0..2 {
+                            let fd = (dp[w][e] - dm[w][e]) / (2.0 * EPS);
+                            prop_assert!((fd - an[e]).abs() < 1e-5 * (1.0 + fd.abs()), "∇²κ_{i}[{w}][{v}]({e},{d}): {fd} vs {}", an[e]);
+                        }
+                    }
                 }
             }
+        }
+    }
+
+    /// The end tangents are second-order estimates: on a sampled circular arc they are
+    /// the arc's tangents at its ends to round-off (the estimate is exact for constant
+    /// curvature).
+    #[test]
+    fn end_tangents_of_an_arc_are_exact(turn in -2.0f64..2.0, n in 3usize..40, tilt in -3.0f64..3.0) {
+        let angle = |s: f64| tilt + turn * s;
+        // Points of the arc θ(s) = tilt + turn s, s ∈ [0, 1], equally spaced: the chord
+        // from the start to s has length 2 sin(turn s/2)/turn and direction θ(s/2).
+        let point = |s: f64| {
+            let half = 0.5 * turn * s;
+            let chord = if half.abs() < 1e-8 { s } else { half.sin() / half * s };
+            Vec2::new(angle(s / 2.0).cos(), angle(s / 2.0).sin()) * chord
+        };
+        let x: Vec<Vec2> = (0..n).map(|i| point(i as f64 / (n - 1) as f64)).collect();
+        let [start, end] = ddg::end_tangents(&x);
+        let expected = [angle(0.0), angle(1.0)];
+        for (t, e) in [start, end].iter().zip(expected) {
+            let err = ddg::turning_angle(Vec2::new(e.cos(), e.sin()), *t).abs();
+            prop_assert!(err < 1e-12 && (t.norm() - 1.0).abs() < 1e-14, "tangent off by {err:e}");
         }
     }
 
@@ -125,8 +184,7 @@ fn counter_clockwise_circle_has_curvature_minus_one_over_r() {
     let n = 64;
     let x = oddrod::shapes::ring(r, n, &[]);
     let p = Polyline::ring(n);
-    let voronoi = ddg::voronoi_lengths(p, &ddg::edge_lengths(p, &x));
-    let kappa = ddg::curvatures(p, &x, &voronoi);
+    let kappa = oddrod::rod::Rod::at_rest(p, x.clone(), 1.0).curvatures();
     // φ = 2π/N exactly, ℓ̄ = 2 r sin(π/N): κ → −1/r with O(1/N²) error.
     let expected =
         -(std::f64::consts::TAU / n as f64) / (2.0 * r * (std::f64::consts::PI / n as f64).sin());

@@ -1,15 +1,15 @@
-//! The stepping loop allocates nothing (issue 6): once the integrator has seen its
+//! The stepping loop allocates nothing: once the integrator has seen its
 //! sparsity pattern, steps that refactorise the Newton matrix and steps that reuse it
 //! run without a single heap allocation — for inertial and overdamped rings with every
 //! smooth force, and for a clamped filament under an end load.
 //!
-//! A counting global allocator sees every allocation of this test binary; the tests
-//! run one at a time under a lock so that the counts are their own.
+//! A counting global allocator sees every allocation of this test binary, so the binary
+//! holds a single test: with several, the harness allocates on its own thread (reporting
+//! one test's end) while another test counts.
 
 mod common;
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use common::*;
@@ -35,12 +35,9 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
-
 /// Steps `scenario` 50 times to warm up, then 200 more, and returns the allocations
 /// and factorisations of those 200 steps.
 fn allocations_while_stepping(scenario: &str) -> (usize, usize) {
-    let _guard = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let mut model = model_from(scenario);
     let mut integrator = integrator_for(&model);
     let dt = 0.01;
@@ -63,29 +60,24 @@ const RING: &str = "[filament]\nshape = \"ring\"\nradius = 1.0\nvertices = 128\n
     [time]\ndt = 0.01\nduration = 10\noutput_interval = 1\n";
 
 #[test]
-fn an_inertial_ring_steps_without_allocating() {
-    let (allocations, factorizations) = allocations_while_stepping(RING);
-    assert!(factorizations > 0, "the test must refactorise");
-    assert_eq!(allocations, 0, "{factorizations} factorisations");
-}
-
-#[test]
-fn an_overdamped_ring_steps_without_allocating() {
-    let scenario = RING.replace("viscosity = 0.5\n", "viscosity = 0.5\ndensity = 0.0\n");
-    let (allocations, factorizations) = allocations_while_stepping(&scenario);
-    assert!(factorizations > 0, "the test must refactorise");
-    assert_eq!(allocations, 0, "{factorizations} factorisations");
-}
-
-#[test]
-fn a_clamped_filament_steps_without_allocating() {
-    let scenario = "[filament]\nshape = \"line\"\nlength = 1.0\nvertices = 64\n\
+fn stepping_allocates_nothing() {
+    let overdamped = RING.replace("viscosity = 0.5\n", "viscosity = 0.5\ndensity = 0.0\n");
+    let clamped = "[filament]\nshape = \"line\"\nlength = 1.0\nvertices = 64\n\
         perturbation = [{ mode = 1, amplitude = 0.05 }]\n\
         [material]\nzeta = 2.0\n[environment]\nfriction = 1.0\n\
         [boundary]\nstart = { condition = \"clamped\" }\n\
         end = { condition = \"free\", force = [0.0, -0.5] }\n\
         [time]\ndt = 0.01\nduration = 10\noutput_interval = 1\n";
-    let (allocations, factorizations) = allocations_while_stepping(scenario);
-    assert!(factorizations > 0, "the test must refactorise");
-    assert_eq!(allocations, 0, "{factorizations} factorisations");
+    for (case, scenario) in [
+        ("an inertial ring", RING),
+        ("an overdamped ring", overdamped.as_str()),
+        ("a clamped filament", clamped),
+    ] {
+        let (allocations, factorizations) = allocations_while_stepping(scenario);
+        assert!(factorizations > 0, "{case}: the test must refactorise");
+        assert_eq!(
+            allocations, 0,
+            "{case}: {allocations} allocations in 200 steps ({factorizations} factorisations)"
+        );
+    }
 }

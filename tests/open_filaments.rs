@@ -4,10 +4,11 @@
 //!   roller ends) buckles above π²A/L², a clamped–clamped one (clamped and sliding-clamp
 //!   ends) above 4π²A/L²; 2% below, a small deflection decays, 2% above it grows.
 //! * A clamp driven inward at a prescribed rate moves exactly as prescribed and holds.
-//! * A cantilever under an end torque τ bends into an arc of curvature −τ/A.
+//! * A cantilever under an end torque τ bends into an arc of curvature −τ/A, the clamp's
+//!   hinge included.
 //! * Friction: a ring's symmetric travelling wave does not move its centre of mass on an
-//!   isotropic substrate (nor, by symmetry, on an anisotropic one); an open filament's
-//!   wave makes it crawl on an anisotropic substrate, the same way every time.
+//!   isotropic substrate (nor, by symmetry, on an anisotropic one).
+//! * A free filament's travelling waves leave through its end rather than reflecting.
 
 use oddrod::output::Recorder;
 use oddrod::scenario::{RunStatus, Scenario, Simulation};
@@ -82,19 +83,33 @@ fn driven_clamp_moves_as_prescribed_then_holds() {
     let sim = run(&text, &[]);
     let x = &sim.model.rod.positions;
     let n = x.len();
-    for i in [n - 2, n - 1] {
-        let moved = x[i] - start[i];
-        assert!(
-            (moved.x + 0.1).abs() < 1e-12 && moved.y.abs() < 1e-12,
-            "end vertex {i} moved {moved:?}"
-        );
-    }
+    let moved = x[n - 1] - start[n - 1];
+    assert!(
+        (moved.x + 0.1).abs() < 1e-12 && moved.y.abs() < 1e-12,
+        "the driven end moved {moved:?}"
+    );
     assert!((x[0] - start[0]).norm() < 1e-14);
     assert!(sim.stats.max_edge_error <= 1e-12);
     assert!(
         deflection(&sim) > 0.05,
         "compressed by 10%, the filament must bow out"
     );
+    // The clamps hold the tangent: the end edges leave the walls (along ±x) within one
+    // hinge's turning, while the bowed filament's slope elsewhere is far larger.
+    let angle = |e: oddrod::Vec2| e.y.atan2(e.x);
+    let slopes: Vec<f64> = x.windows(2).map(|w| angle(w[1] - w[0])).collect();
+    let turning = slopes
+        .windows(2)
+        .map(|w| (w[1] - w[0]).abs())
+        .fold(0.0, f64::max);
+    let steepest = slopes.iter().map(|t| t.abs()).fold(0.0, f64::max);
+    println!(
+        "end edges at {:.4} and {:.4} rad; largest turning {turning:.4}, steepest {steepest:.3}",
+        slopes[0],
+        slopes[n - 2]
+    );
+    assert!(slopes[0].abs() <= turning && slopes[n - 2].abs() <= turning);
+    assert!(steepest > 10.0 * turning);
 }
 
 #[test]
@@ -107,12 +122,12 @@ fn end_torque_bends_a_cantilever_into_an_arc() {
     );
     let sim = run(&text, &[]);
     let kappa = sim.model.rod.curvatures();
-    let interior = &kappa[2..kappa.len() - 1];
-    let worst = interior.iter().map(|k| (k + tau).abs()).fold(0.0, f64::max);
+    let hinges = &kappa[..kappa.len() - 1];
+    let worst = hinges.iter().map(|k| (k + tau).abs()).fold(0.0, f64::max);
     println!(
         "curvature along the cantilever: {:.6} … {:.6} (expected {:.6})",
-        interior[0],
-        interior[interior.len() - 1],
+        hinges[0],
+        hinges[hinges.len() - 1],
         -tau
     );
     assert!(worst < 1e-6, "not a uniform arc: deviation {worst:e}");
@@ -134,30 +149,58 @@ fn a_ring_wave_does_not_move_its_centre_of_mass() {
     }
 }
 
+/// Largest second difference of the curvature at the hinges of an open filament relative
+/// to its largest possible value for their amplitude (1 for a pure sawtooth `±κ`
+/// alternating hinge by hinge).
+fn sawtooth(kappa: &[f64]) -> f64 {
+    let kappa = &kappa[1..kappa.len() - 1];
+    let top = kappa.iter().map(|k| k.abs()).fold(0.0, f64::max);
+    let second = kappa
+        .windows(3)
+        .map(|w| (w[0] - 2.0 * w[1] + w[2]).abs())
+        .fold(0.0, f64::max);
+    if top == 0.0 {
+        0.0
+    } else {
+        second / (4.0 * top)
+    }
+}
+
 #[test]
-fn an_open_filament_crawls_on_an_anisotropic_substrate() {
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/examples/filament_crawling.toml"
-    ))
-    .unwrap();
-    let short = [
-        "time.duration=30".to_string(),
-        "output.frames=false".to_string(),
-    ];
-    let (a, b) = (run(&text, &short), run(&text, &short));
-    let (ca, cb) = (a.model.rod.centroid(), b.model.rod.centroid());
-    assert_eq!(ca, cb, "runs must be reproducible");
-    let x0 = Simulation::new(Scenario::parse(&text, &short).unwrap())
-        .unwrap()
-        .model
-        .rod
-        .centroid();
-    let moved = ca - x0;
-    println!("crawled {moved:?} in t = 30");
-    // Waves travel towards +s (+x); the body crawls the other way.
-    assert!(
-        moved.x < -5.0,
-        "the filament must crawl towards −x: {moved:?}"
+fn a_free_filaments_waves_leave_through_its_end() {
+    // A free inertial filament on an anisotropic substrate, ζ = 6 (waves travel to +s):
+    // they leave through the end at s = L, and the filament straightens and stays put.
+    // Taking κ = 0 beyond that end instead reflects them into a sawtooth that travels
+    // back, is amplified, and makes the filament crawl at about one length unit per time
+    // unit at any resolution (at t = 2 it was 0.87 of a pure sawtooth).
+    let text = "[filament]\nshape = \"line\"\nlength = 8.0\nvertices = 128\n\
+        perturbation = [{ mode = 5, amplitude = 0.02 }]\n[material]\nzeta = 6.0\n\
+        [environment]\nfriction = { tangential = 0.5, normal = 4.0 }\n\
+        [time]\ndt = 1e-3\nduration = 2.0\noutput_interval = 0.1\n[output]\nframes = false\n";
+    let start = Simulation::new(Scenario::parse(text, &[]).unwrap()).unwrap();
+    let (x0, e0) = (
+        start.model.rod.centroid(),
+        start.model.energy_budget().total(),
     );
+    let early = run(text, &[]);
+    let late = run(text, &["time.duration=30".to_string()]);
+    let (early_saw, late_saw) = (
+        sawtooth(&early.model.rod.curvatures()),
+        sawtooth(&late.model.rod.curvatures()),
+    );
+    let energy = late.model.energy_budget().total();
+    let moved = (late.model.rod.centroid() - x0).norm();
+    println!(
+        "energy {e0:.3e} → {energy:.3e} at t = 30, centre moved {moved:.3e}; \
+         sawtooth {early_saw:.2} at t = 2, {late_saw:.2} at t = 30"
+    );
+    assert!(
+        energy < 1e-2 * e0,
+        "the waves must leave: energy {e0:e} → {energy:e}"
+    );
+    assert!(
+        moved < 0.1,
+        "a filament without waves cannot crawl: moved {moved}"
+    );
+    assert!(early_saw < 0.5, "a grid-scale wave at t = 2: {early_saw}");
 }

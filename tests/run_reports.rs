@@ -57,7 +57,7 @@ fn the_budget_of_an_active_dissipative_frictional_ring_closes_at_second_order() 
 #[test]
 fn the_budget_counts_the_work_of_driven_supports_and_of_parameter_ramps() {
     // A clamped–clamped active filament compressed by a driven clamp: the clamp does the
-    // work that buckles it. Measured: 3.1e-3, 7.4e-4 at dt = 1e-3, 5e-4 over t = 4.
+    // work that buckles it. Measured: 3.7e-2, 9.5e-3 at dt = 1e-3, 5e-4 over t = 4.
     let clamped = include_str!("../examples/clamped_compression.toml");
     let orders_clamped = orders(clamped, &[1e-3, 5e-4], &["time.duration=4"]);
     // The active ring with its bending rigidity ramped from 1 to 3 over t ∈ [1, 3]: the

@@ -366,7 +366,7 @@ fn the_velocity_update_matches_the_midpoint_force() {
     let h = 0.04;
     let constraints = EdgeLengths::new(&model.rod.rest, &[]);
     let mut scratch = ProjectionScratch::default();
-    let mut geometry = CurveGeometry::new(model.rod.polyline());
+    let mut geometry = CurveGeometry::new(&model.rod.rest);
     let mut worst: f64 = 0.0;
     let mut worst_rate: f64 = 0.0;
     for step in 0..400 {

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::ddg::{Polyline, perp};
+use crate::ddg::{Polyline, end_tangents, perp};
 use crate::{Mat2, Vec2};
 
 /// The condition at one end of an open filament (scenario files spell it in lowercase).
@@ -15,24 +15,27 @@ pub enum EndCondition {
     Free,
     /// The end vertex is held in place; the filament turns freely about it.
     Pinned,
-    /// The end vertex and the direction of the end edge are held (the two end vertices
-    /// are fixed).
+    /// The end vertex and the tangent there are held: the end vertex is fixed, and it is
+    /// a hinge turning from the clamp's tangent (the initial shape's end tangent) to the
+    /// end edge, so that the wall carries the bending moment.
     Clamped,
     /// The end vertex may slide along the initial end tangent but not across it
     /// (a pin on rails: with a pinned other end, the classical Euler column).
     Roller,
-    /// The end edge keeps its initial direction and may slide along it (a clamp on rails).
+    /// The tangent is held as by a clamp, and the end vertex may slide along it but not
+    /// across it (a clamp on rails).
     Sliding,
 }
 
 impl EndCondition {
-    /// How many vertices from the end this condition holds in some direction.
-    pub fn held_vertex_count(self) -> usize {
-        match self {
-            Self::Free => 0,
-            Self::Pinned | Self::Roller => 1,
-            Self::Clamped | Self::Sliding => 2,
-        }
+    /// Whether the end vertex is held in some direction.
+    pub fn holds_position(self) -> bool {
+        self != Self::Free
+    }
+
+    /// Whether the tangent at the end is held (a clamp, sliding or not).
+    pub fn holds_tangent(self) -> bool {
+        matches!(self, Self::Clamped | Self::Sliding)
     }
 }
 
@@ -128,35 +131,37 @@ impl Support {
 }
 
 impl Boundary {
-    /// How every vertex is held, given the initial positions (which fix the directions of
-    /// rollers and sliding clamps).
+    /// The polyline of `n` open vertices with the tangents this boundary holds.
+    pub fn polyline(&self, n: usize) -> Polyline {
+        Polyline::open(n).holding_tangents([
+            self.start.condition.holds_tangent(),
+            self.end.condition.holds_tangent(),
+        ])
+    }
+
+    /// How every vertex is held, given the initial positions (whose end tangents,
+    /// [`end_tangents`], fix the directions of rollers and sliding clamps). Only the end
+    /// vertices are held; a clamp holds the tangent through its end hinge
+    /// ([`Polyline::held_tangents`]).
     pub fn supports(&self, polyline: Polyline, positions: &[Vec2]) -> Vec<Support> {
         let n = polyline.vertices;
         let mut supports = vec![Support::Free; n];
         if polyline.is_closed() || n < 2 {
             return supports;
         }
-        for (end, vertices, tangent) in [
-            (self.start, [0, 1], positions[1] - positions[0]),
-            (
-                self.end,
-                [n - 1, n - 2],
-                positions[n - 1] - positions[n - 2],
-            ),
-        ] {
-            let normal = perp(tangent).normalize();
-            let held = &vertices[..end.condition.held_vertex_count()];
-            let support = match end.condition {
+        let tangents = end_tangents(positions);
+        for (end, vertex, tangent) in [(self.start, 0, tangents[0]), (self.end, n - 1, tangents[1])]
+        {
+            supports[vertex] = match end.condition {
                 EndCondition::Free => continue,
                 EndCondition::Pinned | EndCondition::Clamped => Support::Fixed {
                     velocity: end.velocity,
                     until: end.until,
                 },
-                EndCondition::Roller | EndCondition::Sliding => Support::Across { normal },
+                EndCondition::Roller | EndCondition::Sliding => Support::Across {
+                    normal: perp(tangent),
+                },
             };
-            for &v in held {
-                supports[v] = support;
-            }
         }
         supports
     }

@@ -1,17 +1,25 @@
 //! The geometry of one configuration, evaluated once and shared by every force.
 
-use super::{Polyline, angle_gradient, turning_angle, turning_angle_hessian};
+use super::{Polyline, angle_gradient, angle_hessian, turning_angle, turning_angle_hessian};
+use crate::rod::RestShape;
 use crate::{Mat2, Vec2};
 
 /// Edges, turning angles, curvatures and curvature gradients of a configuration.
 ///
 /// Curvature is measured against fixed Voronoi lengths `ℓ̄_i` (the rod's rest values:
 /// edge lengths are constrained, so they equal the current ones to the constraint
-/// tolerance): `κ_i = −φ_i / ℓ̄_i`, `∇κ_i = −∇φ_i / ℓ̄_i`. End vertices of an open
-/// polyline carry `κ = 0` and a zero gradient.
+/// tolerance): `κ_i = −φ_i / ℓ̄_i`, `∇κ_i = −∇φ_i / ℓ̄_i`. A free end of an open
+/// polyline carries `κ = 0` and a zero gradient. A held end (a clamp) is a hinge whose
+/// turning angle runs from the held tangent `t` (a fixed ghost edge) to the end edge:
+/// `φ_0 = θ(e_0) − θ(t)` at the start, `φ_{N−1} = θ(t) − θ(e_{N−2})` at the end, over
+/// the end vertex's half-edge Voronoi length — the midpoint rule of `∫ κ² ds` over the
+/// half edge at the wall, where the moment is largest. Its gradient has no component on
+/// the ghost side.
 #[derive(Clone, Debug)]
 pub struct CurveGeometry {
     polyline: Polyline,
+    /// The held unit tangents at the start and the end (used where the polyline holds them).
+    held_tangents: [Vec2; 2],
     /// Edge vectors `e_k = x_{k+1} − x_k`.
     pub edges: Vec<Vec2>,
     /// Signed turning angles `φ_i` (radians), zero at open ends.
@@ -26,11 +34,14 @@ pub struct CurveGeometry {
 }
 
 impl CurveGeometry {
-    /// Storage for a polyline's geometry (all zeros until [`update`](Self::update)).
-    pub fn new(polyline: Polyline) -> Self {
+    /// Storage for the geometry of configurations of a rest shape (its polyline and held
+    /// tangents), all zeros until [`update`](Self::update).
+    pub fn new(rest: &RestShape) -> Self {
+        let polyline = rest.polyline;
         let n = polyline.vertices;
         Self {
             polyline,
+            held_tangents: rest.held_tangents,
             edges: vec![Vec2::zeros(); polyline.edge_count()],
             turning: vec![0.0; n],
             curvature: vec![0.0; n],
@@ -55,11 +66,14 @@ impl CurveGeometry {
         }
         for i in self.polyline.hinges() {
             let (before, after) = self.hinge_edge_indices(i);
-            let (ga, gb) = (
-                self.edge_angle_gradients[before],
-                self.edge_angle_gradients[after],
-            );
-            let phi = turning_angle(self.edges[before], self.edges[after]);
+            // A ghost edge is fixed: its polar angle has no gradient.
+            let (a, ga) = before.map_or((self.held_tangents[0], Vec2::zeros()), |k| {
+                (self.edges[k], self.edge_angle_gradients[k])
+            });
+            let (b, gb) = after.map_or((self.held_tangents[1], Vec2::zeros()), |k| {
+                (self.edges[k], self.edge_angle_gradients[k])
+            });
+            let phi = turning_angle(a, b);
             let s = -1.0 / voronoi[i];
             self.turning[i] = phi;
             self.curvature[i] = phi * s;
@@ -67,37 +81,50 @@ impl CurveGeometry {
         }
     }
 
-    /// The edge vectors `(a, b) = (x_i − x_{i−1}, x_{i+1} − x_i)` meeting at hinge `i`.
+    /// The edge vectors `(a, b) = (x_i − x_{i−1}, x_{i+1} − x_i)` meeting at hinge `i`
+    /// (a held tangent for a ghost edge).
     #[inline]
     pub fn hinge_edges(&self, i: usize) -> (Vec2, Vec2) {
         let (before, after) = self.hinge_edge_indices(i);
-        (self.edges[before], self.edges[after])
+        (
+            before.map_or(self.held_tangents[0], |k| self.edges[k]),
+            after.map_or(self.held_tangents[1], |k| self.edges[k]),
+        )
     }
 
-    /// The indices of the edges before and after hinge `i`.
+    /// The indices of the edges before and after hinge `i`; `None` for a ghost edge.
     #[inline]
-    fn hinge_edge_indices(&self, i: usize) -> (usize, usize) {
-        let before = self
-            .polyline
-            .edge_before(i)
-            .expect("hinge has an edge before");
-        let after = self
-            .polyline
-            .edge_after(i)
-            .expect("hinge has an edge after");
-        (before, after)
+    fn hinge_edge_indices(&self, i: usize) -> (Option<usize>, Option<usize>) {
+        debug_assert!(self.polyline.is_hinge(i), "vertex {i} is not a hinge");
+        (self.polyline.edge_before(i), self.polyline.edge_after(i))
     }
 
-    /// `∇²κ_i = −∇²φ_i / ℓ̄_i` as 3×3 blocks over `(x_{i−1}, x_i, x_{i+1})` (1/length³).
+    /// `∇²κ_i = −∇²φ_i / ℓ̄_i` as 3×3 blocks over the hinge's stencil
+    /// ([`Polyline::hinge_stencil`]) (1/length³); a ghost edge contributes nothing.
     pub fn curvature_hessian(&self, i: usize, voronoi: f64) -> [[Mat2; 3]; 3] {
-        let (a, b) = self.hinge_edges(i);
-        turning_angle_hessian(a, b).map(|row| row.map(|h| h * (-1.0 / voronoi)))
+        let (before, after) = self.hinge_edge_indices(i);
+        let scale = -1.0 / voronoi;
+        match (before, after) {
+            (Some(a), Some(b)) => turning_angle_hessian(self.edges[a], self.edges[b]),
+            (None, Some(b)) => {
+                let hb = angle_hessian(self.edges[b]);
+                let zero = Mat2::zeros();
+                [[zero; 3], [zero, hb, -hb], [zero, -hb, hb]]
+            }
+            (Some(a), None) => {
+                let ha = angle_hessian(self.edges[a]);
+                let zero = Mat2::zeros();
+                [[-ha, ha, zero], [ha, -ha, zero], [zero; 3]]
+            }
+            (None, None) => [[Mat2::zeros(); 3]; 3],
+        }
+        .map(|row| row.map(|h| h * scale))
     }
 
     /// Curvature rate `κ̇_i = ∇κ_i · v` at hinge `i` for vertex velocities `v` (1/(length·time)).
     #[inline]
     pub fn curvature_rate(&self, i: usize, v: &[Vec2]) -> f64 {
-        let (p, n) = self.polyline.neighbours(i).expect("hinge");
+        let [p, _, n] = self.polyline.hinge_stencil(i).expect("hinge");
         let g = &self.curvature_gradient[i];
         g[0].dot(&v[p]) + g[1].dot(&v[i]) + g[2].dot(&v[n])
     }

@@ -66,34 +66,34 @@ pub fn voronoi_lengths(polyline: Polyline, lengths: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// Discrete curvature `κ_i = −φ_i / ℓ̄_i` at every vertex, in the paper's sign (units 1/length).
-///
-/// End vertices of an open polyline carry no turning angle; their curvature is zero,
-/// the natural (moment-free) boundary value.
-pub fn curvatures(polyline: Polyline, points: &[Vec2], voronoi: &[f64]) -> Vec<f64> {
-    (0..polyline.vertices)
-        .map(|i| match polyline.neighbours(i) {
-            Some((p, n)) => {
-                -turning_angle(points[i] - points[p], points[n] - points[i]) / voronoi[i]
-            }
-            None => 0.0,
-        })
-        .collect()
-}
-
-/// Central arclength derivative of a vertex field, `(D_s f)_i = (f_{i+1} − f_{i−1}) /
-/// (ℓ_{i−1} + ℓ_i)`, at every vertex that has two neighbours (zero at open ends).
-pub fn arclength_derivative(polyline: Polyline, values: &[f64], lengths: &[f64]) -> Vec<f64> {
-    (0..polyline.vertices)
-        .map(|i| match polyline.neighbours(i) {
-            Some((p, n)) => {
-                let span = lengths[polyline.edge_before(i).unwrap()]
-                    + lengths[polyline.edge_after(i).unwrap()];
-                (values[n] - values[p]) / span
-            }
-            None => 0.0,
-        })
-        .collect()
+/// Unit tangents `[t(0), t(L)]` at the two ends of an open polyline, to second order
+/// in the edge length: an end edge's direction is the tangent at its midpoint, and over
+/// the half edge to the end the tangent turns by about half the turning angle at the
+/// neighbouring vertex, `θ(0) ≈ θ(e_0) − φ_1/2`, `θ(L) ≈ θ(e_{N−2}) + φ_{N−2}/2`. A single
+/// edge gives its own direction at both ends; fewer than two vertices give `x̂`.
+pub fn end_tangents(points: &[Vec2]) -> [Vec2; 2] {
+    let n = points.len();
+    if n < 2 {
+        return [Vec2::x(); 2];
+    }
+    let (first, last) = (points[1] - points[0], points[n - 1] - points[n - 2]);
+    let (start_turn, end_turn) = if n >= 3 {
+        (
+            turning_angle(first, points[2] - points[1]),
+            turning_angle(points[n - 2] - points[n - 3], last),
+        )
+    } else {
+        (0.0, 0.0)
+    };
+    let rotate = |e: Vec2, angle: f64| {
+        let (sin, cos) = angle.sin_cos();
+        let u = e.normalize();
+        Vec2::new(cos * u.x - sin * u.y, sin * u.x + cos * u.y)
+    };
+    [
+        rotate(first, -0.5 * start_turn),
+        rotate(last, 0.5 * end_turn),
+    ]
 }
 
 /// The rotation by +90°, `J (x, y) = (−y, x)`; the normal is `n = J t`.

@@ -1,4 +1,5 @@
-//! Topology of a polyline: how many vertices, and whether it closes into a ring.
+//! Topology of a polyline: how many vertices, whether it closes into a ring, and which of
+//! its vertices are hinges (carry a turning angle).
 
 /// Whether the polyline closes on itself.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -12,13 +13,18 @@ pub enum Closure {
 /// The topology of a planar polyline of `vertices` points.
 ///
 /// A ring has `N` edges and a turning angle at every vertex; an open filament has
-/// `N − 1` edges and turning angles at its `N − 2` interior vertices ("hinges").
+/// `N − 1` edges and turning angles at its `N − 2` interior vertices ("hinges"), and at
+/// an end whose tangent is held (a clamp): that end vertex turns from the held tangent,
+/// a fixed "ghost" edge before vertex 0 or after vertex `N − 1`, to its own edge.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Polyline {
     /// Number of vertices `N`.
     pub vertices: usize,
     /// Ring or open filament.
     pub closure: Closure,
+    /// Whether the tangent is held at the start (vertex 0) and at the end (vertex
+    /// `N − 1`) of an open filament, making the end vertex a hinge. Never on a ring.
+    pub held_tangents: [bool; 2],
 }
 
 impl Polyline {
@@ -27,14 +33,31 @@ impl Polyline {
         Self {
             vertices: n,
             closure: Closure::Closed,
+            held_tangents: [false; 2],
         }
     }
 
-    /// An open polyline of `n` vertices.
+    /// An open polyline of `n` vertices, free to turn at both ends.
     pub fn open(n: usize) -> Self {
         Self {
             vertices: n,
             closure: Closure::Open,
+            held_tangents: [false; 2],
+        }
+    }
+
+    /// This open polyline with its tangent held at the start and/or the end (clamps).
+    ///
+    /// # Panics
+    /// On a ring, or with fewer than two vertices.
+    pub fn holding_tangents(self, held: [bool; 2]) -> Self {
+        assert!(
+            !held.contains(&true) || (!self.is_closed() && self.vertices >= 2),
+            "only an open polyline of two or more vertices has ends to hold"
+        );
+        Self {
+            held_tangents: held,
+            ..self
         }
     }
 
@@ -78,7 +101,7 @@ impl Polyline {
         }
     }
 
-    /// The previous and next vertex of `i`, if `i` is a hinge (has both).
+    /// The previous and next vertex of `i`, if it has both.
     #[inline]
     pub fn neighbours(self, i: usize) -> Option<(usize, usize)> {
         let n = self.vertices;
@@ -111,13 +134,61 @@ impl Polyline {
         }
     }
 
-    /// The vertices that carry a turning angle, in increasing order.
+    /// The vertices that carry a turning angle, in increasing order: every vertex of a
+    /// ring; the interior vertices of an open filament, and its ends whose tangents are
+    /// held.
     pub fn hinges(self) -> std::ops::Range<usize> {
         let (start, end) = match self.closure {
             Closure::Closed => (0, self.vertices),
-            Closure::Open => (1, self.vertices.saturating_sub(1)),
+            Closure::Open => (
+                usize::from(!self.held_tangents[0]),
+                self.vertices
+                    .saturating_sub(usize::from(!self.held_tangents[1])),
+            ),
         };
-        start..end
+        start..end.max(start)
+    }
+
+    /// Whether vertex `i` carries a turning angle.
+    #[inline]
+    pub fn is_hinge(self, i: usize) -> bool {
+        i < self.vertices
+            && match self.closure {
+                Closure::Closed => true,
+                Closure::Open => {
+                    (i > 0 || self.held_tangents[0])
+                        && (i + 1 < self.vertices || self.held_tangents[1])
+                }
+            }
+    }
+
+    /// The vertices `(before, i, after)` whose positions the turning angle at hinge `i`
+    /// depends on; at a held end the end vertex stands in for the missing neighbour
+    /// (the ghost edge is fixed, so the angle does not depend on it). `None` if `i` is
+    /// not a hinge.
+    #[inline]
+    pub fn hinge_stencil(self, i: usize) -> Option<[usize; 3]> {
+        if let Some((p, n)) = self.neighbours(i) {
+            return Some([p, i, n]);
+        }
+        if !self.is_hinge(i) {
+            return None;
+        }
+        // An end whose tangent is held, with a neighbour on one side (two or more vertices).
+        Some(if i == 0 { [0, 0, 1] } else { [i - 1, i, i] })
+    }
+
+    /// The nearest hinges on either side of hinge `i` (`i` itself on a side without
+    /// one): the stencil of a central difference of a hinge field, one-sided at the
+    /// first and last hinges of an open filament.
+    #[inline]
+    pub fn hinge_neighbours(self, i: usize) -> (usize, usize) {
+        let prev = self
+            .offset(i, -1)
+            .filter(|&p| self.is_hinge(p))
+            .unwrap_or(i);
+        let next = self.offset(i, 1).filter(|&n| self.is_hinge(n)).unwrap_or(i);
+        (prev, next)
     }
 }
 
@@ -143,5 +214,32 @@ mod tests {
             assert_eq!(open.offset(0, -1), None);
             assert_eq!(open.offset(n - 1, 1), None);
         }
+    }
+
+    /// Held tangents add the end vertices to the hinges, with the end vertex standing
+    /// in for its missing neighbour; central differences become one-sided at the ends.
+    #[test]
+    fn held_ends_are_hinges() {
+        let free = Polyline::open(5);
+        assert_eq!(free.hinges(), 1..4);
+        assert_eq!(free.hinge_stencil(0), None);
+        assert_eq!(free.hinge_neighbours(1), (1, 2));
+        let start = free.holding_tangents([true, false]);
+        assert_eq!(start.hinges(), 0..4);
+        assert_eq!(start.hinge_stencil(0), Some([0, 0, 1]));
+        assert_eq!(start.hinge_neighbours(0), (0, 1));
+        assert_eq!(start.hinge_neighbours(1), (0, 2));
+        assert_eq!(start.hinge_neighbours(3), (2, 3));
+        let both = free.holding_tangents([true, true]);
+        assert_eq!(both.hinges(), 0..5);
+        assert_eq!(both.hinge_stencil(4), Some([3, 4, 4]));
+        assert_eq!(
+            Polyline::open(2).holding_tangents([true, true]).hinges(),
+            0..2
+        );
+        assert_eq!(Polyline::open(3).hinges(), 1..2);
+        assert_eq!(Polyline::open(3).hinge_neighbours(1), (1, 1));
+        assert_eq!(Polyline::open(1).hinges(), 1..1);
+        assert_eq!(Polyline::ring(4).hinge_neighbours(0), (3, 1));
     }
 }

@@ -54,15 +54,15 @@ pub trait HingeMoment {
     );
 }
 
-/// The three vertices `(i − 1, i, i + 1)` of hinge `i`.
+/// The three vertices `(i − 1, i, i + 1)` of hinge `i` (the end vertex in place of the
+/// missing neighbour at a held end: see [`crate::ddg::Polyline::hinge_stencil`]).
 #[inline]
 pub fn hinge_vertices(state: &RodState<'_>, i: usize) -> [usize; 3] {
-    let (p, n) = state.rest.polyline.neighbours(i).expect("hinge");
-    [p, i, n]
+    state.rest.polyline.hinge_stencil(i).expect("hinge")
 }
 
 /// Adds `w ∇κ_j` into `dm` for a hinge `j = i + offset` (`|offset| ≤ MOMENT_REACH − 1`);
-/// nothing if `j` is past the end of an open filament, where `κ = 0`.
+/// nothing if `j` is not a hinge (a free end of an open filament, where `κ = 0`).
 #[inline]
 pub fn add_curvature_gradient(
     state: &RodState<'_>,
@@ -75,9 +75,10 @@ pub fn add_curvature_gradient(
     let Some(j) = polyline.offset(i, offset) else {
         return;
     };
-    if polyline.neighbours(j).is_none() {
+    if !polyline.is_hinge(j) {
         return;
     }
+    // Entries for `j − 1, j, j + 1`; at a held end the ghost neighbour's entry is zero.
     let centre = (MOMENT_REACH as isize + offset) as usize;
     for (k, g) in state.geometry.curvature_gradient[j].iter().enumerate() {
         dm[centre + k - 1] += g * w;

@@ -6,12 +6,21 @@ use super::residual::set_vertex;
 use super::stepper::{Integrator, Scheme};
 use crate::Vec2;
 use crate::constraints::Support;
-use crate::ddg::perp;
+use crate::ddg::{Polyline, perp};
 
 /// The rigid motions `(a, b, ω)` — velocity `(a, b) + ω J (x − c)` — that the supports
-/// leave free, as an orthonormal basis of the null space of their constraints.
-pub(super) fn free_rigid_motions(supports: &[Support], x: &[Vec2], c: Vec2) -> Basis3 {
+/// leave free, as an orthonormal basis of the null space of their constraints. A held
+/// end tangent (a clamp's end hinge) resists every rotation.
+pub(super) fn free_rigid_motions(
+    polyline: Polyline,
+    supports: &[Support],
+    x: &[Vec2],
+    c: Vec2,
+) -> Basis3 {
     let mut constrained = Basis3::default();
+    if polyline.held_tangents.contains(&true) {
+        constrained.add([0.0, 0.0, 1.0]);
+    }
     for (s, p) in supports.iter().zip(x) {
         let r = perp(p - c);
         match s {
@@ -83,7 +92,7 @@ impl Integrator {
         for (mode, &[a, b, w]) in self
             .gauge
             .iter_mut()
-            .zip(free_rigid_motions(&self.supports, x, c).as_slice())
+            .zip(free_rigid_motions(model.rod.polyline(), &self.supports, x, c).as_slice())
         {
             for (i, g) in mode.iter_mut().enumerate() {
                 *g = self.free[i] * (Vec2::new(a, b) + perp(x[i] - c) * w) * voronoi[i];

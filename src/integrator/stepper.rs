@@ -239,7 +239,7 @@ impl Integrator {
         };
         let damped = model.forces.iter().any(|f| f.damps_rigid_motion());
         let gauge_count = if scheme == Scheme::Overdamped && !damped {
-            free_rigid_motions(&supports, &rod.positions, rod.centroid()).len
+            free_rigid_motions(polyline, &supports, &rod.positions, rod.centroid()).len
         } else {
             0
         };
@@ -258,7 +258,7 @@ impl Integrator {
             mu: vec![0.0; gauge_count],
             x_mid: vec![Vec2::zeros(); n],
             x_end: vec![Vec2::zeros(); n],
-            geometry: CurveGeometry::new(polyline),
+            geometry: CurveGeometry::new(&model.rod.rest),
             force: vec![Vec2::zeros(); n],
             residual: vec![0.0; 2 * n + m + gauge_count],
             frames: vec![Mat2::identity(); n],

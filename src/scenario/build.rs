@@ -12,6 +12,19 @@ use crate::integrator::Model;
 use crate::rod::Rod;
 use crate::shapes::{self, Perturbation};
 
+/// The supports of a scenario's ends.
+fn boundary(s: &Scenario) -> Boundary {
+    let support = |e: &EndSpec| EndSupport {
+        condition: e.condition,
+        velocity: Vec2::new(e.velocity[0], e.velocity[1]),
+        until: e.until.unwrap_or(f64::INFINITY),
+    };
+    Boundary {
+        start: support(&s.boundary.start),
+        end: support(&s.boundary.end),
+    }
+}
+
 /// Builds the rod, forces and boundary of a scenario.
 pub fn build(s: &Scenario) -> Result<Model, ScenarioError> {
     let f = &s.filament;
@@ -31,7 +44,7 @@ pub fn build(s: &Scenario) -> Result<Model, ScenarioError> {
             shapes::ring(f.radius.expect("validated"), n, &perturbations),
         ),
         Shape::Line => (
-            Polyline::open(n),
+            boundary(s).polyline(n),
             shapes::line(f.length.expect("validated"), n, &perturbations),
         ),
     };
@@ -68,16 +81,7 @@ pub fn build(s: &Scenario) -> Result<Model, ScenarioError> {
         let stiffness = c.stiffness.unwrap_or(m.bending / c.thickness.powi(3));
         forces.push(Box::new(SelfContact::new(c.thickness, stiffness)));
     }
-    let support = |e: &EndSpec| EndSupport {
-        condition: e.condition,
-        velocity: Vec2::new(e.velocity[0], e.velocity[1]),
-        until: e.until.unwrap_or(f64::INFINITY),
-    };
     let b = &s.boundary;
-    let boundary = Boundary {
-        start: support(&b.start),
-        end: support(&b.end),
-    };
     if !polyline.is_closed() {
         for (end, vertex, neighbour) in [(&b.start, 0, 1), (&b.end, n - 1, n - 2)] {
             if end.force != [0.0, 0.0] || end.torque != 0.0 {
@@ -91,7 +95,7 @@ pub fn build(s: &Scenario) -> Result<Model, ScenarioError> {
             }
         }
     }
-    let supports = boundary.supports(polyline, &rod.positions);
+    let supports = boundary(s).supports(polyline, &rod.positions);
     Ok(Model {
         rod,
         forces,

@@ -567,6 +567,25 @@ impl Scenario {
             if let Some(u) = end.until {
                 non_negative(&key("until"), u)?;
             }
+            if end.force != [0.0, 0.0]
+                && matches!(end.condition, EndCondition::Pinned | EndCondition::Clamped)
+            {
+                return Err(bad(format!(
+                    "{}: a {} end takes a force itself; apply it at a free, roller or sliding end",
+                    key("force"),
+                    if end.condition == EndCondition::Pinned {
+                        "pinned"
+                    } else {
+                        "clamped"
+                    }
+                )));
+            }
+            if end.torque != 0.0 && end.condition.holds_tangent() {
+                return Err(bad(format!(
+                    "{}: a clamp takes a torque itself; apply it at a free, pinned or roller end",
+                    key("torque")
+                )));
+            }
         }
         if let Some(p) = &e.pressure {
             if f.shape != Shape::Ring {
