@@ -1,5 +1,6 @@
 //! Analytic Jacobians of every force model against central finite differences, on random
-//! rings and open filaments (proptest). `∂F/∂x` and `∂F/∂v` are checked separately; the
+//! rings and open filaments, free or with clamped (held-tangent) ends and waves running
+//! either way (proptest). `∂F/∂x` and `∂F/∂v` are checked separately; the
 //! pressure's dense rank-one term `−U'' ∇A ∇Aᵀ`, which the model leaves out of its
 //! banded Jacobian on purpose, is added back before comparing. The total force the
 //! integrator evaluates (moment laws summed before mapping, `forces::add_forces`) is
@@ -16,13 +17,13 @@ use proptest::prelude::*;
 const EPS: f64 = 1e-6;
 const TOL: f64 = 1e-6;
 
-fn models(closed: bool) -> Vec<Box<dyn Force>> {
+fn models(closed: bool, zeta: f64) -> Vec<Box<dyn Force>> {
     let mut m: Vec<Box<dyn Force>> = vec![
         Box::new(ElasticBending {
             rigidity: 1.3,
             spontaneous_curvature: -0.7,
         }),
-        Box::new(NonreciprocalMoment { zeta: 2.1 }),
+        Box::new(NonreciprocalMoment { zeta }),
         Box::new(BendingViscosity { eta: 0.8 }),
         Box::new(SubstrateFriction::isotropic(1.7)),
         Box::new(SubstrateFriction {
@@ -70,14 +71,14 @@ impl Force for Total {
     }
 }
 
-fn check(s: &Sample) -> Result<(), TestCaseError> {
+fn check(s: &Sample, zeta: f64) -> Result<(), TestCaseError> {
     // Rest lengths differ from the jittered shape's: forces must not assume they agree.
     let mut rest = RestShape::from_points(s.polyline, &s.positions);
     for l in &mut rest.voronoi {
         *l *= 1.1;
     }
-    let mut all = models(s.polyline.is_closed());
-    all.push(Box::new(Total(models(false))));
+    let mut all = models(s.polyline.is_closed(), zeta);
+    all.push(Box::new(Total(models(false, zeta))));
     for force in all {
         let f = force.as_ref();
         let x = &s.positions;
@@ -123,9 +124,9 @@ fn check(s: &Sample) -> Result<(), TestCaseError> {
     // The total is the sum of its parts.
     let x = &s.positions;
     let v = &s.velocities;
-    let total = force_at(&Total(models(false)), &rest, x, v);
+    let total = force_at(&Total(models(false, zeta)), &rest, x, v);
     let mut sum = vec![Vec2::zeros(); x.len()];
-    for force in models(false) {
+    for force in models(false, zeta) {
         for (s, f) in sum.iter_mut().zip(force_at(force.as_ref(), &rest, x, v)) {
             *s += f;
         }
@@ -142,11 +143,16 @@ proptest! {
 
     #[test]
     fn ring_force_jacobians_match_finite_differences(s in sample(true)) {
-        check(&s)?;
+        check(&s, 2.1)?;
     }
 
     #[test]
-    fn open_filament_force_jacobians_match_finite_differences(s in sample(false)) {
-        check(&s)?;
+    fn open_filament_force_jacobians_match_finite_differences(
+        s in sample(false),
+        held in any::<[bool; 2]>(),
+        backwards: bool,
+    ) {
+        let s = Sample { polyline: s.polyline.holding_tangents(held), ..s };
+        check(&s, if backwards { -2.1 } else { 2.1 })?;
     }
 }

@@ -204,3 +204,34 @@ fn a_free_filaments_waves_leave_through_its_end() {
     );
     assert!(early_saw < 0.5, "a grid-scale wave at t = 2: {early_saw}");
 }
+
+#[test]
+fn a_clamped_run_restored_from_its_state_continues_bit_for_bit() {
+    // The clamps' tangents come from the initial shape, which the restored run rebuilds.
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/clamped_compression.toml"
+    ))
+    .unwrap();
+    let settings = [
+        "time.duration=8".to_string(),
+        "output.frames=false".to_string(),
+    ];
+    let whole = run(&text, &settings);
+    let mut first = Simulation::new(Scenario::parse(&text, &settings).unwrap()).unwrap();
+    let status = first.run_until(&mut Recorder::new(false), |step| {
+        if step >= 3000 {
+            std::ops::ControlFlow::Break(())
+        } else {
+            std::ops::ControlFlow::Continue(())
+        }
+    });
+    assert!(matches!(status, RunStatus::Stopped(_)), "{status:?}");
+    let mut second = Simulation::restore(first.state()).unwrap();
+    assert_eq!(
+        second.run(&mut Recorder::new(false), |_| {}),
+        RunStatus::Completed
+    );
+    assert_eq!(second.model.rod.positions, whole.model.rod.positions);
+    assert_eq!(second.model.rod.velocities, whole.model.rod.velocities);
+}
