@@ -1,9 +1,11 @@
-//! Initial shapes: perturbed rings and lines with exactly equal edges.
+//! Initial shapes: perturbed rings and lines, and any polyline, with exactly equal edges.
 //!
 //! A perturbed curve is sampled at points with equal chords between them, so every
 //! edge has the same length and the unperturbed regular polygon (or straight line) is
 //! the exact relaxed state of the discrete rod. A line is walked chord by chord; a ring's
-//! points and common chord are solved for at once (the chords must close the curve).
+//! points and common chord are solved for at once (the chords must close the curve). A
+//! given polyline ([`resample`]) is walked chord by chord with the chord shot to land on
+//! its end.
 
 use crate::Vec2;
 
@@ -49,19 +51,31 @@ const EQUAL_CHORD_ITERATIONS: usize = 50;
 
 /// `n` points on the closed curve `x(t)`, `t ∈ [0, 2π)` (`curve` returns `x` and
 /// `dx/dt`), starting at `t = 0`, whose `n` chords (the last back to the start) are all
-/// equal.
-///
-/// The parameters `t_1 < … < t_{n−1}` and the common chord `c` solve the `n` equations
-/// `F_i = |x(t_{i+1}) − x(t_i)| − c = 0` (`t_0 = 0`, `t_n = 2π`) at once, by Newton's
-/// method from points equally spaced in arclength. The Jacobian is bidiagonal in the `t`
-/// with a column for `c`: the correction `δt_{i+1}` is affine in `δc` by forward
-/// substitution and the last equation fixes `δc`, so each iteration costs O(n) and one
-/// curve evaluation per vertex. Every chord is equal to round-off (the common chord of a
-/// walk along the curve, shot to close it, left the walk's accumulated error in the
-/// closing edge).
+/// equal: [`equal_chords`] from points equally spaced in arclength.
 fn equal_chords_closed(curve: &impl Fn(f64) -> (Vec2, Vec2), n: usize) -> Vec<Vec2> {
     let full = std::f64::consts::TAU;
     let mut t = arclength_parameters(curve, full, n);
+    t.push(full);
+    let start = curve(0.0).0;
+    let mut points = equal_chords(curve, t, start);
+    points.truncate(n);
+    points
+}
+
+/// The points `x(t_0), …, x(t_n)` of the curve `x(t)` (`curve` returns `x` and `dx/dt`)
+/// with `t_0` and `t_n` as given (and `x(t_n)` taken to be `last`), whose `n` chords are
+/// all equal, from the parameters `t` as a start.
+///
+/// The parameters `t_1 < … < t_{n−1}` and the common chord `c` solve the `n` equations
+/// `F_i = |x(t_{i+1}) − x(t_i)| − c = 0` at once, by Newton's method. The Jacobian is
+/// bidiagonal in the `t` with a column for `c`: the correction `δt_{i+1}` is affine in
+/// `δc` by forward substitution and the last equation fixes `δc`, so each iteration costs
+/// O(n) and one curve evaluation per vertex. Every chord is equal to round-off (the
+/// common chord of a walk along the curve, shot to land on its end, leaves the walk's
+/// accumulated error in the last chord).
+fn equal_chords(curve: &impl Fn(f64) -> (Vec2, Vec2), mut t: Vec<f64>, last: Vec2) -> Vec<Vec2> {
+    let n = t.len() - 1;
+    let span = (t[n] - t[0]).abs();
     let mut chord = 0.0;
     let mut points = vec![Vec2::zeros(); n + 1];
     let mut tangents = vec![Vec2::zeros(); n + 1];
@@ -69,8 +83,7 @@ fn equal_chords_closed(curve: &impl Fn(f64) -> (Vec2, Vec2), n: usize) -> Vec<Ve
         for ((&ti, p), d) in t.iter().zip(points.iter_mut()).zip(tangents.iter_mut()) {
             (*p, *d) = curve(ti);
         }
-        // The closing point is the start, exactly.
-        (points[n], tangents[n]) = (points[0], tangents[0]);
+        points[n] = last;
     };
     evaluate(&t, &mut points, &mut tangents);
     for i in 0..n {
@@ -105,12 +118,11 @@ fn equal_chords_closed(curve: &impl Fn(f64) -> (Vec2, Vec2), n: usize) -> Vec<Ve
         chord += dc;
         evaluate(&t, &mut points, &mut tangents);
         // Converged at round-off of the parameter, or once corrections stop shrinking.
-        if correction <= 4.0 * f64::EPSILON * full || correction >= 0.5 * last_correction {
+        if correction <= 4.0 * f64::EPSILON * span || correction >= 0.5 * last_correction {
             break;
         }
         last_correction = correction;
     }
-    points.truncate(n);
     points
 }
 
@@ -217,6 +229,255 @@ fn next_chord_parameter(
     t
 }
 
+/// Why a polyline cannot be resampled.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ResampleError {
+    /// Fewer distinct points than the shape needs.
+    #[error("{found} distinct points; a {kind} polyline needs at least {needed}")]
+    TooFewPoints {
+        /// Distinct points given.
+        found: usize,
+        /// Points needed (2 open, 3 closed).
+        needed: usize,
+        /// `"closed"` or `"open"`.
+        kind: &'static str,
+    },
+    /// A coordinate is not finite.
+    #[error("point {index} is not finite")]
+    NotFinite {
+        /// Its index in the input.
+        index: usize,
+    },
+    /// The closed polygon encloses no area (its points are collinear).
+    #[error("the closed polygon encloses no area")]
+    Degenerate,
+    /// Two non-adjacent segments of the input cross or touch.
+    #[error("the polyline crosses itself")]
+    SelfIntersecting,
+    /// No walk of equal chords lands on the end: the chords are too long for the
+    /// polyline's turns (the first point at a chord's distance jumps ahead).
+    #[error("{vertices} vertices are too few to follow the polyline with equal edges")]
+    TooCoarse {
+        /// Vertices asked for.
+        vertices: usize,
+    },
+}
+
+/// `vertices` points along the polyline through `points` (closed back to the first
+/// point if `closed`), starting at the first point, with equal chords between them —
+/// the last one landing on the polyline's end (open) or closing on the start (closed) —
+/// so that every edge of the rod built on them has the same length. A closed polygon is
+/// taken counter-clockwise (reversed if it is given clockwise, keeping its first point).
+///
+/// Consecutive repeated points (and a closed polygon's repeated first point at its end)
+/// are dropped. The common chord `c` is found by bisection on where a walk of chords of
+/// length `c` ends (monotone in `c`), each chord ending at the first point of the
+/// polyline at distance `c` from the previous one (a circle–segment intersection); the
+/// last chord is then equal to the others to round-off. Costs O((N + M) log(1/ε)) for
+/// `M` input points.
+pub fn resample(
+    points: &[Vec2],
+    closed: bool,
+    vertices: usize,
+) -> Result<Vec<Vec2>, ResampleError> {
+    if let Some(index) = points
+        .iter()
+        .position(|p| !(p.x.is_finite() && p.y.is_finite()))
+    {
+        return Err(ResampleError::NotFinite { index });
+    }
+    let mut path: Vec<Vec2> = Vec::with_capacity(points.len() + 1);
+    for p in points {
+        if path.last() != Some(p) {
+            path.push(*p);
+        }
+    }
+    if closed && path.len() > 1 && path.first() == path.last() {
+        path.pop();
+    }
+    let (needed, kind) = if closed { (3, "closed") } else { (2, "open") };
+    if path.len() < needed {
+        return Err(ResampleError::TooFewPoints {
+            found: path.len(),
+            needed,
+            kind,
+        });
+    }
+    let topology = if closed {
+        crate::ddg::Polyline::ring(path.len())
+    } else {
+        crate::ddg::Polyline::open(path.len())
+    };
+    if crate::ddg::self_intersects(topology, &path) {
+        return Err(ResampleError::SelfIntersecting);
+    }
+    if closed {
+        let area = crate::ddg::area(&path);
+        let scale = path
+            .iter()
+            .fold(0.0f64, |m, p| m.max(p.norm()))
+            .max(f64::MIN_POSITIVE);
+        if area.abs() <= 1e-12 * scale * scale {
+            return Err(ResampleError::Degenerate);
+        }
+        if area < 0.0 {
+            path[1..].reverse();
+        }
+        path.push(path[0]);
+    }
+    let path = Path::new(path);
+    let chords = if closed { vertices } else { vertices - 1 };
+    // Chords are shorter than the arcs they span, so c = T/chords walks past the end.
+    let (mut lo, mut hi) = (0.0, path.length / chords as f64);
+    for _ in 0..BISECTIONS {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        match path.walk(mid, chords) {
+            Some(end) if end < path.length => lo = mid,
+            _ => hi = mid,
+        }
+    }
+    // Polish the walk's chords with Newton on their ends' arclengths (one or two
+    // corrections: the walk is off by its accumulated round-off only).
+    let mut arclengths = path.walk_arclengths(lo, chords);
+    arclengths.push(path.length);
+    let end = *path.vertices.last().expect("two or more points");
+    let walked: Vec<Vec2> = arclengths[..chords]
+        .iter()
+        .map(|&s| path.point_and_direction(s).0)
+        .chain(std::iter::once(end))
+        .collect();
+    let polished = equal_chords(&|s| path.point_and_direction(s), arclengths, end);
+    // Newton needs the path's direction, which jumps at its corners: keep the walk if a
+    // point sat on one badly enough for it not to help.
+    let spread = |p: &[Vec2]| {
+        let lengths: Vec<f64> = p.windows(2).map(|w| (w[1] - w[0]).norm()).collect();
+        if lengths.iter().any(|l| !l.is_finite()) {
+            return f64::INFINITY;
+        }
+        let (lo, hi) = lengths
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(lo, hi), &l| {
+                (lo.min(l), hi.max(l))
+            });
+        hi - lo
+    };
+    let (polished_spread, walked_spread) = (spread(&polished), spread(&walked));
+    let (mut out, spread) = if polished_spread <= walked_spread {
+        (polished, polished_spread)
+    } else {
+        (walked, walked_spread)
+    };
+    if spread > CHORD_SPREAD * lo {
+        return Err(ResampleError::TooCoarse { vertices });
+    }
+    // A closed walk ends on its start, which is not repeated.
+    out.truncate(vertices);
+    Ok(out)
+}
+
+/// Bisections of the common chord in [`resample`]: from `T/N` to round-off takes about 55.
+const BISECTIONS: usize = 100;
+
+/// The largest spread of a resampled polyline's chords, relative to the chord, that
+/// [`resample`] accepts: far above round-off (10⁻¹³ at 10³ vertices), far below the jump
+/// of a walk that cannot land.
+const CHORD_SPREAD: f64 = 1e-9;
+
+/// A polyline parametrised by arclength.
+struct Path {
+    vertices: Vec<Vec2>,
+    /// Arclength at each vertex.
+    arclength: Vec<f64>,
+    /// Total length `T`.
+    length: f64,
+}
+
+impl Path {
+    fn new(vertices: Vec<Vec2>) -> Self {
+        let mut arclength = Vec::with_capacity(vertices.len());
+        arclength.push(0.0);
+        for w in vertices.windows(2) {
+            arclength.push(arclength.last().unwrap() + (w[1] - w[0]).norm());
+        }
+        let length = *arclength.last().unwrap();
+        Self {
+            vertices,
+            arclength,
+            length,
+        }
+    }
+
+    /// From the point at arclength `s` on segment `k`, the first point farther along at
+    /// distance `chord`: its segment and arclength, or `None` past the end.
+    fn next(&self, k: usize, s: f64, chord: f64) -> Option<(usize, f64)> {
+        let start = self.at(k, s);
+        let mut k = k;
+        // Skip the segments whose end is still within the circle.
+        while (self.vertices[k + 1] - start).norm() < chord {
+            k += 1;
+            if k + 1 >= self.vertices.len() {
+                return None;
+            }
+        }
+        // |a + u e − start| = chord, the larger root (leaving the circle).
+        let (a, e) = (self.vertices[k], self.vertices[k + 1] - self.vertices[k]);
+        let d = a - start;
+        let (ee, de, dd) = (e.dot(&e), d.dot(&e), d.dot(&d) - chord * chord);
+        let u = ((-de + (de * de - ee * dd).max(0.0).sqrt()) / ee).clamp(0.0, 1.0);
+        let segment = self.arclength[k + 1] - self.arclength[k];
+        Some((k, (self.arclength[k] + u * segment).max(s)))
+    }
+
+    /// The point at arclength `s` on segment `k`.
+    fn at(&self, k: usize, s: f64) -> Vec2 {
+        let segment = self.arclength[k + 1] - self.arclength[k];
+        let u = if segment > 0.0 {
+            (s - self.arclength[k]) / segment
+        } else {
+            0.0
+        };
+        self.vertices[k] + (self.vertices[k + 1] - self.vertices[k]) * u.clamp(0.0, 1.0)
+    }
+
+    /// The arclength at which `chords` chords of length `chord` from the start end, or
+    /// `None` if they run past the end.
+    fn walk(&self, chord: f64, chords: usize) -> Option<f64> {
+        let (mut k, mut s) = (0, 0.0);
+        for _ in 0..chords {
+            (k, s) = self.next(k, s, chord)?;
+        }
+        Some(s)
+    }
+
+    /// The arclengths of the start and of the ends of the first `chords − 1` of a walk
+    /// of chords of length `chord` that fits.
+    fn walk_arclengths(&self, chord: f64, chords: usize) -> Vec<f64> {
+        let mut out = Vec::with_capacity(chords + 1);
+        out.push(0.0);
+        let (mut k, mut s) = (0, 0.0);
+        for _ in 1..chords {
+            (k, s) = self.next(k, s, chord).expect("the walk fits");
+            out.push(s);
+        }
+        out
+    }
+
+    /// The point at arclength `s` and the unit direction of its segment (the arclength
+    /// derivative; at a vertex, the segment before it, along which a chord from behind
+    /// arrives).
+    fn point_and_direction(&self, s: f64) -> (Vec2, Vec2) {
+        let segments = self.vertices.len() - 1;
+        let k = self.arclength[1..]
+            .partition_point(|&a| a < s)
+            .min(segments - 1);
+        let e = self.vertices[k + 1] - self.vertices[k];
+        (self.at(k, s), e / e.norm())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -279,5 +540,139 @@ mod tests {
             let angle = std::f64::consts::TAU * i as f64 / 64.0;
             assert!((p - 2.0 * Vec2::new(angle.cos(), angle.sin())).norm() < 1e-13);
         }
+    }
+
+    /// Largest distance from `p` to the polyline through `path` (closed if `closed`).
+    fn distance_to(path: &[Vec2], closed: bool, p: Vec2) -> f64 {
+        let n = path.len();
+        let segments = if closed { n } else { n - 1 };
+        (0..segments)
+            .map(|k| crate::ddg::point_segment_distance(p, path[k], path[(k + 1) % n]))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Equal edges to round-off, every vertex on the given polyline, the ends kept; a
+    /// clockwise polygon comes back counter-clockwise.
+    #[test]
+    fn polylines_resample_to_equal_edges_on_themselves() {
+        let l_shape = vec![
+            Vec2::new(0.0, 0.0),
+            Vec2::new(2.0, 0.0),
+            Vec2::new(2.0, 1.0),
+        ];
+        let zigzag: Vec<Vec2> = (0..40)
+            .map(|i| Vec2::new(0.1 * i as f64, if i % 2 == 0 { 0.0 } else { 0.07 }))
+            .collect();
+        let clockwise = vec![
+            Vec2::new(0.0, 0.0),
+            Vec2::new(0.0, 1.0),
+            Vec2::new(3.0, 1.0),
+            Vec2::new(3.0, 0.0),
+        ];
+        let circle: Vec<Vec2> = (0..1000)
+            .map(|i| {
+                let t = std::f64::consts::TAU * i as f64 / 1000.0;
+                Vec2::new(t.cos(), t.sin())
+            })
+            .collect();
+        for (name, path, closed) in [
+            ("L", &l_shape, false),
+            ("zigzag", &zigzag, false),
+            ("rectangle", &clockwise, true),
+            ("circle", &circle, true),
+        ] {
+            for n in [3, 7, 64, 1000] {
+                if name == "rectangle" && n == 3 {
+                    // Three chords of a 3 × 1 rectangle's perimeter cannot be equal.
+                    assert_eq!(
+                        resample(path, closed, n),
+                        Err(ResampleError::TooCoarse { vertices: 3 })
+                    );
+                    continue;
+                }
+                let out = resample(path, closed, n).unwrap();
+                assert_eq!(out.len(), n);
+                let edges = if closed {
+                    edges(&out)
+                } else {
+                    out.windows(2).map(|w| (w[1] - w[0]).norm()).collect()
+                };
+                let mean = edges.iter().sum::<f64>() / edges.len() as f64;
+                let spread = edges
+                    .iter()
+                    .fold(0.0f64, |m, l| m.max((l / mean - 1.0).abs()));
+                let off = out
+                    .iter()
+                    .map(|&p| distance_to(path, closed, p))
+                    .fold(0.0, f64::max);
+                println!(
+                    "{name}, {n} vertices: edges spread {spread:.1e}, off the polyline {off:.1e}"
+                );
+                assert!(spread < 1e-11, "{name}, {n}: edges spread {spread:e}");
+                assert!(
+                    off < 1e-12,
+                    "{name}, {n}: a vertex is {off:e} off the polyline"
+                );
+                assert_eq!(out[0], path[0]);
+                if !closed {
+                    assert_eq!(out[n - 1], *path.last().unwrap());
+                } else {
+                    assert!(
+                        crate::ddg::area(&out) > 0.0,
+                        "{name}: not counter-clockwise"
+                    );
+                }
+            }
+        }
+        // A fine polygon of the unit circle gives the regular polygon, to its sagitta.
+        let polygon = resample(&circle, true, 64).unwrap();
+        let regular = ring(1.0, 64, &[]);
+        let worst = polygon
+            .iter()
+            .zip(&regular)
+            .map(|(a, b)| (a - b).norm())
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-5, "{worst:e}");
+    }
+
+    #[test]
+    fn bad_polylines_are_refused() {
+        let p = |x: f64, y: f64| Vec2::new(x, y);
+        let figure_eight = vec![p(0.0, 0.0), p(1.0, 1.0), p(1.0, 0.0), p(0.0, 1.0)];
+        let crossing = vec![p(0.0, 0.0), p(2.0, 0.0), p(2.0, 1.0), p(1.0, -1.0)];
+        let collinear = vec![p(0.0, 0.0), p(1.0, 0.0), p(2.0, 0.0)];
+        let cases = [
+            (
+                vec![p(0.0, 0.0)],
+                false,
+                ResampleError::TooFewPoints {
+                    found: 1,
+                    needed: 2,
+                    kind: "open",
+                },
+            ),
+            (
+                vec![p(0.0, 0.0), p(0.0, 0.0), p(1.0, 0.0), p(0.0, 0.0)],
+                true,
+                ResampleError::TooFewPoints {
+                    found: 2,
+                    needed: 3,
+                    kind: "closed",
+                },
+            ),
+            (
+                vec![p(0.0, 0.0), p(f64::NAN, 0.0)],
+                false,
+                ResampleError::NotFinite { index: 1 },
+            ),
+            (figure_eight, true, ResampleError::SelfIntersecting),
+            (crossing, false, ResampleError::SelfIntersecting),
+            (collinear.clone(), true, ResampleError::Degenerate),
+        ];
+        for (points, closed, expected) in cases {
+            assert_eq!(resample(&points, closed, 16), Err(expected), "{points:?}");
+        }
+        // Collinear points make a fine open polyline.
+        assert!(resample(&collinear, false, 16).is_ok());
     }
 }

@@ -5,6 +5,7 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 
 use indicatif::{ProgressBar, ProgressStyle};
+use oddrod::scenario::Scenario;
 use oddrod::sweep::{PointOutcome, Shard, Sweep, SweptParameter};
 
 use super::Failure;
@@ -53,8 +54,9 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
     let text = std::fs::read_to_string(&args.scenario).map_err(|e| {
         Failure::bad_input(format!("{}: cannot read: {e}", args.scenario.display()))
     })?;
+    let directory = args.scenario.parent().unwrap_or(std::path::Path::new(""));
     let sweep = Sweep {
-        scenario: text,
+        scenario: Scenario::with_files_beside(&text, directory),
         overrides: args.overrides,
         parameters: args.parameters,
     };

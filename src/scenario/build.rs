@@ -47,6 +47,15 @@ pub fn build(s: &Scenario) -> Result<Model, ScenarioError> {
             boundary(s).polyline(n),
             shapes::line(f.length.expect("validated"), n, &perturbations),
         ),
+        Shape::Points => (
+            if f.is_closed() {
+                Polyline::ring(n)
+            } else {
+                boundary(s).polyline(n)
+            },
+            shapes::resample(&f.given_points(), f.is_closed(), n)
+                .map_err(|e| ScenarioError(format!("filament.points: {e}")))?,
+        ),
     };
     if points.iter().any(|p| !p.x.is_finite() || !p.y.is_finite()) {
         return Err(ScenarioError(

@@ -5,6 +5,7 @@
 //! See the README for the full reference.
 
 mod build;
+mod points_file;
 mod protocol;
 mod run;
 
@@ -53,6 +54,9 @@ pub enum Shape {
     Ring,
     /// An open filament of length `length` along +x.
     Line,
+    /// The polyline through `points` (or the points of `file`), open or `closed`,
+    /// resampled to `vertices` vertices with equal edges ([`crate::shapes::resample`]).
+    Points,
 }
 
 /// `[filament]`
@@ -67,9 +71,45 @@ pub struct Filament {
     pub length: Option<f64>,
     /// Number of vertices (≥ 3).
     pub vertices: usize,
-    /// Initial perturbation modes.
+    /// Initial perturbation modes (rings and lines).
     #[serde(default)]
     pub perturbation: Vec<Perturbation>,
+    /// The polyline of a `"points"` shape, `[[x, y], …]` (length).
+    #[serde(
+        default,
+        deserialize_with = "pair::optional_list",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub points: Option<Vec<[f64; 2]>>,
+    /// A CSV file of the polyline's points instead, one `x, y` per row (a header row
+    /// allowed), relative to the scenario file's directory (to the working directory for
+    /// scenario text). Read when the scenario is loaded: the loaded scenario holds the
+    /// points themselves, and no file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
+    /// Whether a `"points"` polyline closes into a ring (default false).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub closed: Option<bool>,
+}
+
+impl Filament {
+    /// Whether the filament is a ring (a ring, or closed points).
+    pub fn is_closed(&self) -> bool {
+        match self.shape {
+            Shape::Ring => true,
+            Shape::Line => false,
+            Shape::Points => self.closed.unwrap_or(false),
+        }
+    }
+
+    /// The given points of a `"points"` shape (empty for the other shapes).
+    pub fn given_points(&self) -> Vec<crate::Vec2> {
+        self.points
+            .iter()
+            .flatten()
+            .map(|&[x, y]| crate::Vec2::new(x, y))
+            .collect()
+    }
 }
 
 /// One initial perturbation mode.
@@ -126,6 +166,15 @@ mod pair {
     /// Exactly two numbers, or none (an absent key, or JSON's `null`).
     pub fn optional<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[f64; 2]>, D::Error> {
         Option::<Vec<f64>>::deserialize(d)?.map(two).transpose()
+    }
+
+    /// A list of pairs, each exactly two numbers, or none.
+    pub fn optional_list<'de, D: Deserializer<'de>>(
+        d: D,
+    ) -> Result<Option<Vec<[f64; 2]>>, D::Error> {
+        Option::<Vec<Vec<f64>>>::deserialize(d)?
+            .map(|list| list.into_iter().map(two).collect())
+            .transpose()
     }
 
     fn two<E: Error>(values: Vec<f64>) -> Result<[f64; 2], E> {
@@ -364,11 +413,42 @@ impl Scenario {
     pub fn load(path: &Path, overrides: &[String]) -> Result<Self, ScenarioError> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| bad(format!("{}: cannot read: {e}", path.display())))?;
-        Self::parse(&text, overrides).map_err(|e| bad(format!("{}: {}", path.display(), e.0)))
+        let directory = path.parent().unwrap_or(Path::new(""));
+        Self::parse_in(&text, overrides, directory)
+            .map_err(|e| bad(format!("{}: {}", path.display(), e.0)))
     }
 
-    /// Parses, overrides and validates scenario text.
+    /// Parses, overrides and validates scenario text (a `filament.file` is read relative
+    /// to the working directory).
     pub fn parse(text: &str, overrides: &[String]) -> Result<Self, ScenarioError> {
+        Self::parse_in(text, overrides, Path::new(""))
+    }
+
+    /// Scenario text whose relative `filament.file` is made an absolute path beside
+    /// `directory` (the scenario file's), so that the text reads the same file from any
+    /// working directory — for text kept to be parsed later, such as a sweep's. Text that is not
+    /// TOML, or has no file, comes back unchanged (parsing it reports the error).
+    pub fn with_files_beside(text: &str, directory: &Path) -> String {
+        let Ok(mut doc) = text.parse::<toml::Table>() else {
+            return text.to_string();
+        };
+        let Some(toml::Value::String(file)) = doc
+            .get_mut("filament")
+            .and_then(|f| f.as_table_mut())
+            .and_then(|f| f.get_mut("file"))
+        else {
+            return text.to_string();
+        };
+        if Path::new(file.as_str()).is_relative() {
+            let beside = directory.join(file.as_str());
+            let beside = std::path::absolute(&beside).unwrap_or(beside);
+            *file = beside.to_string_lossy().into_owned();
+        }
+        doc.to_string()
+    }
+
+    /// [`parse`](Self::parse), reading a `filament.file` relative to `directory`.
+    fn parse_in(text: &str, overrides: &[String], directory: &Path) -> Result<Self, ScenarioError> {
         let mut doc: toml::Table = text.parse().map_err(|e: toml::de::Error| {
             bad(match e.span() {
                 Some(span) => format!("line {}: {}", line_of(text, span.start), e.message().trim()),
@@ -419,6 +499,18 @@ impl Scenario {
                 None => bad(message),
             }
         })?;
+        let mut scenario = scenario;
+        if let Some(file) = scenario.filament.file.take() {
+            if scenario.filament.points.is_some() {
+                return Err(bad(
+                    "filament.points and filament.file: give the points or a file, not both",
+                ));
+            }
+            let path = directory.join(&file);
+            let points = points_file::read(&path)
+                .map_err(|e| bad(format!("filament.file = \"{file}\": {e}")))?;
+            scenario.filament.points = Some(points);
+        }
         scenario.validate()?;
         Ok(scenario)
     }
@@ -464,13 +556,48 @@ impl Scenario {
                     ));
                 }
             }
+            Shape::Points => {
+                if f.points.is_none() {
+                    return Err(bad(
+                        "filament.points (or filament.file) is required for shape = \"points\"",
+                    ));
+                }
+                for (key, given) in [
+                    ("radius", f.radius.is_some()),
+                    ("length", f.length.is_some()),
+                ] {
+                    if given {
+                        return Err(bad(format!(
+                            "filament.{key} is for rings and lines; the points give the shape"
+                        )));
+                    }
+                }
+                if !f.perturbation.is_empty() {
+                    return Err(bad(
+                        "filament.perturbation is for rings and lines; the points give the shape",
+                    ));
+                }
+                crate::shapes::resample(&f.given_points(), f.is_closed(), f.vertices)
+                    .map_err(|e| bad(format!("filament.points: {e}")))?;
+            }
+        }
+        if f.shape != Shape::Points {
+            for (key, given) in [
+                ("points", f.points.is_some()),
+                ("closed", f.closed.is_some()),
+            ] {
+                if given {
+                    return Err(bad(format!("filament.{key} is for shape = \"points\"")));
+                }
+            }
         }
         let mut total_amplitude = 0.0;
         // The highest mode the vertices resolve: N/2 around a ring (cos mθ at N angles),
         // N − 1 along a line (sin(mπx/L) at N points); above it a mode aliases.
-        let highest_mode = match f.shape {
-            Shape::Ring => f.vertices / 2,
-            Shape::Line => f.vertices - 1,
+        let highest_mode = if f.is_closed() {
+            f.vertices / 2
+        } else {
+            f.vertices - 1
         };
         for (k, p) in f.perturbation.iter().enumerate() {
             if p.mode == 0 {
@@ -518,16 +645,18 @@ impl Scenario {
             // Points closer along the filament than π h / 2 never interact (see
             // `SelfContact::exclusion_length`); no two are farther than L/2 on a ring, L
             // on a line.
-            let (length, farthest) = match f.shape {
-                Shape::Ring => {
-                    let l = std::f64::consts::TAU * f.radius.unwrap_or(0.0);
-                    (l, 0.5 * l)
-                }
-                Shape::Line => {
-                    let l = f.length.unwrap_or(0.0);
-                    (l, l)
+            let length = match f.shape {
+                Shape::Ring => std::f64::consts::TAU * f.radius.unwrap_or(0.0),
+                Shape::Line => f.length.unwrap_or(0.0),
+                Shape::Points => {
+                    let points = f.given_points();
+                    let closing = if f.is_closed() { 1 } else { 0 };
+                    (0..points.len() + closing - 1)
+                        .map(|k| (points[(k + 1) % points.len()] - points[k]).norm())
+                        .sum()
                 }
             };
+            let farthest = if f.is_closed() { 0.5 * length } else { length };
             if 0.5 * std::f64::consts::PI * c.thickness >= farthest {
                 return Err(bad(format!(
                     "environment.contact.thickness = {} leaves nothing to touch: points closer \
@@ -549,7 +678,7 @@ impl Scenario {
         }
         for (name, end) in [("start", &self.boundary.start), ("end", &self.boundary.end)] {
             let key = |field: &str| format!("boundary.{name}.{field}");
-            if f.shape == Shape::Ring && *end != EndSpec::default() {
+            if f.is_closed() && *end != EndSpec::default() {
                 return Err(bad(format!("boundary.{name}: a ring has no ends")));
             }
             finite(&key("force[0]"), end.force[0])?;
@@ -588,7 +717,7 @@ impl Scenario {
             }
         }
         if let Some(p) = &e.pressure {
-            if f.shape != Shape::Ring {
+            if !f.is_closed() {
                 return Err(bad("environment.pressure needs a ring"));
             }
             non_negative("environment.pressure.chi", p.chi)?;

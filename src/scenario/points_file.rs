@@ -1,0 +1,70 @@
+//! The points of a `"points"` filament from a CSV file: one `x, y` per row.
+
+use std::path::Path;
+
+/// Reads `x, y` rows (commas or whitespace between the two numbers). Blank lines and
+/// lines starting with `#` are skipped, and so is a first row that is not numeric (a
+/// header); any other row that is not exactly two finite numbers is an error naming its
+/// line.
+pub fn read(path: &Path) -> Result<Vec<[f64; 2]>, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read: {e}"))?;
+    parse(&text)
+}
+
+fn parse(text: &str) -> Result<Vec<[f64; 2]>, String> {
+    let mut points = Vec::new();
+    let mut first_row = true;
+    for (index, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let fields: Vec<&str> = line
+            .split(|c: char| c == ',' || c.is_whitespace())
+            .filter(|f| !f.is_empty())
+            .collect();
+        let numbers: Vec<Option<f64>> = fields.iter().map(|f| f.parse().ok()).collect();
+        let header = first_row && numbers.iter().all(Option::is_none);
+        first_row = false;
+        if header {
+            continue;
+        }
+        match numbers.as_slice() {
+            [Some(x), Some(y)] if x.is_finite() && y.is_finite() => points.push([*x, *y]),
+            _ => {
+                return Err(format!(
+                    "line {}: expected two finite numbers `x, y`, got \"{line}\"",
+                    index + 1
+                ));
+            }
+        }
+    }
+    Ok(points)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rows_headers_comments_and_bad_rows() {
+        let text = "x,y\n# a square\n0, 0\n1,0\n\n1 1\n0.0\t1.0\n";
+        assert_eq!(
+            parse(text).unwrap(),
+            vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
+        );
+        for (bad, line) in [
+            ("0,0\n1,0,2\n", 2),
+            ("0,0\nx,y\n", 2),
+            ("0,0\n1\n", 2),
+            ("x,y\n0,nan\n", 2),
+            ("0,0\n\n1,inf\n", 3),
+        ] {
+            let error = parse(bad).unwrap_err();
+            assert!(
+                error.starts_with(&format!("line {line}:")),
+                "{bad:?}: {error}"
+            );
+        }
+    }
+}
