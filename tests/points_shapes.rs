@@ -205,3 +205,61 @@ fn a_sweep_reads_the_file_beside_its_scenario_from_anywhere() {
     let table = std::fs::read_to_string(dir.join("sweep/sweep.csv")).unwrap();
     assert_eq!(table.matches(",completed,").count(), 2, "{table}");
 }
+
+#[test]
+fn a_run_starts_from_a_frame_of_an_earlier_run() {
+    let dir = scratch("frame");
+    let first = "[filament]\nshape = \"ring\"\nradius = 1.0\nvertices = 64\n\
+        perturbation = [{ mode = 2, amplitude = 0.1 }]\n[material]\nzeta = 2.0\n\
+        [time]\ndt = 0.01\nduration = 2.0\noutput_interval = 0.5\n[output]\nplots = false\n";
+    std::fs::write(dir.join("first.toml"), first).unwrap();
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_oddrod"))
+        .current_dir(&dir)
+        .args(["run", "first.toml", "--out", "first", "--quiet"])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let mut npz =
+        ndarray_npy::NpzReader::new(std::fs::File::open(dir.join("first/frames.npz")).unwrap())
+            .unwrap();
+    let x: ndarray::Array2<f64> = npz.by_name("x.npy").unwrap();
+    let y: ndarray::Array2<f64> = npz.by_name("y.npy").unwrap();
+    let second = |extra: &str| {
+        format!(
+            "[filament]\nshape = \"points\"\nfile = \"first/frames.npz\"\nclosed = true\n{extra}\n\
+             [time]\ndt = 0.01\nduration = 1.0\noutput_interval = 0.5\n"
+        )
+    };
+    for (frame, row) in [
+        ("", x.nrows() - 1),
+        ("frame = 1\n", 1),
+        ("frame = -2\n", x.nrows() - 2),
+    ] {
+        std::fs::write(
+            dir.join("second.toml"),
+            second(&format!("{frame}vertices = 64")),
+        )
+        .unwrap();
+        let scenario = Scenario::load(&dir.join("second.toml"), &[]).unwrap();
+        let sim = Simulation::new(scenario).unwrap();
+        // Equal edges already: the frame's own vertices, to round-off.
+        let off = sim
+            .model
+            .rod
+            .positions
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (p - Vec2::new(x[(row, i)], y[(row, i)])).norm())
+            .fold(0.0, f64::max);
+        assert!(
+            off < 1e-12,
+            "frame {row}: {off:e} off the earlier run's vertices"
+        );
+    }
+    std::fs::write(dir.join("second.toml"), second("frame = 9\nvertices = 64")).unwrap();
+    let error = Scenario::load(&dir.join("second.toml"), &[]).unwrap_err().0;
+    assert!(
+        error.contains("filament.frame = 9 is not one of its 5 frames"),
+        "{error}"
+    );
+}

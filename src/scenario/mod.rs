@@ -81,12 +81,17 @@ pub struct Filament {
         skip_serializing_if = "Option::is_none"
     )]
     pub points: Option<Vec<[f64; 2]>>,
-    /// A CSV file of the polyline's points instead, one `x, y` per row (a header row
-    /// allowed), relative to the scenario file's directory (to the working directory for
-    /// scenario text). Read when the scenario is loaded: the loaded scenario holds the
-    /// points themselves, and no file.
+    /// A file of the polyline's points instead — a CSV file, one `x, y` per row (a header
+    /// row allowed), or an earlier run's `frames.npz` (see `frame`) — relative to the
+    /// scenario file's directory (to the working directory for scenario text). Read when
+    /// the scenario is loaded: the loaded scenario holds the points themselves, and no
+    /// file.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub file: Option<String>,
+    /// With a run's `frames.npz` as the `file`, which of its frames gives the points
+    /// (from the end if negative; default −1, the last).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frame: Option<i64>,
     /// Whether a `"points"` polyline closes into a ring (default false).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub closed: Option<bool>,
@@ -507,9 +512,13 @@ impl Scenario {
                 ));
             }
             let path = directory.join(&file);
-            let points = points_file::read(&path)
+            let points = points_file::read(&path, scenario.filament.frame.take())
                 .map_err(|e| bad(format!("filament.file = \"{file}\": {e}")))?;
             scenario.filament.points = Some(points);
+        } else if scenario.filament.frame.is_some() {
+            return Err(bad(
+                "filament.frame is for a run's frames.npz as filament.file",
+            ));
         }
         scenario.validate()?;
         Ok(scenario)

@@ -1,16 +1,52 @@
-//! The points of a `"points"` filament from a CSV file: one `x, y` per row.
+//! The points of a `"points"` filament from a file: a CSV file of `x, y` rows, or a frame
+//! of an earlier run's `frames.npz`.
 
 use std::path::Path;
 
-/// Reads `x, y` rows (commas or whitespace between the two numbers). Blank lines and
-/// lines starting with `#` are skipped, and so is a first row that is not numeric (a
-/// header); any other row that is not exactly two finite numbers is an error naming its
-/// line.
-pub fn read(path: &Path) -> Result<Vec<[f64; 2]>, String> {
+use ndarray::Array2;
+
+/// Reads the points of `path`: frame `frame` (from the end if negative; default the last)
+/// of a `frames.npz`, or else `x, y` rows of a CSV file ([`parse`]).
+pub fn read(path: &Path, frame: Option<i64>) -> Result<Vec<[f64; 2]>, String> {
+    if path.extension().is_some_and(|e| e == "npz") {
+        return read_frame(path, frame.unwrap_or(-1));
+    }
+    if frame.is_some() {
+        return Err("filament.frame is for a run's frames.npz".into());
+    }
     let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read: {e}"))?;
     parse(&text)
 }
 
+/// The vertices of frame `frame` of a run's `frames.npz` (its `x` and `y`, frames × N).
+fn read_frame(path: &Path, frame: i64) -> Result<Vec<[f64; 2]>, String> {
+    let file = std::fs::File::open(path).map_err(|e| format!("cannot read: {e}"))?;
+    let mut npz =
+        ndarray_npy::NpzReader::new(file).map_err(|e| format!("not an npz archive: {e}"))?;
+    let mut array = |name: &str| -> Result<Array2<f64>, String> {
+        npz.by_name(&format!("{name}.npy"))
+            .map_err(|e| format!("no frames array {name} (F × N): {e}"))
+    };
+    let (x, y) = (array("x")?, array("y")?);
+    let frames = x.nrows() as i64;
+    let index = if frame < 0 { frames + frame } else { frame };
+    if !(0..frames).contains(&index) || y.dim() != x.dim() {
+        return Err(format!(
+            "filament.frame = {frame} is not one of its {frames} frames (0 … {}, or −1 for the last)",
+            frames - 1
+        ));
+    }
+    let row = index as usize;
+    Ok(x.row(row)
+        .iter()
+        .zip(y.row(row))
+        .map(|(&x, &y)| [x, y])
+        .collect())
+}
+
+/// `x, y` rows (commas or whitespace between the two numbers). Blank lines and lines
+/// starting with `#` are skipped, and so is a first row that is not numeric (a header);
+/// any other row that is not exactly two finite numbers is an error naming its line.
 fn parse(text: &str) -> Result<Vec<[f64; 2]>, String> {
     let mut points = Vec::new();
     let mut first_row = true;
