@@ -24,8 +24,9 @@ use parry2d_f64::partitioning::{Bvh, BvhBuildStrategy, BvhWorkspace};
 use parry2d_f64::query::details::closest_points_segment_segment_2d;
 use parry2d_f64::shape::SegmentPointLocation;
 
+use super::barrier::barrier;
 use super::parameters::{Parameter, Range};
-use super::{Force, ForceKind, Impact, JacobianBlocks, JacobianScale, RodState};
+use super::{ContactTarget, Force, ForceKind, Impact, JacobianBlocks, JacobianScale, RodState};
 use crate::ddg::{PointSegmentMotion, Polyline};
 use crate::rod::RestShape;
 use crate::{Mat2, Vec2};
@@ -95,19 +96,6 @@ impl SelfContact {
     /// brings them within `h` of each other. A segment never touches its own vertices.
     pub fn exclusion_length(&self) -> f64 {
         0.5 * std::f64::consts::PI * self.thickness
-    }
-
-    /// The barrier `b(r)` and its first two derivatives.
-    fn barrier(r: f64) -> (f64, f64, f64) {
-        if r >= 1.0 {
-            return (0.0, 0.0, 0.0);
-        }
-        let (u, l) = (r - 1.0, r.ln());
-        (
-            -u * u * l,
-            -2.0 * u * l - u * u / r,
-            -2.0 * l - 4.0 * u / r + u * u / (r * r),
-        )
     }
 
     /// Every vertex–segment pair closer than the thickness and not excluded, sorted.
@@ -204,7 +192,7 @@ impl SelfContact {
                 first = Some(Impact {
                     time,
                     vertex: v,
-                    segment: j,
+                    target: ContactTarget::Segment(j),
                 });
             }
         }
@@ -261,13 +249,23 @@ impl SelfContact {
     }
 }
 
+/// The name of the contact stiffness, a parameter of every contact force (self-contact
+/// and obstacles alike: a protocol sets them together).
+pub(crate) const STIFFNESS: &str = "contact_stiffness";
+
+/// Sets a contact force's stiffness if `name` is [`STIFFNESS`]; whether it was.
+pub(crate) fn set_stiffness(stiffness: &mut f64, name: &str, value: f64) -> bool {
+    let owned = name == STIFFNESS;
+    if owned {
+        *stiffness = value;
+    }
+    owned
+}
+
 impl SelfContact {
     /// The parameters this force owns (see [`Force::parameters`]).
-    pub const PARAMETERS: &'static [Parameter] = &[Parameter::new(
-        "contact_stiffness",
-        "energy/length²",
-        Range::Positive,
-    )];
+    pub const PARAMETERS: &'static [Parameter] =
+        &[Parameter::new(STIFFNESS, "energy/length²", Range::Positive)];
 }
 
 impl Force for SelfContact {
@@ -282,7 +280,7 @@ impl Force for SelfContact {
     fn add_force(&self, state: &RodState<'_>, out: &mut [Vec2]) {
         let polyline = state.rest.polyline;
         for c in self.contacts(polyline, state.positions, &state.rest.edge_lengths) {
-            let (_, db, _) = Self::barrier(c.distance / self.thickness);
+            let (_, db, _) = barrier(c.distance / self.thickness);
             let push = -self.pair_scale(state, &c) * db / self.thickness;
             for (v, w) in Self::stencil(polyline, &c) {
                 out[v] += c.normal * (push * w);
@@ -294,7 +292,7 @@ impl Force for SelfContact {
         let polyline = state.rest.polyline;
         let h = self.thickness;
         for c in self.contacts(polyline, state.positions, &state.rest.edge_lengths) {
-            let (_, db, ddb) = Self::barrier(c.distance / h);
+            let (_, db, ddb) = barrier(c.distance / h);
             let k = self.pair_scale(state, &c);
             // Hessian of U at frozen (s, t): U'' ∇d∇dᵀ + U' w wᵀ (I − n nᵀ)/d.
             let (u1, u2) = (k * db / h, k * ddb / (h * h));
@@ -323,7 +321,7 @@ impl Force for SelfContact {
         Some(
             contacts
                 .iter()
-                .map(|c| self.pair_scale(state, c) * Self::barrier(c.distance / self.thickness).0)
+                .map(|c| self.pair_scale(state, c) * barrier(c.distance / self.thickness).0)
                 .sum(),
         )
     }
@@ -341,14 +339,10 @@ impl Force for SelfContact {
     }
 
     fn parameter(&self, name: &str) -> Option<f64> {
-        (name == "contact_stiffness").then_some(self.stiffness)
+        (name == STIFFNESS).then_some(self.stiffness)
     }
 
     fn set_parameter(&mut self, name: &str, value: f64) -> bool {
-        if name == "contact_stiffness" {
-            self.stiffness = value;
-            return true;
-        }
-        false
+        set_stiffness(&mut self.stiffness, name, value)
     }
 }

@@ -13,6 +13,7 @@
 //! They implement [`HingeMoment`], so that [`add_forces`] and [`add_jacobians`] map their
 //! summed moment once rather than each moment on its own.
 
+mod barrier;
 pub mod contact;
 mod elastic;
 mod field;
@@ -21,6 +22,7 @@ mod friction;
 mod load;
 pub mod moment;
 mod nonreciprocal;
+mod obstacle;
 pub mod parameters;
 mod pressure;
 mod viscous;
@@ -33,6 +35,7 @@ pub use friction::SubstrateFriction;
 pub use load::EndLoad;
 pub use moment::HingeMoment;
 pub use nonreciprocal::NonreciprocalMoment;
+pub use obstacle::{Wall, Walls};
 pub use parameters::{Parameter, Range};
 pub use pressure::Pressure;
 pub use viscous::BendingViscosity;
@@ -153,17 +156,35 @@ impl JacobianBlocks {
     }
 }
 
-/// A vertex that a motion would bring (nearly) across a segment: see
+/// A vertex that a motion would bring (nearly) across a segment or into an obstacle: see
 /// [`Force::time_of_impact`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Impact {
     /// Fraction `τ ∈ [0, 1)` of the motion by which it may have come within
-    /// [`contact::IMPACT_KEEP`] of its distance to the segment.
+    /// [`contact::IMPACT_KEEP`] of its distance to the target.
     pub time: f64,
     /// The vertex.
     pub vertex: usize,
-    /// The segment (edge index).
-    pub segment: usize,
+    /// What it would have crossed.
+    pub target: ContactTarget,
+}
+
+/// What a vertex comes into contact with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ContactTarget {
+    /// A segment (edge index) of the filament.
+    Segment(usize),
+    /// An obstacle (its index among the model's walls).
+    Obstacle(usize),
+}
+
+impl std::fmt::Display for ContactTarget {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Segment(k) => write!(f, "segment {k}"),
+            Self::Obstacle(k) => write!(f, "obstacle {k}"),
+        }
+    }
 }
 
 /// A force model.

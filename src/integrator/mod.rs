@@ -338,10 +338,10 @@ pub enum StepError {
         force_residual: f64,
     },
     /// Contact could not be resolved: the Newton iteration kept being cut short to keep a
-    /// vertex from crossing a segment.
+    /// vertex from crossing a segment or entering an obstacle.
     #[error(
         "contact not resolved, even with the step halved to {time_step:.3e}: vertex {vertex} \
-         kept being stopped short of segment {segment} ({iterations} Newton iterations); \
+         kept being stopped short of {target} ({iterations} Newton iterations); \
          try a smaller dt, or a thicker or stiffer contact"
     )]
     ContactUnresolved {
@@ -349,8 +349,8 @@ pub enum StepError {
         time_step: f64,
         /// The vertex that would have crossed.
         vertex: usize,
-        /// The segment (edge index) it would have crossed.
-        segment: usize,
+        /// What it would have crossed.
+        target: crate::forces::ContactTarget,
         /// Iterations taken.
         iterations: usize,
     },

@@ -318,7 +318,7 @@ impl Integrator {
                     Some(impact) => StepError::ContactUnresolved {
                         time_step: h,
                         vertex: impact.vertex,
-                        segment: impact.segment,
+                        target: impact.target,
                         iterations: convergence.iterations,
                     },
                     None => StepError::NotConverged {

@@ -559,7 +559,7 @@ impl Integrator {
         Err(StepError::ContactUnresolved {
             time_step: h,
             vertex: impact.vertex,
-            segment: impact.segment,
+            target: impact.target,
             iterations: 0,
         })
     }

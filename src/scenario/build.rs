@@ -6,7 +6,7 @@ use crate::constraints::{Boundary, EndSupport};
 use crate::ddg::Polyline;
 use crate::forces::{
     BendingViscosity, ElasticBending, EndLoad, ExternalField, Force, NonreciprocalMoment, Pressure,
-    SelfContact, SubstrateFriction,
+    SelfContact, SubstrateFriction, Wall, Walls,
 };
 use crate::integrator::Model;
 use crate::rod::Rod;
@@ -89,6 +89,37 @@ pub fn build(s: &Scenario) -> Result<Model, ScenarioError> {
     if let Some(c) = &e.contact {
         let stiffness = c.stiffness.unwrap_or(m.bending / c.thickness.powi(3));
         forces.push(Box::new(SelfContact::new(c.thickness, stiffness)));
+        if !s.obstacle.is_empty() {
+            let walls: Vec<Wall> = s
+                .obstacle
+                .iter()
+                .map(|o| {
+                    Wall::new(
+                        Vec2::new(o.point[0], o.point[1]),
+                        Vec2::new(o.normal[0], o.normal[1]),
+                    )
+                })
+                .collect();
+            for (k, wall) in walls.iter().enumerate() {
+                if let Some((i, d)) = rod
+                    .positions
+                    .iter()
+                    .map(|&p| wall.distance(p))
+                    .enumerate()
+                    .find(|&(_, d)| d <= 0.0)
+                {
+                    return Err(ScenarioError(format!(
+                        "obstacle[{k}]: the filament starts inside it (vertex {i}, {:.3e} deep)",
+                        -d
+                    )));
+                }
+            }
+            forces.push(Box::new(Walls {
+                walls,
+                thickness: c.thickness,
+                stiffness,
+            }));
+        }
     }
     let b = &s.boundary;
     if !polyline.is_closed() {

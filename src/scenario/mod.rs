@@ -44,6 +44,33 @@ pub struct Scenario {
     /// Parameter changes during the run.
     #[serde(default)]
     pub protocol: Vec<ProtocolStep>,
+    /// Rigid obstacles (`[[obstacle]]`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub obstacle: Vec<ObstacleSpec>,
+}
+
+/// Kinds of obstacle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ObstacleShape {
+    /// A half-plane: `point` on its edge, `normal` out of it.
+    Wall,
+}
+
+/// `[[obstacle]]`: a rigid, fixed obstacle, kept out by the contact barrier
+/// (`environment.contact`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleSpec {
+    /// `"wall"`.
+    pub shape: ObstacleShape,
+    /// A point on the wall's edge `[x, y]`.
+    #[serde(deserialize_with = "pair::exact")]
+    pub point: [f64; 2],
+    /// The wall's normal `[nx, ny]`, pointing out of it to the filament's side (any
+    /// length but zero).
+    #[serde(deserialize_with = "pair::exact")]
+    pub normal: [f64; 2],
 }
 
 /// Shape of the filament.
@@ -722,6 +749,25 @@ impl Scenario {
                 return Err(bad(format!(
                     "{}: a clamp takes a torque itself; apply it at a free, pinned or roller end",
                     key("torque")
+                )));
+            }
+        }
+        for (k, o) in self.obstacle.iter().enumerate() {
+            let key = |field: &str| format!("obstacle[{k}].{field}");
+            finite(&key("point[0]"), o.point[0])?;
+            finite(&key("point[1]"), o.point[1])?;
+            finite(&key("normal[0]"), o.normal[0])?;
+            finite(&key("normal[1]"), o.normal[1])?;
+            if o.normal == [0.0, 0.0] {
+                return Err(bad(format!(
+                    "{}: a wall's normal cannot be zero",
+                    key("normal")
+                )));
+            }
+            if e.contact.is_none() {
+                return Err(bad(format!(
+                    "obstacle[{k}] needs environment.contact = {{ thickness = … }}: the \
+                     contact barrier keeps the filament out of it"
                 )));
             }
         }

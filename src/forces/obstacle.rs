@@ -1,0 +1,164 @@
+//! Rigid, fixed obstacles: half-plane walls that the filament cannot enter.
+//!
+//! A vertex `i` at signed distance `d = (x_i − p) · n` from a wall (a point `p` on it, `n`
+//! its unit normal, pointing to the side the filament is on) carries the self-contact
+//! barrier
+//!
+//! `U_i = k ℓ̄_i b(d/h)`, `b(r) = −(r − 1)² ln r` for `r < 1`, 0 beyond,
+//!
+//! with the filament's thickness `h` and contact stiffness `k`: the force `−U'(d) n` on
+//! the vertex, infinite as it reaches the wall. A segment comes nearest a half-plane at
+//! one of its ends, so barriers on the vertices keep every segment out. The wall is an
+//! external body: it exerts a net force (and torque) on the filament, and no energy
+//! flows into it (it does not move).
+//!
+//! Like self-contact, walls guard every motion the integrator tries: the signed distance
+//! of a vertex moving linearly is linear in time, so the first time it could close to
+//! [`IMPACT_KEEP`] of its distance is exact and cheap.
+
+use super::barrier::barrier;
+use super::contact::{IMPACT_KEEP, STIFFNESS, set_stiffness};
+use super::parameters::Parameter;
+use super::{
+    ContactTarget, Force, ForceKind, Impact, JacobianBlocks, JacobianScale, RodState, SelfContact,
+};
+use crate::Vec2;
+use crate::rod::RestShape;
+
+/// A half-plane wall: the points `x` with `(x − point) · normal < 0` are inside it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Wall {
+    /// A point on the wall (length).
+    pub point: Vec2,
+    /// Its unit normal, out of the wall.
+    pub normal: Vec2,
+}
+
+impl Wall {
+    /// The wall through `point` with normal `normal` (normalised).
+    pub fn new(point: Vec2, normal: Vec2) -> Self {
+        Self {
+            point,
+            normal: normal.normalize(),
+        }
+    }
+
+    /// Signed distance of `x` from the wall (negative inside it).
+    #[inline]
+    pub fn distance(&self, x: Vec2) -> f64 {
+        (x - self.point).dot(&self.normal)
+    }
+}
+
+/// Contact of a filament's vertices with fixed walls.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Walls {
+    /// The walls.
+    pub walls: Vec<Wall>,
+    /// Filament thickness `h` (length): vertices closer than this to a wall are pushed.
+    pub thickness: f64,
+    /// Barrier stiffness `k` (energy/length²), the self-contact one.
+    pub stiffness: f64,
+}
+
+impl Walls {
+    /// Every `(vertex, wall, distance)` within the thickness.
+    fn contacts<'a>(&'a self, x: &'a [Vec2]) -> impl Iterator<Item = (usize, &'a Wall, f64)> + 'a {
+        self.walls.iter().flat_map(move |w| {
+            x.iter()
+                .enumerate()
+                .map(move |(i, &p)| (i, w, w.distance(p)))
+                .filter(|&(_, _, d)| d < self.thickness)
+        })
+    }
+
+    /// The first vertex that the linear motion `from → to` brings within [`IMPACT_KEEP`]
+    /// of its distance to a wall, and when.
+    pub fn first_impact(&self, from: &[Vec2], to: &[Vec2]) -> Option<Impact> {
+        let mut first: Option<Impact> = None;
+        for (k, wall) in self.walls.iter().enumerate() {
+            for (i, (&a, &b)) in from.iter().zip(to).enumerate() {
+                let (start, end) = (wall.distance(a), wall.distance(b));
+                let keep = IMPACT_KEEP * start.max(0.0);
+                if end >= keep {
+                    continue;
+                }
+                let time = ((start - keep) / (start - end)).clamp(0.0, 1.0);
+                if first.is_none_or(|f| time < f.time) {
+                    first = Some(Impact {
+                        time,
+                        vertex: i,
+                        target: ContactTarget::Obstacle(k),
+                    });
+                }
+            }
+        }
+        first
+    }
+}
+
+impl Force for Walls {
+    fn name(&self) -> &'static str {
+        "walls"
+    }
+
+    fn kind(&self) -> ForceKind {
+        ForceKind::Conservative
+    }
+
+    /// `F_i = −U'(d) n = −k ℓ̄_i b′(d/h)/h · n`.
+    fn add_force(&self, state: &RodState<'_>, out: &mut [Vec2]) {
+        let h = self.thickness;
+        for (i, wall, d) in self.contacts(state.positions) {
+            let (_, db, _) = barrier(d / h);
+            out[i] -= wall.normal * (self.stiffness * state.rest.voronoi[i] * db / h);
+        }
+    }
+
+    /// `∂F_i/∂x_i = −U''(d) n nᵀ` (a plane's distance has no curvature).
+    fn add_jacobian(&self, state: &RodState<'_>, scale: JacobianScale, jac: &mut JacobianBlocks) {
+        let h = self.thickness;
+        for (i, wall, d) in self.contacts(state.positions) {
+            let (_, _, ddb) = barrier(d / h);
+            let u2 = self.stiffness * state.rest.voronoi[i] * ddb / (h * h);
+            jac.add(
+                i,
+                i,
+                wall.normal * wall.normal.transpose() * (-scale.position * u2),
+            );
+        }
+    }
+
+    fn energy(&self, state: &RodState<'_>) -> Option<f64> {
+        let h = self.thickness;
+        Some(
+            self.contacts(state.positions)
+                .map(|(i, _, d)| self.stiffness * state.rest.voronoi[i] * barrier(d / h).0)
+                .sum(),
+        )
+    }
+
+    fn time_of_impact(&self, _rest: &RestShape, from: &[Vec2], to: &[Vec2]) -> Option<Impact> {
+        self.first_impact(from, to)
+    }
+
+    fn guards_crossings(&self) -> bool {
+        true
+    }
+
+    fn exerts_net_load(&self) -> bool {
+        !self.walls.is_empty()
+    }
+
+    fn parameters(&self) -> &'static [Parameter] {
+        SelfContact::PARAMETERS
+    }
+
+    fn parameter(&self, name: &str) -> Option<f64> {
+        (name == STIFFNESS).then_some(self.stiffness)
+    }
+
+    fn set_parameter(&mut self, name: &str, value: f64) -> bool {
+        set_stiffness(&mut self.stiffness, name, value)
+    }
+}
