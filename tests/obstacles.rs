@@ -4,8 +4,12 @@
 //!   the wall, the ring stops, and at rest the wall carries its weight.
 //! * Hard impacts at a large time step never cross a wall, tilted or not: every step's
 //!   vertices are checked against the wall by their own signed distances.
-//! * The walls' Jacobian agrees with finite differences of their force, and their force
-//!   with differences of their energy.
+//! * A straight filament on a wall tilted by α under gravity, with Coulomb friction μ,
+//!   slides at g (sin α − μ cos α) when tan α > μ, to 10⁻⁶, and is held when tan α < μ at
+//!   the smoothed law's creep speed, which is proportional to the slip velocity ε (the
+//!   sliding does not depend on ε).
+//! * The walls' and their friction's Jacobians agree with finite differences of their
+//!   forces, and the walls' force with differences of their energy.
 //! * Walls without contact, zero normals, a filament starting inside a wall and unknown
 //!   shapes are refused by key.
 
@@ -13,7 +17,7 @@ mod common;
 
 use common::*;
 use oddrod::Vec2;
-use oddrod::forces::{Force, JacobianScale, RodState, Wall, Walls};
+use oddrod::forces::{Force, JacobianScale, RodState, Wall, WallFriction, Walls};
 use oddrod::output::Recorder;
 use oddrod::scenario::{RunStatus, Scenario, Simulation};
 
@@ -138,6 +142,36 @@ fn wall_jacobians_match_finite_differences() {
     let error = relative_difference(&analytic, &numeric);
     println!("∂F/∂x differs by {error:.1e}");
     assert!(error < 1e-6);
+    // Friction, with vertices sliding slower and faster than the slip velocity.
+    let friction = WallFriction {
+        walls: vec![(wall, 0.4)],
+        thickness: 0.05,
+        stiffness: 3.0,
+        slip_velocity: 0.05,
+    };
+    let moving: Vec<Vec2> = (0..x.len())
+        .map(|i| Vec2::new(0.03 * (i as f64 - 4.0), 0.01 * i as f64))
+        .collect();
+    for (name, scale) in [
+        ("∂F/∂x", scale),
+        (
+            "∂F/∂v",
+            JacobianScale {
+                position: 0.0,
+                velocity: 1.0,
+            },
+        ),
+    ] {
+        let analytic = dense_jacobian(&friction, &rest, &x, &moving, scale);
+        let numeric = if scale.position == 1.0 {
+            fd_jacobian(&x, 1e-8, |xx| force_at(&friction, &rest, xx, &moving))
+        } else {
+            fd_jacobian(&moving, 1e-9, |vv| force_at(&friction, &rest, &x, vv))
+        };
+        let error = relative_difference(&analytic, &numeric);
+        println!("friction {name} differs by {error:.1e}");
+        assert!(error < 1e-5, "friction {name}: {error:e}");
+    }
     // The force is minus the energy's gradient.
     let energy = |xx: &[Vec2]| {
         let mut g = oddrod::ddg::CurveGeometry::new(&rest);
@@ -204,5 +238,80 @@ fn bad_walls_are_refused_by_key() {
             error.contains(mentions),
             "expected {mentions:?}, got {error:?}"
         );
+    }
+}
+
+/// A straight unit filament (17 vertices, ρ = A = 1) lying on the wall y = 0 with
+/// friction `mu`, under gravity g tilted by `alpha` from the wall's normal, placed at the
+/// height where the barrier carries its weight's normal part; run for `duration`.
+/// Returns the mean velocity along the wall at `duration / 2` and at `duration`.
+fn on_a_tilted_wall(alpha: f64, mu: f64, slip: f64, duration: f64) -> (f64, f64) {
+    let (g, h): (f64, f64) = (10.0, 0.05);
+    let k = 1.0 / h.powi(3);
+    // −b′(r) = ρ g cos α h / k, by bisection (−b′ falls from ∞ at 0 to 0 at 1).
+    let load = g * alpha.cos() * h / k;
+    let (mut lo, mut hi) = (1e-9, 1.0 - 1e-12);
+    for _ in 0..200 {
+        let r: f64 = 0.5 * (lo + hi);
+        let slope = -(-2.0 * (r - 1.0) * r.ln() - (r - 1.0).powi(2) / r);
+        if slope > load { lo = r } else { hi = r }
+    }
+    let y0 = 0.5 * (lo + hi) * h;
+    let text = format!(
+        "[filament]\nshape = \"points\"\npoints = [[0.0, {y0}], [1.0, {y0}]]\nvertices = 17\n\
+         [material]\nviscosity = 0.0\n\
+         [environment]\nfield = [{}, {}]\ncontact = {{ thickness = {h}, slip_velocity = {slip} }}\n\
+         [[obstacle]]\nshape = \"wall\"\npoint = [0.0, 0.0]\nnormal = [0.0, 1.0]\nfriction = {mu}\n\
+         [time]\ndt = 1e-3\nduration = {duration}\noutput_interval = {}\n[output]\nframes = false\n",
+        g * alpha.sin(),
+        -g * alpha.cos(),
+        duration / 2.0
+    );
+    let mut sim = Simulation::new(Scenario::parse(&text, &[]).unwrap()).unwrap();
+    let mean_vx = |sim: &Simulation| {
+        let rod = &sim.model.rod;
+        rod.momentum().x / (rod.density * rod.rest.length())
+    };
+    let half = (duration / 2.0 / 1e-3).round() as u64;
+    let status = sim.run_until(&mut Recorder::new(false), |step| {
+        if step >= half {
+            std::ops::ControlFlow::Break(())
+        } else {
+            std::ops::ControlFlow::Continue(())
+        }
+    });
+    assert!(matches!(status, RunStatus::Stopped(_)), "{status:?}");
+    let middle = mean_vx(&sim);
+    assert_eq!(
+        sim.run(&mut Recorder::new(false), |_| {}),
+        RunStatus::Completed
+    );
+    (middle, mean_vx(&sim))
+}
+
+#[test]
+fn a_filament_on_a_tilted_wall_slides_above_the_friction_angle_and_sticks_below() {
+    let mu = 0.3;
+    let g = 10.0;
+    // Above: tan 30° = 0.58 > μ, sliding at g (sin α − μ cos α).
+    let alpha = 30f64.to_radians();
+    let expected = g * (alpha.sin() - mu * alpha.cos());
+    for slip in [1e-3, 1e-4] {
+        let (v1, v2) = on_a_tilted_wall(alpha, mu, slip, 1.0);
+        let a = (v2 - v1) / 0.5;
+        println!("α = 30°, ε = {slip:e}: acceleration {a:.6} (Coulomb {expected:.6})");
+        assert!(
+            (a / expected - 1.0).abs() < 1e-6,
+            "acceleration {a} vs {expected}"
+        );
+    }
+    // Below: tan 10° = 0.18 < μ: held at the creep ε (1 − √(1 − tan α / μ)), which
+    // vanishes with ε.
+    let alpha = 10f64.to_radians();
+    for slip in [1e-3, 1e-4] {
+        let creep = slip * (1.0 - (1.0 - alpha.tan() / mu).sqrt());
+        let (v1, v2) = on_a_tilted_wall(alpha, mu, slip, 1.0);
+        println!("α = 10°, ε = {slip:e}: velocity {v1:.3e}, {v2:.3e} (creep {creep:.3e})");
+        assert!((v2 / creep - 1.0).abs() < 1e-4 && (v1 / creep - 1.0).abs() < 1e-4);
     }
 }

@@ -35,7 +35,7 @@ pub use friction::SubstrateFriction;
 pub use load::EndLoad;
 pub use moment::HingeMoment;
 pub use nonreciprocal::NonreciprocalMoment;
-pub use obstacle::{Wall, Walls};
+pub use obstacle::{Wall, WallFriction, Walls};
 pub use parameters::{Parameter, Range};
 pub use pressure::Pressure;
 pub use viscous::BendingViscosity;

@@ -162,3 +162,116 @@ impl Force for Walls {
         set_stiffness(&mut self.stiffness, name, value)
     }
 }
+
+/// Coulomb friction between the filament and walls, smoothed for an implicit step
+/// (incremental-potential contact's friction).
+///
+/// A vertex `i` pressed on a wall with the barrier's normal force
+/// `N_i = −U_i′(d) = −k ℓ̄_i b′(d/h)/h ≥ 0` and sliding along it at `u = |v_t|`,
+/// `v_t = (I − n nᵀ) v_i`, feels
+///
+/// `F_i = −μ N_i f(u) v_t / u`, `f(u) = 2 (u/ε) − (u/ε)²` for `u < ε`, 1 beyond,
+///
+/// the Coulomb force `μ N` opposing the slip once it is faster than the slip velocity
+/// `ε`, and below it a force growing smoothly from zero (C¹ at `u = ε`). Static friction
+/// is the limit `ε → 0`: a load `F_t < μ N` holds a vertex at the creep speed
+/// `u = ε (1 − √(1 − F_t/(μ N)))`, which vanishes with `ε`. The normal force is the
+/// barrier's at the state's own positions (not lagged from the step's start): the step
+/// stays one implicit midpoint step, its Jacobian the exact one.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WallFriction {
+    /// The walls, each with its friction coefficient `μ` (dimensionless).
+    pub walls: Vec<(Wall, f64)>,
+    /// Filament thickness `h` (length), as in [`Walls`].
+    pub thickness: f64,
+    /// Barrier stiffness `k` (energy/length²), as in [`Walls`].
+    pub stiffness: f64,
+    /// Slip velocity `ε` (length/time) below which the force is smoothed.
+    pub slip_velocity: f64,
+}
+
+impl WallFriction {
+    /// `(vertex, wall, μ, N_i, ∂N_i/∂d)` of every vertex pressed on a wall with friction.
+    fn pressed<'a>(
+        &'a self,
+        state: &'a RodState<'_>,
+    ) -> impl Iterator<Item = (usize, &'a Wall, f64, f64, f64)> + 'a {
+        let h = self.thickness;
+        self.walls
+            .iter()
+            .filter(|(_, mu)| *mu > 0.0)
+            .flat_map(move |(w, mu)| {
+                state
+                    .positions
+                    .iter()
+                    .enumerate()
+                    .filter_map(move |(i, &p)| {
+                        let d = w.distance(p);
+                        (d < h).then(|| {
+                            let (_, db, ddb) = barrier(d / h);
+                            let k = self.stiffness * state.rest.voronoi[i];
+                            (i, w, *mu, -k * db / h, -k * ddb / (h * h))
+                        })
+                    })
+            })
+    }
+
+    /// The smoothed direction `g(v_t) = f(u) v_t / u` and its derivative `∂g/∂v_t`.
+    fn direction(&self, vt: Vec2) -> (Vec2, crate::Mat2) {
+        let eps = self.slip_velocity;
+        let u = vt.norm();
+        if u >= eps {
+            let t = vt / u;
+            (t, (crate::Mat2::identity() - t * t.transpose()) / u)
+        } else {
+            // f(u)/u = (2 − u/ε)/ε.
+            let scale = (2.0 - u / eps) / eps;
+            let outer = if u > 0.0 {
+                vt * vt.transpose() / (u * eps * eps)
+            } else {
+                crate::Mat2::zeros()
+            };
+            (vt * scale, crate::Mat2::identity() * scale - outer)
+        }
+    }
+}
+
+impl Force for WallFriction {
+    fn name(&self) -> &'static str {
+        "wall friction"
+    }
+
+    fn kind(&self) -> ForceKind {
+        ForceKind::Dissipative
+    }
+
+    fn add_force(&self, state: &RodState<'_>, out: &mut [Vec2]) {
+        for (i, wall, mu, normal_force, _) in self.pressed(state) {
+            let n = wall.normal;
+            let v = state.velocities[i];
+            let (g, _) = self.direction(v - n * n.dot(&v));
+            out[i] -= g * (mu * normal_force);
+        }
+    }
+
+    /// `∂F_i/∂v_i = −μ N_i (∂g/∂v_t) P`, `∂F_i/∂x_i = −μ g (∂N_i/∂d) nᵀ`, `P = I − n nᵀ`.
+    fn add_jacobian(&self, state: &RodState<'_>, scale: JacobianScale, jac: &mut JacobianBlocks) {
+        for (i, wall, mu, normal_force, dn) in self.pressed(state) {
+            let n = wall.normal;
+            let projector = crate::Mat2::identity() - n * n.transpose();
+            let v = state.velocities[i];
+            let (g, dg) = self.direction(projector * v);
+            let by_velocity = dg * projector * (-mu * normal_force);
+            let by_position = g * n.transpose() * (-mu * dn);
+            jac.add(
+                i,
+                i,
+                by_velocity * scale.velocity + by_position * scale.position,
+            );
+        }
+    }
+
+    fn dissipates(&self) -> bool {
+        self.walls.iter().any(|(_, mu)| *mu > 0.0)
+    }
+}

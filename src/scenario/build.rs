@@ -1,12 +1,12 @@
 //! From a validated scenario to a model.
 
-use super::{EndSpec, Scenario, ScenarioError, Shape};
+use super::{DEFAULT_SLIP_VELOCITY, EndSpec, Scenario, ScenarioError, Shape};
 use crate::Vec2;
 use crate::constraints::{Boundary, EndSupport};
 use crate::ddg::Polyline;
 use crate::forces::{
     BendingViscosity, ElasticBending, EndLoad, ExternalField, Force, NonreciprocalMoment, Pressure,
-    SelfContact, SubstrateFriction, Wall, Walls,
+    SelfContact, SubstrateFriction, Wall, WallFriction, Walls,
 };
 use crate::integrator::Model;
 use crate::rod::Rod;
@@ -113,6 +113,18 @@ pub fn build(s: &Scenario) -> Result<Model, ScenarioError> {
                         -d
                     )));
                 }
+            }
+            if s.obstacle.iter().any(|o| o.friction > 0.0) {
+                forces.push(Box::new(WallFriction {
+                    walls: walls
+                        .iter()
+                        .zip(&s.obstacle)
+                        .map(|(w, o)| (*w, o.friction))
+                        .collect(),
+                    thickness: c.thickness,
+                    stiffness,
+                    slip_velocity: c.slip_velocity.unwrap_or(DEFAULT_SLIP_VELOCITY),
+                }));
             }
             forces.push(Box::new(Walls {
                 walls,

@@ -71,6 +71,9 @@ pub struct ObstacleSpec {
     /// length but zero).
     #[serde(deserialize_with = "pair::exact")]
     pub normal: [f64; 2],
+    /// Coulomb friction coefficient `μ` with the filament (default 0).
+    #[serde(default)]
+    pub friction: f64,
 }
 
 /// Shape of the filament.
@@ -277,7 +280,15 @@ pub struct ContactSpec {
     pub thickness: f64,
     /// Barrier stiffness `k` (energy/length²); default `A / h³`.
     pub stiffness: Option<f64>,
+    /// Slip velocity `ε` (length/time) of friction with obstacles: below it the Coulomb
+    /// force is smoothed to zero (see [`crate::forces::WallFriction`]); default
+    /// [`DEFAULT_SLIP_VELOCITY`].
+    pub slip_velocity: Option<f64>,
 }
+
+/// The default slip velocity of obstacle friction (length/time): a load below the
+/// friction limit holds a filament at a creep below this speed.
+pub const DEFAULT_SLIP_VELOCITY: f64 = 1e-3;
 
 /// `[boundary]`: the two ends of a line.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -678,6 +689,9 @@ impl Scenario {
         }
         if let Some(c) = &e.contact {
             positive("environment.contact.thickness", c.thickness)?;
+            if let Some(v) = c.slip_velocity {
+                positive("environment.contact.slip_velocity", v)?;
+            }
             // Points closer along the filament than π h / 2 never interact (see
             // `SelfContact::exclusion_length`); no two are farther than L/2 on a ring, L
             // on a line.
@@ -758,6 +772,7 @@ impl Scenario {
             finite(&key("point[1]"), o.point[1])?;
             finite(&key("normal[0]"), o.normal[0])?;
             finite(&key("normal[1]"), o.normal[1])?;
+            non_negative(&key("friction"), o.friction)?;
             if o.normal == [0.0, 0.0] {
                 return Err(bad(format!(
                     "{}: a wall's normal cannot be zero",
