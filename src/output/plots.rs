@@ -9,6 +9,8 @@ use std::sync::Once;
 use plotters::prelude::*;
 
 use super::{Frames, MODES, Recorder, write_atomic_with};
+use crate::Vec2;
+use crate::forces::Wall;
 
 /// The plots of a run, as [`write_run_plots`] names them.
 pub const RUN_PLOTS: [&str; 4] = [SNAPSHOTS_PNG, KYMOGRAPH_PNG, ENERGY_PNG, MODES_PNG];
@@ -17,8 +19,8 @@ const KYMOGRAPH_PNG: &str = "kymograph.png";
 const ENERGY_PNG: &str = "energy.png";
 const MODES_PNG: &str = "modes.png";
 
-/// Writes `snapshots.png`, `kymograph.png`, `energy.png` and (rings) `modes.png` into
-/// `dir`.
+/// Writes `snapshots.png` (with the `walls`), `kymograph.png`, `energy.png` and (rings)
+/// `modes.png` into `dir`.
 ///
 /// The kymograph covers `kymograph_window` (simulation times), or the whole run.
 pub fn write_run_plots(
@@ -26,11 +28,12 @@ pub fn write_run_plots(
     recorder: &Recorder,
     closed: bool,
     kymograph_window: Option<[f64; 2]>,
+    walls: &[Wall],
 ) -> std::io::Result<()> {
     register_font();
     if !recorder.frames.t.is_empty() {
         write_atomic_with(&dir.join(SNAPSHOTS_PNG), |p| {
-            snapshots(p, recorder).map_err(other)
+            snapshots(p, recorder, walls).map_err(other)
         })?;
         write_atomic_with(&dir.join(KYMOGRAPH_PNG), |p| {
             kymograph(p, recorder, closed, kymograph_window).map_err(other)
@@ -84,8 +87,33 @@ fn square_window(f: &Frames, picks: &[usize]) -> (std::ops::Range<f64>, std::ops
     (c.0 - half..c.0 + half, c.1 - half..c.1 + half)
 }
 
-/// Shapes at eight times, earlier ones fainter; vertex 0 (a material point) marked.
-fn snapshots(path: &Path, r: &Recorder) -> Result<()> {
+/// The part of the rectangle `xs × ys` inside `wall`, as a polygon (clipping the
+/// rectangle by the wall's half-plane).
+fn wall_in(wall: &Wall, xs: &std::ops::Range<f64>, ys: &std::ops::Range<f64>) -> Vec<(f64, f64)> {
+    let corners = [
+        Vec2::new(xs.start, ys.start),
+        Vec2::new(xs.end, ys.start),
+        Vec2::new(xs.end, ys.end),
+        Vec2::new(xs.start, ys.end),
+    ];
+    let mut inside = Vec::new();
+    for (k, &p) in corners.iter().enumerate() {
+        let q = corners[(k + 1) % 4];
+        let (dp, dq) = (wall.distance(p), wall.distance(q));
+        if dp <= 0.0 {
+            inside.push((p.x, p.y));
+        }
+        if (dp < 0.0) != (dq < 0.0) && dp != dq {
+            let c = p + (q - p) * (dp / (dp - dq));
+            inside.push((c.x, c.y));
+        }
+    }
+    inside
+}
+
+/// Shapes at eight times, earlier ones fainter; vertex 0 (a material point) marked; the
+/// walls in grey.
+fn snapshots(path: &Path, r: &Recorder, walls: &[Wall]) -> Result<()> {
     let f = &r.frames;
     let picks = spread(f.t.len(), 8);
     let (xs, ys) = square_window(f, &picks);
@@ -105,6 +133,15 @@ fn snapshots(path: &Path, r: &Recorder) -> Result<()> {
         .y_label_area_size(55)
         .build_cartesian_2d(xs.clone(), ys.clone())?;
     chart.configure_mesh().x_desc("x").y_desc("y").draw()?;
+    for wall in walls {
+        let region = wall_in(wall, &xs, &ys);
+        if region.len() >= 3 {
+            chart.draw_series(std::iter::once(Polygon::new(
+                region,
+                RGBColor(150, 150, 150).mix(0.6).filled(),
+            )))?;
+        }
+    }
     let closed = r.series.columns.iter().any(|c| c == "amp_rms");
     for (j, &k) in picks.iter().enumerate() {
         let alpha = 0.15 + 0.85 * (j + 1) as f64 / picks.len() as f64;

@@ -247,7 +247,13 @@ impl RunFiles {
         let output = &sim.scenario.output;
         let closed = sim.model.rod.polyline().is_closed();
         if output.plots {
-            plots::write_run_plots(&self.dir, recorder, closed, output.kymograph_window)?;
+            plots::write_run_plots(
+                &self.dir,
+                recorder,
+                closed,
+                output.kymograph_window,
+                &sim.scenario.walls(),
+            )?;
         }
         if output.animation && !recorder.frames.t.is_empty() {
             plots::write_animation(&self.dir.join(names::ANIMATION), &recorder.frames, closed)?;

@@ -6,7 +6,7 @@ use crate::constraints::{Boundary, EndSupport};
 use crate::ddg::Polyline;
 use crate::forces::{
     BendingViscosity, ElasticBending, EndLoad, ExternalField, Force, NonreciprocalMoment, Pressure,
-    SelfContact, SubstrateFriction, Wall, WallFriction, Walls,
+    SelfContact, SubstrateFriction, WallFriction, Walls,
 };
 use crate::integrator::Model;
 use crate::rod::Rod;
@@ -90,16 +90,7 @@ pub fn build(s: &Scenario) -> Result<Model, ScenarioError> {
         let stiffness = c.stiffness.unwrap_or(m.bending / c.thickness.powi(3));
         forces.push(Box::new(SelfContact::new(c.thickness, stiffness)));
         if !s.obstacle.is_empty() {
-            let walls: Vec<Wall> = s
-                .obstacle
-                .iter()
-                .map(|o| {
-                    Wall::new(
-                        Vec2::new(o.point[0], o.point[1]),
-                        Vec2::new(o.normal[0], o.normal[1]),
-                    )
-                })
-                .collect();
+            let walls = s.walls();
             for (k, wall) in walls.iter().enumerate() {
                 if let Some((i, d)) = rod
                     .positions

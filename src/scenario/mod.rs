@@ -467,6 +467,19 @@ impl Scenario {
         Self::parse_in(text, overrides, Path::new(""))
     }
 
+    /// The scenario's walls (`[[obstacle]]`).
+    pub fn walls(&self) -> Vec<crate::forces::Wall> {
+        self.obstacle
+            .iter()
+            .map(|o| {
+                crate::forces::Wall::new(
+                    crate::Vec2::new(o.point[0], o.point[1]),
+                    crate::Vec2::new(o.normal[0], o.normal[1]),
+                )
+            })
+            .collect()
+    }
+
     /// Scenario text whose relative `filament.file` is made an absolute path beside
     /// `directory` (the scenario file's), so that the text reads the same file from any
     /// working directory — for text kept to be parsed later, such as a sweep's. Text that is not
