@@ -38,6 +38,12 @@ impl RestShape {
         }
     }
 
+    /// Storage for the geometry of this rest shape's configurations (its polyline and
+    /// held tangents).
+    pub fn geometry(&self) -> CurveGeometry {
+        CurveGeometry::new(self.polyline, self.held_tangents)
+    }
+
     /// Total rest length `L = Σ ℓ⁰_k`.
     pub fn length(&self) -> f64 {
         self.edge_lengths.iter().sum()
@@ -129,7 +135,7 @@ impl Rod {
     /// Curvature `κ_i = −φ_i / ℓ̄_i` at every vertex (1/length, the paper's sign),
     /// measured with the rest Voronoi lengths; zero at a free end.
     pub fn curvatures(&self) -> Vec<f64> {
-        let mut geometry = CurveGeometry::new(&self.rest);
+        let mut geometry = self.rest.geometry();
         geometry.update(&self.positions, &self.rest.voronoi);
         geometry.curvature
     }

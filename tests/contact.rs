@@ -9,7 +9,7 @@ mod common;
 
 use common::*;
 use oddrod::Vec2;
-use oddrod::ddg::{CurveGeometry, Polyline, cross};
+use oddrod::ddg::{Polyline, cross};
 use oddrod::forces::{Force, RodState, SelfContact};
 use oddrod::rod::RestShape;
 use proptest::prelude::*;
@@ -50,7 +50,7 @@ fn hairpin() -> impl Strategy<Value = (Vec<Vec2>, f64)> {
 }
 
 fn energy(c: &SelfContact, rest: &RestShape, x: &[Vec2]) -> f64 {
-    let mut g = CurveGeometry::new(rest);
+    let mut g = rest.geometry();
     g.update(x, &rest.voronoi);
     let v = vec![Vec2::zeros(); x.len()];
     c.energy(&RodState {

@@ -75,7 +75,7 @@ proptest! {
         let polyline = if s.polyline.is_closed() { s.polyline } else { s.polyline.holding_tangents(held) };
         let rest = RestShape::from_points(polyline, &s.positions);
         let geometry_at = |x: &[Vec2]| {
-            let mut g = CurveGeometry::new(&rest);
+            let mut g = rest.geometry();
             g.update(x, &rest.voronoi);
             g
         };

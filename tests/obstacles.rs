@@ -174,7 +174,7 @@ fn wall_jacobians_match_finite_differences() {
     }
     // The force is minus the energy's gradient.
     let energy = |xx: &[Vec2]| {
-        let mut g = oddrod::ddg::CurveGeometry::new(&rest);
+        let mut g = rest.geometry();
         g.update(xx, &rest.voronoi);
         let state = RodState {
             rest: &rest,

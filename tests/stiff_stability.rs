@@ -359,14 +359,13 @@ fn each_newton_iteration_evaluates_the_forces_once() {
 #[test]
 fn the_velocity_update_matches_the_midpoint_force() {
     use oddrod::constraints::{EdgeLengths, ProjectionScratch};
-    use oddrod::ddg::CurveGeometry;
     use oddrod::forces::{RodState, add_forces};
     let mut model = model_from(include_str!("../examples/bench_reference.toml"));
     let mut integrator = integrator_for(&model);
     let h = 0.04;
     let constraints = EdgeLengths::new(&model.rod.rest, &[]);
     let mut scratch = ProjectionScratch::default();
-    let mut geometry = CurveGeometry::new(&model.rod.rest);
+    let mut geometry = model.rod.rest.geometry();
     let mut worst: f64 = 0.0;
     let mut worst_rate: f64 = 0.0;
     for step in 0..400 {

@@ -1,7 +1,6 @@
 //! The geometry of one configuration, evaluated once and shared by every force.
 
 use super::{Polyline, angle_gradient, angle_hessian, turning_angle, turning_angle_hessian};
-use crate::rod::RestShape;
 use crate::{Mat2, Vec2};
 
 /// Edges, turning angles, curvatures and curvature gradients of a configuration.
@@ -34,14 +33,14 @@ pub struct CurveGeometry {
 }
 
 impl CurveGeometry {
-    /// Storage for the geometry of configurations of a rest shape (its polyline and held
-    /// tangents), all zeros until [`update`](Self::update).
-    pub fn new(rest: &RestShape) -> Self {
-        let polyline = rest.polyline;
+    /// Storage for the geometry of a polyline's configurations, with the unit tangents
+    /// its held ends keep (see [`Polyline::held_tangents`]; ignored where none is held),
+    /// all zeros until [`update`](Self::update).
+    pub fn new(polyline: Polyline, held_tangents: [Vec2; 2]) -> Self {
         let n = polyline.vertices;
         Self {
             polyline,
-            held_tangents: rest.held_tangents,
+            held_tangents,
             edges: vec![Vec2::zeros(); polyline.edge_count()],
             turning: vec![0.0; n],
             curvature: vec![0.0; n],

@@ -65,7 +65,7 @@ impl EnergyBudget {
 impl Model {
     /// The geometry of the current configuration.
     pub fn geometry(&self) -> CurveGeometry {
-        let mut g = CurveGeometry::new(&self.rod.rest);
+        let mut g = self.rod.rest.geometry();
         g.update(&self.rod.positions, &self.rod.rest.voronoi);
         g
     }

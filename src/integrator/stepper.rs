@@ -76,7 +76,6 @@ use super::reuse::lagged::{LaggedFactorization, ObservedRate};
 use super::reuse::shift::CyclicShift;
 use super::{IntegratorParams, Model, Predictor, Reuse, StepError, StepInfo};
 use crate::constraints::{EdgeLengths, ProjectionScratch, Support};
-use crate::ddg::CurveGeometry;
 use crate::forces::{Impact, JacobianBlocks, Powers};
 use crate::{Mat2, Vec2};
 
@@ -258,7 +257,7 @@ impl Integrator {
             mu: vec![0.0; gauge_count],
             x_mid: vec![Vec2::zeros(); n],
             x_end: vec![Vec2::zeros(); n],
-            geometry: CurveGeometry::new(&model.rod.rest),
+            geometry: model.rod.rest.geometry(),
             force: vec![Vec2::zeros(); n],
             residual: vec![0.0; 2 * n + m + gauge_count],
             frames: vec![Mat2::identity(); n],

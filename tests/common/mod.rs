@@ -3,7 +3,7 @@
 #![allow(dead_code)]
 
 use oddrod::Vec2;
-use oddrod::ddg::{CurveGeometry, Polyline};
+use oddrod::ddg::Polyline;
 use oddrod::forces::{Force, JacobianBlocks, JacobianScale, RodState};
 use oddrod::rod::RestShape;
 use proptest::prelude::*;
@@ -64,7 +64,7 @@ pub fn sample(closed: bool) -> impl Strategy<Value = Sample> {
 
 /// Force of `force` at `(x, v)` with geometry recomputed, Voronoi lengths from `rest`.
 pub fn force_at(force: &dyn Force, rest: &RestShape, x: &[Vec2], v: &[Vec2]) -> Vec<Vec2> {
-    let mut g = CurveGeometry::new(rest);
+    let mut g = rest.geometry();
     g.update(x, &rest.voronoi);
     let state = RodState {
         rest,
@@ -86,7 +86,7 @@ pub fn dense_jacobian(
     v: &[Vec2],
     scale: JacobianScale,
 ) -> Vec<Vec<f64>> {
-    let mut g = CurveGeometry::new(rest);
+    let mut g = rest.geometry();
     g.update(x, &rest.voronoi);
     let state = RodState {
         rest,
