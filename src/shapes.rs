@@ -271,10 +271,12 @@ pub enum ResampleError {
 ///
 /// Consecutive repeated points (and a closed polygon's repeated first point at its end)
 /// are dropped. The common chord `c` is found by bisection on where a walk of chords of
-/// length `c` ends (monotone in `c`), each chord ending at the first point of the
-/// polyline at distance `c` from the previous one (a circle–segment intersection); the
-/// last chord is then equal to the others to round-off. Costs O((N + M) log(1/ε)) for
-/// `M` input points.
+/// length `c` ends, each chord ending at the first point of the polyline at distance `c`
+/// from the previous one (a circle–segment intersection). The walk's round-off, which
+/// it accumulates into its last chord (6·10⁻¹⁰ of a chord at 10³ vertices), is then
+/// polished away by the ring set-up's Newton iteration on the chords' ends; a walk that
+/// cannot land (its end jumps as `c` grows, when the chords are too long for the
+/// polyline's corners) is refused. Costs O((N + M) log(1/ε)) for `M` input points.
 pub fn resample(
     points: &[Vec2],
     closed: bool,
