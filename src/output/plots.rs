@@ -133,15 +133,7 @@ fn snapshots(path: &Path, r: &Recorder, walls: &[Wall]) -> Result<()> {
         .y_label_area_size(55)
         .build_cartesian_2d(xs.clone(), ys.clone())?;
     chart.configure_mesh().x_desc("x").y_desc("y").draw()?;
-    for wall in walls {
-        let region = wall_in(wall, &xs, &ys);
-        if region.len() >= 3 {
-            chart.draw_series(std::iter::once(Polygon::new(
-                region,
-                RGBColor(150, 150, 150).mix(0.6).filled(),
-            )))?;
-        }
-    }
+    draw_walls(&mut chart, walls, &xs, &ys)?;
     let closed = r.series.columns.iter().any(|c| c == "amp_rms");
     for (j, &k) in picks.iter().enumerate() {
         let alpha = 0.15 + 0.85 * (j + 1) as f64 / picks.len() as f64;
@@ -329,12 +321,43 @@ fn energy(path: &Path, r: &Recorder) -> std::io::Result<()> {
 }
 
 /// An animated GIF of the shape (at most 300 frames, 50 ms each, fixed axes).
-pub fn write_animation(path: &Path, frames: &Frames, closed: bool) -> std::io::Result<()> {
+pub fn write_animation(
+    path: &Path,
+    frames: &Frames,
+    closed: bool,
+    walls: &[Wall],
+) -> std::io::Result<()> {
     register_font();
-    write_atomic_with(path, |p| animation(p, frames, closed).map_err(other))
+    write_atomic_with(path, |p| animation(p, frames, closed, walls).map_err(other))
 }
 
-fn animation(path: &Path, f: &Frames, closed: bool) -> Result<()> {
+/// Draws the parts of the window `xs × ys` inside `walls`, in grey.
+fn draw_walls<DB: DrawingBackend>(
+    chart: &mut ChartContext<
+        '_,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    walls: &[Wall],
+    xs: &std::ops::Range<f64>,
+    ys: &std::ops::Range<f64>,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    for wall in walls {
+        let region = wall_in(wall, xs, ys);
+        if region.len() >= 3 {
+            chart.draw_series(std::iter::once(Polygon::new(
+                region,
+                RGBColor(150, 150, 150).mix(0.6).filled(),
+            )))?;
+        }
+    }
+    Ok(())
+}
+
+fn animation(path: &Path, f: &Frames, closed: bool, walls: &[Wall]) -> Result<()> {
     let picks = spread(f.t.len(), 300);
     let (xs, ys) = square_window(f, &picks);
     let root = BitMapBackend::gif(path, (500, 500), 50)?.into_drawing_area();
@@ -344,6 +367,7 @@ fn animation(path: &Path, f: &Frames, closed: bool) -> Result<()> {
             .caption(format!("t = {:.3}", f.t[k]), ("sans-serif", 18))
             .margin(10)
             .build_cartesian_2d(xs.clone(), ys.clone())?;
+        draw_walls(&mut chart, walls, &xs, &ys)?;
         let mut pts: Vec<(f64, f64)> = f.x[k].iter().copied().zip(f.y[k].iter().copied()).collect();
         if closed {
             pts.push(pts[0]);

@@ -256,7 +256,12 @@ impl RunFiles {
             )?;
         }
         if output.animation && !recorder.frames.t.is_empty() {
-            plots::write_animation(&self.dir.join(names::ANIMATION), &recorder.frames, closed)?;
+            plots::write_animation(
+                &self.dir.join(names::ANIMATION),
+                &recorder.frames,
+                closed,
+                &sim.scenario.walls(),
+            )?;
         }
         Ok(())
     }
