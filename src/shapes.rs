@@ -337,14 +337,17 @@ pub fn resample(
             break;
         }
         match path.walk(mid, chords) {
-            Some(end) if end < path.length => lo = mid,
+            Some(ends) if ends[chords] < path.length => lo = mid,
             _ => hi = mid,
         }
     }
     // Polish the walk's chords with Newton on their ends' arclengths (one or two
     // corrections: the walk is off by its accumulated round-off only).
-    let mut arclengths = path.walk_arclengths(lo, chords);
-    arclengths.push(path.length);
+    // The last chord's end is the path's end, exactly.
+    let mut arclengths = path
+        .walk(lo, chords)
+        .expect("the lower bracket's walk fits");
+    arclengths[chords] = path.length;
     let end = *path.vertices.last().expect("two or more points");
     let walked: Vec<Vec2> = arclengths[..chords]
         .iter()
@@ -444,27 +447,17 @@ impl Path {
         self.vertices[k] + (self.vertices[k + 1] - self.vertices[k]) * u.clamp(0.0, 1.0)
     }
 
-    /// The arclength at which `chords` chords of length `chord` from the start end, or
-    /// `None` if they run past the end.
-    fn walk(&self, chord: f64, chords: usize) -> Option<f64> {
-        let (mut k, mut s) = (0, 0.0);
-        for _ in 0..chords {
-            (k, s) = self.next(k, s, chord)?;
-        }
-        Some(s)
-    }
-
-    /// The arclengths of the start and of the ends of the first `chords − 1` of a walk
-    /// of chords of length `chord` that fits.
-    fn walk_arclengths(&self, chord: f64, chords: usize) -> Vec<f64> {
+    /// The arclengths of the start and of the ends of `chords` chords of length `chord`
+    /// walked from it, or `None` if they run past the end.
+    fn walk(&self, chord: f64, chords: usize) -> Option<Vec<f64>> {
         let mut out = Vec::with_capacity(chords + 1);
         out.push(0.0);
         let (mut k, mut s) = (0, 0.0);
-        for _ in 1..chords {
-            (k, s) = self.next(k, s, chord).expect("the walk fits");
+        for _ in 0..chords {
+            (k, s) = self.next(k, s, chord)?;
             out.push(s);
         }
-        out
+        Some(out)
     }
 
     /// The point at arclength `s` and the unit direction of its segment (the arclength

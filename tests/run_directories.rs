@@ -56,12 +56,16 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// Runs `oddrod ARGS` to the end and asserts that it succeeds; its output.
+fn succeeds(args: &[&str]) -> Output {
+    let o = oddrod(args).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    o
+}
+
 /// Resumes the run in `dir` and asserts that `oddrod resume` succeeds.
 fn resume_succeeds(dir: &Path) {
-    let o = oddrod(&["resume", dir.to_str().unwrap(), "--quiet"])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", stderr(&o));
+    succeeds(&["resume", dir.to_str().unwrap(), "--quiet"]);
 }
 
 /// Asserts that a command was refused as bad input (exit 2), saying `mentions`.
@@ -84,10 +88,7 @@ fn concurrent_processes_on_one_run_directory_are_refused() {
     let (base, file) = scenario_in("concurrent", SCENARIO);
     let f = file.to_str().unwrap();
     let whole = base.join("whole");
-    let o = oddrod(&["run", f, "--out", whole.to_str().unwrap(), "--quiet"])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", stderr(&o));
+    succeeds(&["run", f, "--out", whole.to_str().unwrap(), "--quiet"]);
 
     let mut trials = 0;
     for attempt in 0..6 {
@@ -166,8 +167,7 @@ fn shards_started_at_once_on_a_fresh_directory_all_run() {
         let shard = format!("{s}/4");
         let mut args = sweep_args(f, h);
         args.extend(["--shard", &shard]);
-        let o = oddrod(&args).output().unwrap();
-        assert!(o.status.success(), "{}", stderr(&o));
+        succeeds(&args);
     }
     let merged = oddrod(&["merge", h]).output().unwrap();
     assert_eq!(merged.status.code(), Some(1), "{}", stderr(&merged));
@@ -217,7 +217,7 @@ fn shards_started_at_once_on_a_fresh_directory_all_run() {
 #[test]
 fn a_sweep_plan_lists_its_points() {
     let (_, file) = scenario_in("plan", SWEEP);
-    let o = oddrod(&[
+    let o = succeeds(&[
         "sweep",
         file.to_str().unwrap(),
         "--param",
@@ -225,10 +225,7 @@ fn a_sweep_plan_lists_its_points() {
         "--param",
         "vertices=16:32:3",
         "--plan",
-    ])
-    .output()
-    .unwrap();
-    assert!(o.status.success(), "{}", stderr(&o));
+    ]);
     let text = String::from_utf8_lossy(&o.stdout);
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines[0], "6 points");
@@ -258,10 +255,7 @@ fn nothing_a_user_wrote_is_deleted() {
 
     // A run is not mixed into a sweep's directory, even with --force.
     let swept = base.join("swept");
-    let o = oddrod(&sweep_args(f, swept.to_str().unwrap()))
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", stderr(&o));
+    succeeds(&sweep_args(f, swept.to_str().unwrap()));
     let o = oddrod(&["run", f, "--out", swept.to_str().unwrap(), "--force"])
         .output()
         .unwrap();
@@ -271,13 +265,10 @@ fn nothing_a_user_wrote_is_deleted() {
     // A run, then the user's files beside it, then --force.
     let run = base.join("run");
     let r = run.to_str().unwrap();
-    let ok = |o: Output| assert!(o.status.success(), "{}", stderr(&o));
-    ok(oddrod(&["run", f, "--out", r, "--quiet"]).output().unwrap());
+    succeeds(&["run", f, "--out", r, "--quiet"]);
     std::fs::write(run.join("notes.txt"), "mine").unwrap();
     std::fs::write(run.join("energy.png"), "my plot").unwrap();
-    ok(oddrod(&["run", f, "--out", r, "--force", "--quiet"])
-        .output()
-        .unwrap());
+    succeeds(&["run", f, "--out", r, "--force", "--quiet"]);
     assert_eq!(
         std::fs::read_to_string(run.join("notes.txt")).unwrap(),
         "mine"
@@ -494,15 +485,12 @@ fn outputs_are_as_readable_as_any_file() {
     use std::os::unix::fs::PermissionsExt;
     let (base, file) = scenario_in("modes", SWEEP);
     let out = base.join("run");
-    let o = oddrod(&[
+    succeeds(&[
         "run",
         file.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
-    ])
-    .output()
-    .unwrap();
-    assert!(o.status.success(), "{}", stderr(&o));
+    ]);
     let reference = base.join("reference");
     std::fs::write(&reference, "").unwrap();
     let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
@@ -528,10 +516,7 @@ fn an_interrupted_run_stops_cleanly_and_resumes() {
     );
     let f = file.to_str().unwrap();
     let whole = base.join("whole");
-    let o = oddrod(&["run", f, "--out", whole.to_str().unwrap(), "--quiet"])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", stderr(&o));
+    succeeds(&["run", f, "--out", whole.to_str().unwrap(), "--quiet"]);
     let dir = base.join("interrupted");
     let child = spawn(&["run", f, "--out", dir.to_str().unwrap(), "--quiet"]);
     while !dir.join("checkpoint.json").exists() {

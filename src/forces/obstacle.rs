@@ -48,6 +48,18 @@ impl Wall {
     pub fn distance(&self, x: Vec2) -> f64 {
         (x - self.point).dot(&self.normal)
     }
+
+    /// `(vertex, distance)` of the vertices of `x` closer to the wall than `thickness`.
+    fn within<'a>(
+        &'a self,
+        x: &'a [Vec2],
+        thickness: f64,
+    ) -> impl Iterator<Item = (usize, f64)> + 'a {
+        x.iter()
+            .enumerate()
+            .map(|(i, &p)| (i, self.distance(p)))
+            .filter(move |&(_, d)| d < thickness)
+    }
 }
 
 /// Contact of a filament's vertices with fixed walls.
@@ -64,12 +76,9 @@ pub struct Walls {
 impl Walls {
     /// Every `(vertex, wall, distance)` within the thickness.
     fn contacts<'a>(&'a self, x: &'a [Vec2]) -> impl Iterator<Item = (usize, &'a Wall, f64)> + 'a {
-        self.walls.iter().flat_map(move |w| {
-            x.iter()
-                .enumerate()
-                .map(move |(i, &p)| (i, w, w.distance(p)))
-                .filter(|&(_, _, d)| d < self.thickness)
-        })
+        self.walls
+            .iter()
+            .flat_map(move |w| w.within(x, self.thickness).map(move |(i, d)| (i, w, d)))
     }
 
     /// The first vertex that the linear motion `from → to` brings within [`IMPACT_KEEP`]
@@ -201,18 +210,11 @@ impl WallFriction {
             .iter()
             .filter(|(_, mu)| *mu > 0.0)
             .flat_map(move |(w, mu)| {
-                state
-                    .positions
-                    .iter()
-                    .enumerate()
-                    .filter_map(move |(i, &p)| {
-                        let d = w.distance(p);
-                        (d < h).then(|| {
-                            let (_, db, ddb) = barrier(d / h);
-                            let k = self.stiffness * state.rest.voronoi[i];
-                            (i, w, *mu, -k * db / h, -k * ddb / (h * h))
-                        })
-                    })
+                w.within(state.positions, h).map(move |(i, d)| {
+                    let (_, db, ddb) = barrier(d / h);
+                    let k = self.stiffness * state.rest.voronoi[i];
+                    (i, w, *mu, -k * db / h, -k * ddb / (h * h))
+                })
             })
     }
 

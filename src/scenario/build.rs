@@ -29,6 +29,7 @@ fn boundary(s: &Scenario) -> Boundary {
 pub fn build(s: &Scenario) -> Result<Model, ScenarioError> {
     let f = &s.filament;
     let n = f.vertices;
+    let boundary = boundary(s);
     let perturbations: Vec<Perturbation> = f
         .perturbation
         .iter()
@@ -44,14 +45,14 @@ pub fn build(s: &Scenario) -> Result<Model, ScenarioError> {
             shapes::ring(f.radius.expect("validated"), n, &perturbations),
         ),
         Shape::Line => (
-            boundary(s).polyline(n),
+            boundary.polyline(n),
             shapes::line(f.length.expect("validated"), n, &perturbations),
         ),
         Shape::Points => (
             if f.is_closed() {
                 Polyline::ring(n)
             } else {
-                boundary(s).polyline(n)
+                boundary.polyline(n)
             },
             shapes::resample(&f.given_points(), f.is_closed(), n)
                 .map_err(|e| ScenarioError(format!("filament.points: {e}")))?,
@@ -138,7 +139,7 @@ pub fn build(s: &Scenario) -> Result<Model, ScenarioError> {
             }
         }
     }
-    let supports = boundary(s).supports(polyline, &rod.positions);
+    let supports = boundary.supports(polyline, &rod.positions);
     Ok(Model {
         rod,
         forces,

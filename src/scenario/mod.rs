@@ -713,10 +713,13 @@ impl Scenario {
                 Shape::Line => f.length.unwrap_or(0.0),
                 Shape::Points => {
                     let points = f.given_points();
-                    let closing = if f.is_closed() { 1 } else { 0 };
-                    (0..points.len() + closing - 1)
-                        .map(|k| (points[(k + 1) % points.len()] - points[k]).norm())
-                        .sum()
+                    let n = points.len();
+                    let polyline = if f.is_closed() {
+                        crate::ddg::Polyline::ring(n)
+                    } else {
+                        crate::ddg::Polyline::open(n)
+                    };
+                    crate::ddg::total_length(polyline, &points)
                 }
             };
             let farthest = if f.is_closed() { 0.5 * length } else { length };
