@@ -16,7 +16,7 @@ pub struct RestShape {
     pub voronoi: Vec<f64>,
     /// The unit tangents at the start and the end of the initial shape
     /// ([`ddg::end_tangents`]), which an end whose polyline holds its tangent keeps
-    /// (the clamp's direction); `x̂` on a ring.
+    /// (the clamp's direction); `x̂` on a ring or a periodic filament.
     pub held_tangents: [Vec2; 2],
 }
 
@@ -25,7 +25,7 @@ impl RestShape {
     pub fn from_points(polyline: Polyline, points: &[Vec2]) -> Self {
         let edge_lengths = ddg::edge_lengths(polyline, points);
         let voronoi = ddg::voronoi_lengths(polyline, &edge_lengths);
-        let held_tangents = if polyline.is_closed() {
+        let held_tangents = if polyline.is_cyclic() {
             [Vec2::x(); 2]
         } else {
             ddg::end_tangents(points)
@@ -50,15 +50,32 @@ impl RestShape {
     }
 }
 
+/// The default inertia of a periodic filament's period, in masses of one period `ρ L`
+/// (see [`Rod::period_mass`]).
+pub const DEFAULT_PERIOD_MASSES: f64 = 1.0;
+
 /// A planar inextensible rod: rest shape, line density, positions, velocities, time.
 ///
-/// Masses are lumped at vertices, `m_i = ρ ℓ̄_i`; `ρ = 0` is the overdamped limit.
+/// Masses are lumped at vertices, `m_i = ρ ℓ̄_i`; `ρ = 0` is the overdamped limit. A
+/// periodic filament's period vector has the mass [`period_mass`](Self::period_mass).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Rod {
     /// The reference configuration.
     pub rest: RestShape,
     /// Line density `ρ` (mass/length); 0 for the overdamped limit. Default 1.
     pub density: f64,
+    /// The inertia `M_P` of a periodic filament's period (mass; 0 otherwise): by default
+    /// [`DEFAULT_PERIOD_MASSES`] times the mass of one period, `ρ L`.
+    ///
+    /// The period is a fictitious degree of freedom (the barostat of a molecular-dynamics
+    /// cell under constant stress): without inertia it is an algebraic unknown, and the
+    /// implicit midpoint rule, which carries each step's velocities to the next, then
+    /// drifts (a seeded mode of amplitude 10⁻⁶ wandered by 10⁻⁹ per step, and without
+    /// dissipation the step diverged within 550 steps); with any mass it does not. The
+    /// small modes do not feel it (the period changes at second order in their
+    /// amplitude), nor do equilibria; only the nonlinear transients do, through the
+    /// period's own motion.
+    pub period_mass: f64,
     /// Vertex positions `x_i` (length).
     pub positions: Vec<Vec2>,
     /// Vertex velocities `v_i` (length/time); for `ρ = 0` the velocity of the last step.
@@ -72,9 +89,15 @@ impl Rod {
     pub fn at_rest(polyline: Polyline, points: Vec<Vec2>, density: f64) -> Self {
         let rest = RestShape::from_points(polyline, &points);
         let velocities = vec![Vec2::zeros(); points.len()];
+        let period_mass = if polyline.is_periodic() {
+            DEFAULT_PERIOD_MASSES * density * rest.length()
+        } else {
+            0.0
+        };
         Self {
             rest,
             density,
+            period_mass,
             positions: points,
             velocities,
             time: 0.0,
@@ -86,27 +109,32 @@ impl Rod {
         self.rest.polyline
     }
 
-    /// Lumped vertex mass `m_i = ρ ℓ̄_i`.
+    /// Lumped vertex mass `m_i = ρ ℓ̄_i` (the [`period_mass`](Self::period_mass) for a
+    /// periodic filament's period vector).
     #[inline]
     pub fn mass(&self, i: usize) -> f64 {
-        self.density * self.rest.voronoi[i]
+        if i == self.rest.polyline.vertices {
+            self.period_mass
+        } else {
+            self.density * self.rest.voronoi[i]
+        }
     }
 
-    /// Linear momentum `P = Σ m_i v_i`.
+    /// Linear momentum of the vertices, `P = Σ m_i v_i`.
     pub fn momentum(&self) -> Vec2 {
-        (0..self.positions.len())
+        (0..self.polyline().vertices)
             .map(|i| self.velocities[i] * self.mass(i))
             .sum()
     }
 
-    /// Angular momentum about the origin `L = Σ m_i x_i × v_i`.
+    /// Angular momentum of the vertices about the origin, `L = Σ m_i x_i × v_i`.
     pub fn angular_momentum(&self) -> f64 {
-        (0..self.positions.len())
+        (0..self.polyline().vertices)
             .map(|i| self.mass(i) * cross(self.positions[i], self.velocities[i]))
             .sum()
     }
 
-    /// Kinetic energy `T = ½ Σ m_i |v_i|²`.
+    /// Kinetic energy `T = ½ Σ m_i |v_i|²` (with the period's, `½ M_P Ṗ²`).
     pub fn kinetic_energy(&self) -> f64 {
         (0..self.positions.len())
             .map(|i| 0.5 * self.mass(i) * self.velocities[i].norm_squared())

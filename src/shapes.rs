@@ -12,10 +12,11 @@ use crate::Vec2;
 /// One Fourier component of an initial perturbation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Perturbation {
-    /// Mode number `m` (ring: `cos(mθ + phase)`; line: `sin(mπx/L + phase)`).
+    /// Mode number `m` (ring: `cos(mθ + phase)`; line: `sin(mπx/L + phase)`; periodic
+    /// filament: `sin(2πmx/P + phase)`).
     pub mode: u32,
     /// Amplitude: relative radial displacement for a ring (dimensionless), transverse
-    /// displacement for a line (length).
+    /// displacement for a line or a periodic filament (length).
     pub amplitude: f64,
     /// Phase (radians).
     pub phase: f64,
@@ -168,6 +169,55 @@ pub fn line(length: f64, vertices: usize, perturbations: &[Perturbation]) -> Vec
     };
     let steps = vertices - 1;
     walk(&curve, 0.0, length / steps as f64, steps)
+}
+
+/// A periodic filament of `vertices` equal edges of total length `length` per period:
+/// its vertices along `y(x) = Σ a sin(2π k x / P + phase)` from `x = 0`, followed by the
+/// period vector `(P, 0)` (see [`crate::ddg::Closure::Periodic`]). The period `P ≤ L` is
+/// the one at which the walk of `vertices` chords of `L / vertices` along the curve lands
+/// on `x = P` (by bisection, to a few ulps), so that the last edge, to the first
+/// vertex's image, has the same length as the others; `P = L` with no perturbation.
+/// `None` if the waves are so large that the period would be below `L/2`.
+pub fn periodic(length: f64, vertices: usize, perturbations: &[Perturbation]) -> Option<Vec<Vec2>> {
+    let chord = length / vertices as f64;
+    let walk_at = |period: f64| {
+        let curve = |x: f64| {
+            let (mut y, mut dy) = (0.0, 0.0);
+            for p in perturbations {
+                let k = std::f64::consts::TAU * f64::from(p.mode) / period;
+                y += p.amplitude * (k * x + p.phase).sin();
+                dy += p.amplitude * k * (k * x + p.phase).cos();
+            }
+            (Vec2::new(x, y), Vec2::new(1.0, dy))
+        };
+        walk(&curve, 0.0, chord, vertices)
+    };
+    // How far beyond one period the walk ends: ≤ 0 at P = L (the curve is at least as
+    // long as its period), and growing as the period shrinks under the same waves.
+    let overshoot = |period: f64| walk_at(period)[vertices].x - period;
+    let (mut short, mut long) = (0.5 * length, length);
+    if overshoot(short) < 0.0 {
+        return None;
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (short + long);
+        if mid <= short || mid >= long {
+            break;
+        }
+        if overshoot(mid) < 0.0 {
+            long = mid;
+        } else {
+            short = mid;
+        }
+    }
+    let period = if perturbations.iter().all(|p| p.amplitude == 0.0) {
+        length
+    } else {
+        long
+    };
+    let mut points = walk_at(period);
+    points[vertices] = Vec2::new(period, 0.0);
+    Some(points)
 }
 
 /// Walks `steps` chords of length `chord` along `curve` from parameter `t0`; returns the

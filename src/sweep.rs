@@ -30,6 +30,7 @@ pub const ALIASES: &[(&str, &str)] = &[
     ("density", "material.density"),
     ("kappa0", "material.kappa0"),
     ("friction", "environment.friction"),
+    ("tension", "environment.tension"),
     ("beta", "environment.friction"),
     ("radius", "filament.radius"),
     ("length", "filament.length"),

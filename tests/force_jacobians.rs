@@ -1,6 +1,6 @@
 //! Analytic Jacobians of every force model against central finite differences, on random
-//! rings and open filaments, free or with clamped (held-tangent) ends and waves running
-//! either way (proptest). `∂F/∂x` and `∂F/∂v` are checked separately; the
+//! rings, periodic filaments (their period vector included) and open filaments, free or
+//! with clamped (held-tangent) ends and waves running either way (proptest). `∂F/∂x` and `∂F/∂v` are checked separately; the
 //! pressure's dense rank-one term `−U'' ∇A ∇Aᵀ`, which the model leaves out of its
 //! banded Jacobian on purpose, is added back before comparing. The total force the
 //! integrator evaluates (moment laws summed before mapping, `forces::add_forces`) is
@@ -39,6 +39,7 @@ fn models(closed: bool, zeta: f64) -> Vec<Box<dyn Force>> {
         Box::new(ExternalField {
             force_density: oddrod::Vec2::new(0.2, -0.5),
         }),
+        Box::new(AppliedTension { tension: -0.6 }),
     ];
     if closed {
         m.push(Box::new(Pressure {
@@ -144,6 +145,14 @@ proptest! {
     #[test]
     fn ring_force_jacobians_match_finite_differences(s in sample(true)) {
         check(&s, 2.1)?;
+    }
+
+    #[test]
+    fn periodic_force_jacobians_match_finite_differences(
+        s in periodic_sample(),
+        backwards: bool,
+    ) {
+        check(&s, if backwards { -2.1 } else { 2.1 })?;
     }
 
     #[test]

@@ -101,6 +101,17 @@ pub enum Support {
 }
 
 impl Support {
+    /// The inverse mass `P/m` of a vertex of mass `m` held this way (`P` the
+    /// [`free_projector`](Self::free_projector)); 0 for a massless entry (a periodic
+    /// filament's period vector), an algebraic unknown that no velocity projection moves.
+    pub fn inverse_mass(&self, mass: f64) -> Mat2 {
+        if mass == 0.0 {
+            Mat2::zeros()
+        } else {
+            self.free_projector() / mass
+        }
+    }
+
     /// The projector onto the free directions: `I`, `0`, or `I − n nᵀ`.
     pub fn free_projector(&self) -> Mat2 {
         match self {
@@ -142,9 +153,16 @@ impl Boundary {
     /// How every vertex is held, given the initial positions (whose end tangents,
     /// [`end_tangents`], fix the directions of rollers and sliding clamps). Only the end
     /// vertices are held; a clamp holds the tangent through its end hinge
-    /// ([`Polyline::held_tangents`]).
+    /// ([`Polyline::held_tangents`]). A ring's vertices are free, and so are a periodic
+    /// filament's, whose period vector is held across x (its `y` stays 0).
     pub fn supports(&self, polyline: Polyline, positions: &[Vec2]) -> Vec<Support> {
         let n = polyline.vertices;
+        if let Some(w) = polyline.period_index() {
+            // The period vector `(P, 0)` moves along x only.
+            let mut supports = vec![Support::Free; n + 1];
+            supports[w] = Support::Across { normal: Vec2::y() };
+            return supports;
+        }
         let mut supports = vec![Support::Free; n];
         if polyline.is_closed() || n < 2 {
             return supports;

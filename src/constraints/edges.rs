@@ -12,6 +12,9 @@ pub struct EdgeLengths {
     /// Whether constraint `j` shares its end vertex with the start of the next one
     /// (`j + 1`, or the first after the last on a ring whose edges are all active).
     linked: Vec<bool>,
+    /// On a periodic filament, the constraint of the edge across the seam and the entry
+    /// of the period vector `W` its edge vector `x_b − x_a + W` includes.
+    seam: Option<(usize, usize)>,
     /// Rest length of each active constraint.
     rest: Vec<f64>,
     /// `1 / ℓ⁰` of each active constraint (the gradients and residuals are evaluated
@@ -35,7 +38,11 @@ impl EdgeLengths {
         let vertices: Vec<(usize, usize)> =
             edges.iter().map(|&k| polyline.edge_vertices(k)).collect();
         let m = vertices.len();
-        let cyclic = polyline.is_closed() && m == polyline.edge_count();
+        let cyclic = polyline.is_cyclic() && m == polyline.edge_count();
+        let seam = polyline.period_index().map(|w| {
+            let last = edges.iter().position(|&k| k + 1 == polyline.vertices);
+            (last.expect("a periodic filament has no fixed vertex"), w)
+        });
         let linked = (0..m)
             .map(|j| {
                 let next = if j + 1 < m { j + 1 } else { 0 };
@@ -45,6 +52,7 @@ impl EdgeLengths {
         Self {
             vertices,
             linked,
+            seam,
             rest,
             inverse_rest,
         }
@@ -77,28 +85,49 @@ impl EdgeLengths {
         self.vertices[j]
     }
 
+    /// The entry of the period vector `W` in constraint `j`'s edge vector, if `j` is the
+    /// edge across a periodic filament's seam (whose gradient with respect to `W` is
+    /// that with respect to `x_b`).
+    #[inline]
+    pub fn period(&self, j: usize) -> Option<usize> {
+        self.seam.filter(|&(k, _)| k == j).map(|(_, w)| w)
+    }
+
+    /// Constraint `j`'s edge vector `e_j = x_b − x_a` (`+ W` across a periodic seam).
+    #[inline]
+    pub fn edge(&self, j: usize, x: &[Vec2]) -> Vec2 {
+        self.difference(j, |i| x[i])
+    }
+
+    /// `u_b − u_a` (`+ u_W` across a periodic seam) of a vertex field `u` over constraint
+    /// `j`'s edge: its edge vector for positions, its rate of change for velocities.
+    #[inline]
+    fn difference(&self, j: usize, u: impl Fn(usize) -> Vec2) -> Vec2 {
+        let (a, b) = self.vertices(j);
+        match self.period(j) {
+            Some(w) => u(b) - u(a) + u(w),
+            None => u(b) - u(a),
+        }
+    }
+
     /// `g_j(x)` (length).
     #[inline]
     pub fn residual(&self, j: usize, x: &[Vec2]) -> f64 {
-        let (a, b) = self.vertices(j);
         let l0 = self.rest[j];
-        ((x[b] - x[a]).norm_squared() - l0 * l0) * (0.5 * self.inverse_rest[j])
+        (self.edge(j, x).norm_squared() - l0 * l0) * (0.5 * self.inverse_rest[j])
     }
 
-    /// `∂g_j/∂x_b = e / ℓ⁰` (dimensionless); the gradient with respect to `x_a` is its negative.
+    /// `∂g_j/∂x_b = e / ℓ⁰` (dimensionless); the gradient with respect to `x_a` is its
+    /// negative, with respect to a period vector (see [`period`](Self::period)) the same.
     #[inline]
     pub fn gradient(&self, j: usize, x: &[Vec2]) -> Vec2 {
-        let (a, b) = self.vertices(j);
-        (x[b] - x[a]) * self.inverse_rest[j]
+        self.edge(j, x) * self.inverse_rest[j]
     }
 
     /// Largest relative edge-length error `max_j |ℓ_j − ℓ⁰_j| / ℓ⁰_j` over active constraints.
     pub fn max_relative_error(&self, x: &[Vec2]) -> f64 {
         (0..self.len())
-            .map(|j| {
-                let (a, b) = self.vertices(j);
-                ((x[b] - x[a]).norm() - self.rest[j]).abs() * self.inverse_rest[j]
-            })
+            .map(|j| (self.edge(j, x).norm() - self.rest[j]).abs() * self.inverse_rest[j])
             .fold(0.0, f64::max)
     }
 
@@ -111,6 +140,11 @@ impl EdgeLengths {
             let pull = self.gradient(j, x) * l;
             add(b, pull);
             add(a, -pull);
+        }
+        if let Some((j, w)) = self.seam
+            && j < lambda.len()
+        {
+            add(w, self.gradient(j, x) * lambda[j]);
         }
     }
 
@@ -129,7 +163,7 @@ impl EdgeLengths {
         self.solve_normal_system(
             x,
             w,
-            |(a, b), g| g.dot(&(w.apply(b, f(b)) - w.apply(a, f(a)))),
+            |j, g| g.dot(&self.difference(j, |i| w.apply(i, f(i)))),
             scratch,
         )
     }
@@ -148,7 +182,7 @@ impl EdgeLengths {
         self.solve_normal_system(
             x,
             w,
-            |(a, b), g| -g.dot(&(velocities[b] - velocities[a])),
+            |j, g| -g.dot(&self.difference(j, |i| velocities[i])),
             scratch,
         );
         let rows = scratch.rhs.iter().zip(&scratch.gradients);
@@ -157,15 +191,19 @@ impl EdgeLengths {
             v[b] += w.apply(b, g);
             v[a] -= w.apply(a, g);
         }
+        if let Some((j, p)) = self.seam {
+            v[p] += w.apply(p, scratch.gradients[j] * scratch.rhs[j]);
+        }
     }
 
-    /// Solves `(G W Gᵀ) ν = r` with `r_j = rhs((a, b), ∂g_j/∂x_b)` for constraint `j`
-    /// between vertices `a` and `b`, leaving the gradients in `scratch`.
+    /// Solves `(G W Gᵀ) ν = r` with `r_j = rhs(j, ∂g_j/∂x_b)` for constraint `j`, leaving
+    /// the gradients in `scratch`. (A periodic seam's constraint is the only one with
+    /// the period vector in its edge, so it adds to its diagonal only.)
     fn solve_normal_system<'s, W: InverseMass + ?Sized>(
         &self,
         x: &[Vec2],
         w: &W,
-        rhs_of: impl Fn((usize, usize), Vec2) -> f64,
+        rhs_of: impl Fn(usize, Vec2) -> f64,
         scratch: &'s mut ProjectionScratch,
     ) -> &'s [f64] {
         let m = self.len();
@@ -185,10 +223,13 @@ impl EdgeLengths {
         let unknowns = gradients
             .iter_mut()
             .zip(diag.iter_mut().zip(rhs.iter_mut()));
-        for ((&(a, b), &inverse_rest), (g, (d, r))) in rows.zip(unknowns) {
-            *g = (x[b] - x[a]) * inverse_rest;
+        for (j, ((&(a, b), &inverse_rest), (g, (d, r)))) in rows.zip(unknowns).enumerate() {
+            *g = self.edge(j, x) * inverse_rest;
             *d = g.dot(&(w.apply(a, *g) + w.apply(b, *g)));
-            *r = rhs_of((a, b), *g);
+            if let Some(p) = self.period(j) {
+                *d += g.dot(&w.apply(p, *g));
+            }
+            *r = rhs_of(j, *g);
         }
         // Row j couples to the next constraint through their shared vertex, if they share
         // one (+g_j · −g_next); the last row wraps to the first on a ring.

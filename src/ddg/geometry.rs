@@ -120,11 +120,48 @@ impl CurveGeometry {
         .map(|row| row.map(|h| h * scale))
     }
 
-    /// Curvature rate `κ̇_i = ∇κ_i · v` at hinge `i` for vertex velocities `v` (1/(length·time)).
+    /// The images (see [`Polyline::image`]) of hinge `i`'s stencil
+    /// ([`Polyline::hinge_stencil`]): `[−1, 0, 0]` at vertex 0 of a periodic filament,
+    /// `[0, 0, 1]` at vertex `N − 1`, zeros elsewhere.
+    #[inline]
+    pub fn hinge_images(&self, i: usize) -> [f64; 3] {
+        let p = self.polyline;
+        if p.is_periodic() {
+            [p.image(i, -1), 0.0, p.image(i, 1)]
+        } else {
+            [0.0; 3]
+        }
+    }
+
+    /// A vertex field (positions, velocities) on hinge `i`'s stencil as its turning angle
+    /// sees it, unwrapped across a periodic filament's seam: `u_j + image · u_W`.
+    #[inline]
+    pub fn hinge_values(&self, i: usize, u: &[Vec2]) -> [Vec2; 3] {
+        let vertices = self.polyline.hinge_stencil(i).expect("hinge");
+        let mut values = vertices.map(|j| u[j]);
+        if let Some(w) = self.polyline.period_index() {
+            for (value, image) in values.iter_mut().zip(self.hinge_images(i)) {
+                *value += u[w] * image;
+            }
+        }
+        values
+    }
+
+    /// The gradient of `κ_i` with respect to the period vector of a periodic filament,
+    /// `Σ_k image_k ∇_k κ_i` (zero away from the seam and on other polylines).
+    #[inline]
+    pub fn curvature_period_gradient(&self, i: usize) -> Vec2 {
+        let g = &self.curvature_gradient[i];
+        let [before, _, after] = self.hinge_images(i);
+        g[0] * before + g[2] * after
+    }
+
+    /// Curvature rate `κ̇_i = ∇κ_i · v` at hinge `i` for vertex velocities `v`
+    /// (1/(length·time)); on a periodic filament `v` includes the period's rate.
     #[inline]
     pub fn curvature_rate(&self, i: usize, v: &[Vec2]) -> f64 {
-        let [p, _, n] = self.polyline.hinge_stencil(i).expect("hinge");
         let g = &self.curvature_gradient[i];
-        g[0].dot(&v[p]) + g[1].dot(&v[i]) + g[2].dot(&v[n])
+        let [a, b, c] = self.hinge_values(i, v);
+        g[0].dot(&a) + g[1].dot(&b) + g[2].dot(&c)
     }
 }

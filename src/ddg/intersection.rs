@@ -25,29 +25,60 @@ pub fn segments_intersect(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
 }
 
 /// Whether any two edges that do not share a vertex intersect. Edges are sorted by
-/// their lowest x so that each is compared only with edges whose x-ranges overlap.
+/// their lowest x so that each is compared only with edges whose x-ranges overlap. A
+/// periodic filament's edges are compared with each other and with their images one
+/// period to either side (which is where a buckled filament meets its neighbours).
 pub fn self_intersects(polyline: Polyline, points: &[Vec2]) -> bool {
     let m = polyline.edge_count();
-    let mut edges: Vec<(f64, f64, usize)> = (0..m)
-        .map(|k| {
-            let (a, b) = polyline.edge_vertices(k);
-            (
-                points[a].x.min(points[b].x),
-                points[a].x.max(points[b].x),
-                k,
-            )
-        })
+    let edge = |k: usize| {
+        let start = points[k];
+        (start, start + super::edge(polyline, points, k))
+    };
+    match polyline.period_index() {
+        None => {
+            let segments: Vec<(Vec2, Vec2)> = (0..m).map(edge).collect();
+            any_crossing(&segments, |k, l| {
+                let (a, b) = polyline.edge_vertices(k);
+                let (c, d) = polyline.edge_vertices(l);
+                a == c || a == d || b == c || b == d
+            })
+        }
+        Some(w) => {
+            // Edges of the periods −1, 0 and 1, unwrapped index `u = k + (c + 1) m`.
+            let segments: Vec<(Vec2, Vec2)> = (-1..=1)
+                .flat_map(|c| {
+                    (0..m).map(move |k| {
+                        let (a, b) = edge(k);
+                        let shift = points[w] * f64::from(c);
+                        (a + shift, b + shift)
+                    })
+                })
+                .collect();
+            let central = m..2 * m;
+            any_crossing(&segments, |u, v| {
+                u.abs_diff(v) <= 1 || !(central.contains(&u) || central.contains(&v))
+            })
+        }
+    }
+}
+
+/// Whether any two of `segments` cross or touch, other than pairs `skip(k, l)` says
+/// not to compare.
+fn any_crossing(segments: &[(Vec2, Vec2)], skip: impl Fn(usize, usize) -> bool) -> bool {
+    let mut ranges: Vec<(f64, f64, usize)> = segments
+        .iter()
+        .enumerate()
+        .map(|(k, (a, b))| (a.x.min(b.x), a.x.max(b.x), k))
         .collect();
-    edges.sort_by(|p, q| p.0.total_cmp(&q.0));
-    for (i, &(_, hi, k)) in edges.iter().enumerate() {
-        let (a, b) = polyline.edge_vertices(k);
-        for &(lo2, _, l) in &edges[i + 1..] {
+    ranges.sort_by(|p, q| p.0.total_cmp(&q.0));
+    for (i, &(_, hi, k)) in ranges.iter().enumerate() {
+        let (a, b) = segments[k];
+        for &(lo2, _, l) in &ranges[i + 1..] {
             if lo2 > hi {
                 break;
             }
-            let (c, d) = polyline.edge_vertices(l);
-            let neighbours = a == c || a == d || b == c || b == d;
-            if !neighbours && segments_intersect(points[a], points[b], points[c], points[d]) {
+            let (c, d) = segments[l];
+            if !skip(k, l) && segments_intersect(a, b, c, d) {
                 return true;
             }
         }

@@ -29,22 +29,29 @@ pub use turning::{
 
 use crate::Vec2;
 
-/// Edge vectors `e_k = x_{k+1} − x_k`, written into `out` (length = edge count).
+/// Edge vector `e_k = x_{k+1} − x_k` (on a periodic filament `x_0 + W − x_{N−1}` for
+/// the last edge, with the period vector `W` from `points`' last entry).
+#[inline]
+pub fn edge(polyline: Polyline, points: &[Vec2], k: usize) -> Vec2 {
+    polyline
+        .unwrapped(points, k, 1)
+        .expect("an edge has two ends")
+        - points[k]
+}
+
+/// Edge vectors `e_k = x_{k+1} − x_k` (see [`edge`]), written into `out` (length = edge
+/// count).
 pub fn edges(polyline: Polyline, points: &[Vec2], out: &mut [Vec2]) {
     debug_assert_eq!(out.len(), polyline.edge_count());
     for (k, e) in out.iter_mut().enumerate() {
-        let (a, b) = polyline.edge_vertices(k);
-        *e = points[b] - points[a];
+        *e = edge(polyline, points, k);
     }
 }
 
-/// Edge lengths `ℓ_k = |x_{k+1} − x_k|`.
+/// Edge lengths `ℓ_k = |e_k|`.
 pub fn edge_lengths(polyline: Polyline, points: &[Vec2]) -> Vec<f64> {
     (0..polyline.edge_count())
-        .map(|k| {
-            let (a, b) = polyline.edge_vertices(k);
-            (points[b] - points[a]).norm()
-        })
+        .map(|k| edge(polyline, points, k).norm())
         .collect()
 }
 
@@ -55,10 +62,15 @@ pub fn total_length(polyline: Polyline, points: &[Vec2]) -> f64 {
 
 /// Voronoi (dual) lengths `ℓ̄_i = (ℓ_{i−1} + ℓ_i)/2` from edge lengths; an end vertex
 /// of an open polyline gets half of its single edge. The `ℓ̄_i` sum to the total length.
+/// One per entry of the vertex arrays: the period vector of a periodic filament gets 0,
+/// so that it has no mass and takes no force per unit length.
 pub fn voronoi_lengths(polyline: Polyline, lengths: &[f64]) -> Vec<f64> {
     debug_assert_eq!(lengths.len(), polyline.edge_count());
-    (0..polyline.vertices)
+    (0..polyline.entries())
         .map(|i| {
+            if i == polyline.vertices {
+                return 0.0;
+            }
             let before = polyline.edge_before(i).map_or(0.0, |k| lengths[k]);
             let after = polyline.edge_after(i).map_or(0.0, |k| lengths[k]);
             0.5 * (before + after)

@@ -1,5 +1,5 @@
-//! Topology of a polyline: how many vertices, whether it closes into a ring, and which of
-//! its vertices are hinges (carry a turning angle).
+//! Topology of a polyline: how many vertices, whether it closes into a ring or repeats
+//! periodically, and which of its vertices are hinges (carry a turning angle).
 
 /// Whether the polyline closes on itself.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -8,6 +8,12 @@ pub enum Closure {
     Closed,
     /// An open filament with two ends, vertex 0 and vertex `N − 1`.
     Open,
+    /// A periodic filament: vertex `N` is vertex 0 one period along, `x_0 + W` with the
+    /// period vector `W = (P, 0)`, so edge `N − 1` joins vertex `N − 1` to `x_0 + W`. Its
+    /// topology is a ring's; the period is an unknown like a vertex, carried as one more
+    /// entry of the vertex arrays ([`Polyline::period_index`]), with no mass and its `y`
+    /// held at 0.
+    Periodic,
 }
 
 /// The topology of a planar polyline of `vertices` points.
@@ -37,6 +43,16 @@ impl Polyline {
         }
     }
 
+    /// A periodic polyline of `n` vertices per period (its vertex arrays hold `n + 1`
+    /// entries: the vertices and the period vector).
+    pub fn periodic(n: usize) -> Self {
+        Self {
+            vertices: n,
+            closure: Closure::Periodic,
+            held_tangents: [false; 2],
+        }
+    }
+
     /// An open polyline of `n` vertices, free to turn at both ends.
     pub fn open(n: usize) -> Self {
         Self {
@@ -49,10 +65,10 @@ impl Polyline {
     /// This open polyline with its tangent held at the start and/or the end (clamps).
     ///
     /// # Panics
-    /// On a ring, or with fewer than two vertices.
+    /// On a ring or a periodic filament, or with fewer than two vertices.
     pub fn holding_tangents(self, held: [bool; 2]) -> Self {
         assert!(
-            !held.contains(&true) || (!self.is_closed() && self.vertices >= 2),
+            !held.contains(&true) || (!self.is_cyclic() && self.vertices >= 2),
             "only an open polyline of two or more vertices has ends to hold"
         );
         Self {
@@ -66,12 +82,86 @@ impl Polyline {
         self.closure == Closure::Closed
     }
 
-    /// Number of edges: `N` on a ring, `N − 1` on an open filament.
+    /// Whether this is a periodic filament.
+    pub fn is_periodic(self) -> bool {
+        self.closure == Closure::Periodic
+    }
+
+    /// Whether the vertex indices wrap around (a ring or a periodic filament): every
+    /// vertex has two neighbours and is a hinge.
+    #[inline]
+    pub fn is_cyclic(self) -> bool {
+        self.closure != Closure::Open
+    }
+
+    /// The entry of the vertex arrays that holds the period vector `W = (P, 0)` of a
+    /// periodic filament (its position; its velocity `(Ṗ, 0)`): `N`, after the vertices.
+    #[inline]
+    pub fn period_index(self) -> Option<usize> {
+        self.is_periodic().then_some(self.vertices)
+    }
+
+    /// Entries of the vertex arrays (positions, velocities, forces): the vertices, and
+    /// the period vector of a periodic filament.
+    #[inline]
+    pub fn entries(self) -> usize {
+        self.vertices + usize::from(self.is_periodic())
+    }
+
+    /// Number of edges: `N` on a ring or per period, `N − 1` on an open filament.
     pub fn edge_count(self) -> usize {
         match self.closure {
-            Closure::Closed => self.vertices,
+            Closure::Closed | Closure::Periodic => self.vertices,
             Closure::Open => self.vertices.saturating_sub(1),
         }
+    }
+
+    /// How many periods along the image of vertex `i + offset` that a term anchored at
+    /// vertex `i` touches lies (`⌊(i + offset)/N⌋`): on a periodic filament, `−1` for
+    /// `x_{N−1} − W` seen from vertex 0, `+1` for `x_0 + W` seen from vertex `N − 1`; 0
+    /// everywhere on rings and open filaments. Every term of a force is a function of
+    /// the positions around its anchor, unwrapped this way; its gradient with respect to
+    /// the period vector is the sum of its gradients at the images, times their images.
+    #[inline]
+    pub fn image(self, i: usize, offset: isize) -> f64 {
+        if !self.is_periodic() {
+            return 0.0;
+        }
+        let j = i as isize + offset;
+        let n = self.vertices as isize;
+        if j < 0 {
+            -1.0
+        } else if j >= n {
+            1.0
+        } else {
+            0.0
+        }
+    }
+
+    /// Vertex `i + offset` and its image as a term anchored at vertex `i` sees it (see
+    /// [`image`](Self::image)); `None` past the ends of an open filament.
+    #[inline]
+    pub fn imaged(self, i: usize, offset: isize) -> Option<(usize, f64)> {
+        Some((self.offset(i, offset)?, self.image(i, offset)))
+    }
+
+    /// The value of a vertex field (positions or velocities) at vertex `i + offset` as a
+    /// term anchored at vertex `i` sees it: `u_j + image · u_W` (see
+    /// [`image`](Self::image)); `None` past the ends of an open filament.
+    #[inline]
+    pub fn unwrapped(self, u: &[crate::Vec2], i: usize, offset: isize) -> Option<crate::Vec2> {
+        let j = self.offset(i, offset)?;
+        Some(match self.period_index() {
+            Some(w) => {
+                let image = self.image(i, offset);
+                if image == 0.0 {
+                    u[j]
+                } else {
+                    u[j] + u[w] * image
+                }
+            }
+            None => u[j],
+        })
     }
 
     /// The two vertices `(k, k + 1)` of edge `k` (modulo `N` on a ring).
@@ -86,7 +176,7 @@ impl Polyline {
     pub fn edge_before(self, i: usize) -> Option<usize> {
         match (self.closure, i) {
             (Closure::Open, 0) => None,
-            (Closure::Closed, 0) => Some(self.vertices - 1),
+            (_, 0) => Some(self.vertices - 1),
             _ => Some(i - 1),
         }
     }
@@ -108,7 +198,7 @@ impl Polyline {
         match self.closure {
             // Comparisons rather than `%`: an integer division costs tens of cycles, and
             // this runs several times per hinge per force evaluation.
-            Closure::Closed => Some((
+            Closure::Closed | Closure::Periodic => Some((
                 if i == 0 { n - 1 } else { i - 1 },
                 if i + 1 == n { 0 } else { i + 1 },
             )),
@@ -117,14 +207,15 @@ impl Polyline {
         }
     }
 
-    /// Vertex `i + offset`, wrapped on a ring; `None` past the ends of an open filament.
+    /// Vertex `i + offset`, wrapped on a ring or a periodic filament; `None` past the
+    /// ends of an open filament.
     #[inline]
     pub fn offset(self, i: usize, offset: isize) -> Option<usize> {
         let n = self.vertices as isize;
         let j = i as isize + offset;
         match self.closure {
             // One wrap each way without an integer division (offsets are small).
-            Closure::Closed => Some(match j {
+            Closure::Closed | Closure::Periodic => Some(match j {
                 j if j < -n || j >= 2 * n => j.rem_euclid(n),
                 j if j < 0 => j + n,
                 j if j >= n => j - n,
@@ -135,11 +226,11 @@ impl Polyline {
     }
 
     /// The vertices that carry a turning angle, in increasing order: every vertex of a
-    /// ring; the interior vertices of an open filament, and its ends whose tangents are
+    /// ring or a periodic filament; the interior vertices of an open filament, and its ends whose tangents are
     /// held.
     pub fn hinges(self) -> std::ops::Range<usize> {
         let (start, end) = match self.closure {
-            Closure::Closed => (0, self.vertices),
+            Closure::Closed | Closure::Periodic => (0, self.vertices),
             Closure::Open => (
                 usize::from(!self.held_tangents[0]),
                 self.vertices
@@ -154,7 +245,7 @@ impl Polyline {
     pub fn is_hinge(self, i: usize) -> bool {
         i < self.vertices
             && match self.closure {
-                Closure::Closed => true,
+                Closure::Closed | Closure::Periodic => true,
                 Closure::Open => {
                     (i > 0 || self.held_tangents[0])
                         && (i + 1 < self.vertices || self.held_tangents[1])
@@ -195,6 +286,7 @@ impl Polyline {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Vec2;
 
     /// Neighbours and offsets wrap on a ring exactly as modular arithmetic does, for
     /// offsets within one turn (the division-free branches) and beyond.
@@ -241,5 +333,33 @@ mod tests {
         assert_eq!(Polyline::open(3).hinge_neighbours(1), (1, 1));
         assert_eq!(Polyline::open(1).hinges(), 1..1);
         assert_eq!(Polyline::ring(4).hinge_neighbours(0), (3, 1));
+    }
+
+    /// A periodic filament has a ring's topology, one more entry (the period vector) in
+    /// its arrays, and images across the seam only.
+    #[test]
+    fn periodic_filaments_wrap_with_images() {
+        let p = Polyline::periodic(6);
+        assert_eq!(
+            (p.edge_count(), p.entries(), p.period_index()),
+            (6, 7, Some(6))
+        );
+        assert_eq!(p.hinges(), 0..6);
+        assert!(!p.is_hinge(6) && p.is_cyclic() && !p.is_closed());
+        assert_eq!(p.neighbours(0), Some((5, 1)));
+        assert_eq!(p.edge_vertices(5), (5, 0));
+        assert_eq!(
+            (p.image(0, -1), p.image(0, 0), p.image(5, 1)),
+            (-1.0, 0.0, 1.0)
+        );
+        assert_eq!(
+            (p.image(1, -2), p.image(4, 2), p.image(3, 2)),
+            (-1.0, 1.0, 0.0)
+        );
+        let u: Vec<Vec2> = (0..7).map(|i| Vec2::new(i as f64, 0.5)).collect();
+        assert_eq!(p.unwrapped(&u, 0, -1), Some(Vec2::new(5.0 - 6.0, 0.0)));
+        assert_eq!(p.unwrapped(&u, 5, 1), Some(Vec2::new(6.0, 1.0)));
+        assert_eq!(Polyline::ring(6).image(0, -1), 0.0);
+        assert_eq!(Polyline::ring(6).entries(), 6);
     }
 }

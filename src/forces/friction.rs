@@ -28,16 +28,18 @@ impl SubstrateFriction {
         }
     }
 
-    /// The chord `d_i` through vertex `i` and the vertices it spans, `(before, after)`.
-    fn chord(state: &RodState<'_>, i: usize) -> (Vec2, usize, usize) {
+    /// The chord `d_i` through vertex `i` and the vertices it spans with their images
+    /// (see [`crate::ddg::Polyline::imaged`]), `(before, after)`.
+    fn chord(state: &RodState<'_>, i: usize) -> (Vec2, (usize, f64), (usize, f64)) {
         let p = state.rest.polyline;
-        let before = p.offset(i, -1).unwrap_or(i);
-        let after = p.offset(i, 1).unwrap_or(i);
-        (
-            state.positions[after] - state.positions[before],
-            before,
-            after,
-        )
+        let end = |offset| {
+            p.unwrapped(state.positions, i, offset)
+                .map_or((state.positions[i], (i, 0.0)), |x| {
+                    (x, p.imaged(i, offset).expect("on the filament"))
+                })
+        };
+        let ((before_x, before), (after_x, after)) = (end(-1), end(1));
+        (after_x - before_x, before, after)
     }
 }
 
@@ -68,7 +70,8 @@ impl Force for SubstrateFriction {
             return;
         }
         let anisotropy = self.tangential - self.normal;
-        for (i, f) in out.iter_mut().enumerate() {
+        let vertices = state.rest.polyline.vertices;
+        for (i, f) in out[..vertices].iter_mut().enumerate() {
             let (v, l) = (state.velocities[i], state.rest.voronoi[i]);
             *f -= v * (self.normal * l);
             if anisotropy != 0.0 {
@@ -80,7 +83,8 @@ impl Force for SubstrateFriction {
 
     fn add_jacobian(&self, state: &RodState<'_>, scale: JacobianScale, jac: &mut JacobianBlocks) {
         let anisotropy = self.tangential - self.normal;
-        for (i, &l) in state.rest.voronoi.iter().enumerate() {
+        let vertices = state.rest.polyline.vertices;
+        for (i, &l) in state.rest.voronoi[..vertices].iter().enumerate() {
             let mut dv = Mat2::identity() * self.normal;
             if anisotropy != 0.0 {
                 let (d, before, after) = Self::chord(state, i);
@@ -91,8 +95,8 @@ impl Force for SubstrateFriction {
                 let dd = (t * v.transpose() + Mat2::identity() * t.dot(&v))
                     * (Mat2::identity() - t * t.transpose())
                     * (-l * anisotropy / d.norm());
-                jac.add(i, after, dd * scale.position);
-                jac.add(i, before, dd * -scale.position);
+                jac.add_imaged((i, 0.0), after, dd * scale.position);
+                jac.add_imaged((i, 0.0), before, dd * -scale.position);
             }
             jac.add(i, i, dv * (-scale.velocity * l));
         }

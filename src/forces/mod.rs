@@ -25,6 +25,7 @@ mod nonreciprocal;
 mod obstacle;
 pub mod parameters;
 mod pressure;
+mod tension;
 mod viscous;
 
 pub use contact::{SelfContact, VertexContact};
@@ -38,6 +39,7 @@ pub use nonreciprocal::NonreciprocalMoment;
 pub use obstacle::{Wall, WallFriction, Walls};
 pub use parameters::{Parameter, Range};
 pub use pressure::Pressure;
+pub use tension::AppliedTension;
 pub use viscous::BendingViscosity;
 
 use crate::ddg::{CurveGeometry, Polyline};
@@ -108,12 +110,38 @@ impl JacobianBlocks {
         }
     }
 
-    /// Adds `block` at vertex row `i`, vertex column `j`.
+    /// Adds `block` at vertex row `i`, vertex column `j` (entries of the vertex arrays:
+    /// the period vector of a periodic filament too).
     #[inline]
     pub fn add(&mut self, i: usize, j: usize, block: Mat2) {
         match self.band_offset(i, j) {
             Some(d) => self.band[i][d] += block,
             None => self.extra.push((i, j, block)),
+        }
+    }
+
+    /// Adds `block = ∂F_a/∂u_b` between vertices `a` and `b` as a term sees them,
+    /// each with its image (see [`Polyline::image`], [`Polyline::imaged`]): on a periodic
+    /// filament an image's block also goes to the period vector's row or column, times
+    /// its image.
+    #[inline]
+    pub fn add_imaged(&mut self, (a, sa): (usize, f64), (b, sb): (usize, f64), block: Mat2) {
+        self.add(a, b, block);
+        if sa == 0.0 && sb == 0.0 {
+            return;
+        }
+        let w = self
+            .polyline
+            .period_index()
+            .expect("images only on a periodic filament");
+        if sa != 0.0 {
+            self.add(w, b, block * sa);
+        }
+        if sb != 0.0 {
+            self.add(a, w, block * sb);
+        }
+        if sa != 0.0 && sb != 0.0 {
+            self.add(w, w, block * (sa * sb));
         }
     }
 
@@ -141,8 +169,12 @@ impl JacobianBlocks {
     #[inline]
     fn band_offset(&self, i: usize, j: usize) -> Option<usize> {
         let n = self.polyline.vertices as isize;
+        if i.max(j) as isize >= n {
+            // The period vector's blocks.
+            return None;
+        }
         let mut d = j as isize - i as isize;
-        if self.polyline.is_closed() {
+        if self.polyline.is_cyclic() {
             // |d| < n: wrap into (−n/2, n/2] without an integer division.
             if d < 0 {
                 d += n;

@@ -111,6 +111,7 @@ pub fn add_moment_forces_with_powers<'a>(
     mut powers: Option<&mut Powers>,
 ) {
     let hinges = state.rest.polyline.hinges();
+    let period = state.rest.polyline.period_index();
     let v = state.velocities;
     let mut moments = [0.0; MOMENT_BLOCK];
     let mut active = [0.0; MOMENT_BLOCK];
@@ -150,8 +151,11 @@ pub fn add_moment_forces_with_powers<'a>(
             for (&j, gv) in vertices.iter().zip(g) {
                 out[j] += gv * c;
             }
+            if let Some(w) = period {
+                out[w] += state.geometry.curvature_period_gradient(i) * c;
+            }
             if let Some(p) = powers.as_deref_mut() {
-                let rate: f64 = vertices.iter().zip(g).map(|(&j, gv)| gv.dot(&v[j])).sum();
+                let rate = state.geometry.curvature_rate(i, v);
                 let w = state.rest.voronoi[i] * rate;
                 p.active -= active[k] * w;
                 p.dissipation += dissipative[k] * w;
@@ -184,17 +188,18 @@ pub fn add_moment_jacobians<'a>(
         let c = -voronoi;
         let curvature = -voronoi * scale.position * moment;
         let g = &state.geometry.curvature_gradient[i];
-        let vertices = hinge_vertices(state, i);
-        let stencil: [Option<usize>; 2 * MOMENT_REACH + 1] =
-            std::array::from_fn(|d| polyline.offset(i, d as isize - reach));
+        let (stencil_vertices, images) = (hinge_vertices(state, i), state.geometry.hinge_images(i));
+        let vertices: [(usize, f64); 3] = std::array::from_fn(|k| (stencil_vertices[k], images[k]));
+        let stencil: [Option<(usize, f64)>; 2 * MOMENT_REACH + 1] =
+            std::array::from_fn(|d| polyline.imaged(i, d as isize - reach));
         for (a, (ga, row)) in vertices.into_iter().zip(g.iter().zip(&hessian)) {
             for (b, gm) in stencil.iter().zip(&dm) {
                 if let Some(b) = *b {
-                    jac.add(a, b, ga * gm.transpose() * c);
+                    jac.add_imaged(a, b, ga * gm.transpose() * c);
                 }
             }
             for (b, block) in vertices.into_iter().zip(row) {
-                jac.add(a, b, block * curvature);
+                jac.add_imaged(a, b, block * curvature);
             }
         }
     }

@@ -74,6 +74,7 @@ pub fn built_in() -> impl Iterator<Item = &'static Parameter> {
         Pressure::PARAMETERS,
         ExternalField::PARAMETERS,
         SelfContact::PARAMETERS,
+        AppliedTension::PARAMETERS,
     ]
     .into_iter()
     .flatten()

@@ -6,7 +6,7 @@
 
 use super::moment::{
     HingeMoment, MOMENT_REACH, MomentGradient, add_curvature_gradient, add_moment_forces,
-    add_moment_jacobians, hinge_vertices,
+    add_moment_jacobians,
 };
 use super::parameters::{Parameter, Range};
 use super::{Force, ForceKind, JacobianBlocks, JacobianScale, RodState};
@@ -35,11 +35,10 @@ impl HingeMoment for BendingViscosity {
         dm: &mut MomentGradient,
     ) {
         add_curvature_gradient(state, i, 0, scale.velocity * self.eta, dm);
-        let v = state.velocities;
-        let vertices = hinge_vertices(state, i);
+        let v = state.geometry.hinge_values(i, state.velocities);
         let w = scale.position * self.eta;
         for (d, row) in dm[MOMENT_REACH - 1..].iter_mut().zip(hessian) {
-            *d += (0..3).map(|b| row[b] * v[vertices[b]]).sum::<Vec2>() * w;
+            *d += (0..3).map(|b| row[b] * v[b]).sum::<Vec2>() * w;
         }
     }
 }

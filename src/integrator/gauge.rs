@@ -18,10 +18,12 @@ pub(super) fn free_rigid_motions(
     c: Vec2,
 ) -> Basis3 {
     let mut constrained = Basis3::default();
-    if polyline.held_tangents.contains(&true) {
+    // A held tangent, or periodicity along x, fixes the orientation.
+    if polyline.held_tangents.contains(&true) || polyline.is_periodic() {
         constrained.add([0.0, 0.0, 1.0]);
     }
-    for (s, p) in supports.iter().zip(x) {
+    // (A periodic filament's period vector is not a point: its support is no hold.)
+    for (s, p) in supports.iter().zip(x).take(polyline.vertices) {
         let r = perp(p - c);
         match s {
             Support::Free => {}
@@ -116,13 +118,17 @@ impl Integrator {
     /// `(h/2) (Σ m V − Σ Q) × u + ω [Σ m (x_* − c)·(x_n − c) + (h/2) Σ J (x_n − c) × Q]` —
     /// so one such motion cancels them, and momentum and angular momentum are conserved
     /// to round-off whatever the Newton iteration left. The change is of the size of the
-    /// residual, and so is the change it makes to the edge lengths.
+    /// residual, and so is the change it makes to the edge lengths. On a periodic
+    /// filament only the momentum is conserved, and the motion is a translation of its
+    /// vertices, which leaves the period alone.
     pub(super) fn remove_residual_impulse(&mut self, model: &Model, h: f64) {
-        if self.scheme != Scheme::Inertial || self.supports.iter().any(|s| *s != Support::Free) {
+        let rod = &model.rod;
+        // A periodic filament's vertices: translations are free, rotations are not.
+        let (n, periodic) = (rod.polyline().vertices, rod.polyline().is_periodic());
+        if self.scheme != Scheme::Inertial || self.supports[..n].iter().any(|s| *s != Support::Free)
+        {
             return;
         }
-        let rod = &model.rod;
-        let n = rod.positions.len();
         let ws = &mut self.ws;
         let c = crate::ddg::centroid(&ws.x0, &rod.rest.voronoi);
         // Q in the residual's velocity rows (the residual itself is no longer needed).
@@ -145,7 +151,11 @@ impl Integrator {
             inertia += rod.mass(i) * mid.dot(&arm) + 0.5 * h * crate::ddg::cross(perp(arm), q);
         }
         let shift = -net / mass;
-        let spin = -(torque + 0.5 * h * crate::ddg::cross(p - q_sum, shift)) / inertia;
+        let spin = if periodic {
+            0.0
+        } else {
+            -(torque + 0.5 * h * crate::ddg::cross(p - q_sum, shift)) / inertia
+        };
         for i in 0..n {
             ws.big_v[i] += shift + perp(ws.x0[i] - c) * spin;
             ws.x_end[i] = ws.x0[i] + ws.big_v[i] * h;

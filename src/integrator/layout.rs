@@ -15,23 +15,28 @@ use crate::forces::JACOBIAN_BAND;
 /// about `3 (JACOBIAN_BAND + 1)` sub- and super-diagonals. A ring is visited zig-zag,
 /// `0, n−1, 1, n−2, …`, which keeps its periodic wrap inside a band twice as wide
 /// (rather than in a dense border, whose Schur complement loses digits to the soft
-/// modes of the cut-open ring). `None` with gauge rows, which couple every vertex.
+/// modes of the cut-open ring); a periodic filament the same way, after its period
+/// vector. `None` with gauge rows, which couple every vertex.
 pub(super) fn band_layout(
     polyline: Polyline,
     constraints: &EdgeLengths,
     gauge: usize,
 ) -> Option<BandLayout> {
-    let n = polyline.vertices;
-    if gauge > 0 || n < 4 * JACOBIAN_BAND {
+    let vertices = polyline.vertices;
+    if gauge > 0 || vertices < 4 * JACOBIAN_BAND {
         return None;
     }
-    let m = constraints.len();
-    let visits: Vec<usize> = (0..n)
-        .map(|k| match (polyline.is_closed(), k % 2) {
+    let (n, m) = (polyline.entries(), constraints.len());
+    // A periodic filament's period vector couples only to the vertices at its seam,
+    // where the zig-zag starts: it goes first.
+    let visits: Vec<usize> = polyline
+        .period_index()
+        .into_iter()
+        .chain((0..vertices).map(|k| match (polyline.is_cyclic(), k % 2) {
             (false, _) => k,
             (true, 0) => k / 2,
-            (true, _) => n - 1 - k / 2,
-        })
+            (true, _) => vertices - 1 - k / 2,
+        }))
         .collect();
     let mut visited_at = vec![0; n];
     for (k, &i) in visits.iter().enumerate() {

@@ -134,7 +134,7 @@ impl Model {
             .collect();
         let constraints = EdgeLengths::new(&rod.rest, &fixed);
         let inverse_mass: Vec<Mat2> = (0..v.len())
-            .map(|i| self.supports[i].free_projector() / rod.mass(i))
+            .map(|i| self.supports[i].inverse_mass(rod.mass(i)))
             .collect();
         constraints.project_velocities(
             &rod.positions,
@@ -150,8 +150,15 @@ impl Model {
     /// internal force and constraint force is force- and torque-free).
     pub fn momentum_loss(&self) -> Option<String> {
         let mut causes = Vec::new();
-        if self.supports.iter().any(|s| *s != Support::Free) {
+        let polyline = self.rod.polyline();
+        if self.supports[..polyline.vertices]
+            .iter()
+            .any(|s| *s != Support::Free)
+        {
             causes.push("held vertices");
+        }
+        if polyline.is_periodic() {
+            causes.push("periodicity (momentum alone is conserved)");
         }
         let friction = ["friction_tangential", "friction_normal"]
             .iter()

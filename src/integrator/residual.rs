@@ -273,17 +273,23 @@ impl Integrator {
         for j in 0..m {
             let (a, b) = self.constraints.vertices(j);
             let col = 2 * n + j;
+            // The edge vector's signs on its entries: `e = x_b − x_a` (`+ W` on a seam).
+            let ends = [(b, 1.0), (a, -1.0)];
+            let period = self.constraints.period(j).map(|w| (w, 1.0));
+            let ends = ends.iter().chain(period.iter());
             {
-                // −∂(G(x_*)ᵀ λ)/∂V = −(h/2) λ_j ∇²g_j, ∇²g_j = (1/ℓ⁰) [[I, −I], [−I, I]].
+                // −∂(G(x_*)ᵀ λ)/∂V = −(h/2) λ_j ∇²g_j, ∇²g_j = (1/ℓ⁰) s sᵀ ⊗ I over the
+                // edge vector's entries and signs s.
                 let c = 0.5 * h * ws.lambda[j] / self.constraints.rest_length(j);
-                for (row, other) in [(a, b), (b, a)] {
-                    kkt.block(row, row, Mat2::identity() * -c);
-                    kkt.block(row, other, Mat2::identity() * c);
+                for &(row, sr) in ends.clone() {
+                    for &(other, so) in ends.clone() {
+                        kkt.block(row, other, Mat2::identity() * (-c * sr * so));
+                    }
                 }
             }
             let ga = self.constraints.gradient(j, anchor);
             let ge = self.constraints.gradient(j, &ws.x_end);
-            for (vertex, sign) in [(b, 1.0), (a, -1.0)] {
+            for &(vertex, sign) in ends {
                 kkt.column(vertex, col, ga * -sign);
                 kkt.row(col, vertex, ge * sign);
             }
@@ -337,14 +343,23 @@ mod tests {
 
     /// The Newton matrix is the derivative of the residual with respect to `(V, λ)`
     /// (in the vertex frames), against central differences, for an inertial and an
-    /// overdamped ring with tension in its multipliers, at a large step.
+    /// overdamped ring and periodic filament (its period vector and applied tension
+    /// included) with tension in its multipliers, at a large step.
     #[test]
     fn the_newton_matrix_is_the_derivative_of_the_residual() {
-        for density in [1.0, 0.0] {
+        let ring = "shape = \"ring\"\nradius = 1.0\nvertices = 16\n\
+                    perturbation = [{ mode = 2, amplitude = 0.1 }, { mode = 3, amplitude = 0.05 }]";
+        let periodic = "shape = \"periodic\"\nlength = 3.0\nvertices = 16\n\
+                        perturbation = [{ mode = 1, amplitude = 0.2 }, { mode = 3, amplitude = 0.02 }]";
+        let cases = [
+            (ring, 1.0, ""),
+            (ring, 0.0, ""),
+            (periodic, 1.0, "tension = -0.7\n"),
+        ];
+        for (filament, density, tension) in cases.into_iter().chain([(periodic, 0.0, "")]) {
             let text = format!(
-                "[filament]\nshape = \"ring\"\nradius = 1.0\nvertices = 16\n\
-                 perturbation = [{{ mode = 2, amplitude = 0.1 }}, {{ mode = 3, amplitude = 0.05 }}]\n\
-                 [material]\nzeta = 1.5\ndensity = {density}\n[environment]\nfriction = 0.5\n\
+                "[filament]\n{filament}\n\
+                 [material]\nzeta = 1.5\ndensity = {density}\n[environment]\nfriction = 0.5\n{tension}\
                  [time]\ndt = 0.05\nduration = 1\noutput_interval = 1\n"
             );
             let scenario = crate::scenario::Scenario::parse(&text, &[]).expect("scenario");
@@ -392,12 +407,18 @@ mod tests {
                     d[(2 * i + r, 2 * i + c)] = f[(r, c)];
                 }
             }
-            let expected = d.transpose() * &fd * &d;
+            let mut expected = d.transpose() * &fd * &d;
+            // Held local directions (a periodic filament's period's y) have identity rows.
+            for (i, held) in it.held.iter().enumerate() {
+                for k in (0..2).filter(|&k| held[k]) {
+                    expected[(2 * i + k, 2 * i + k)] = 1.0;
+                }
+            }
             let scale = expected.amax();
             let error = (&local - &expected).amax();
             assert!(
                 error < 1e-6 * scale,
-                "density {density}: {error:e} of {scale:e}"
+                "{filament}, density {density}: {error:e} of {scale:e}"
             );
         }
     }

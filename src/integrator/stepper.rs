@@ -228,7 +228,7 @@ impl Integrator {
             if scheme == Scheme::Overdamped {
                 Mat2::zeros()
             } else {
-                free[i] / rod.mass(i)
+                supports[i].inverse_mass(rod.mass(i))
             }
         });
         let inverse_mass = if supports.iter().any(|s| matches!(s, Support::Across { .. })) {

@@ -227,7 +227,7 @@ mod tests {
         assert_eq!(m, 3);
         assert!((tracked - omega).abs() < 1e-9, "{tracked}");
         let mut series = Series {
-            columns: crate::output::series_columns(true),
+            columns: crate::output::series_columns(crate::ddg::Polyline::ring(3)),
             rows: Vec::new(),
         };
         for k in 0..=40 {

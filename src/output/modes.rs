@@ -1,4 +1,5 @@
-//! Fourier modes of a ring's radial displacement.
+//! Fourier modes of a ring's radial displacement, and of a periodic filament's
+//! transverse one.
 //!
 //! `u_i = |x_i − c| / r₀ − 1` with `c` the centre of mass and `r₀ = ℓ / (2 sin(π/N))` the
 //! circumradius of the regular N-gon of edge `ℓ = L/N` (so the unperturbed ring has
@@ -11,6 +12,32 @@ use num_complex::Complex64;
 
 /// The mode numbers reported in `series.csv` (`re_m2, im_m2, …, re_m8, im_m8`).
 pub const MODES: std::ops::RangeInclusive<u32> = 2..=8;
+
+/// The wavenumbers `k` (`q = 2πk/P`) of a periodic filament reported in `series.csv`
+/// (`re_q1, im_q1, …, re_q8, im_q8`).
+pub const PERIODIC_MODES: std::ops::RangeInclusive<u32> = 1..=8;
+
+/// `ŷ_k = (1/N) Σ_i y_i e^{−2πi k i/N}` for `k` in [`PERIODIC_MODES`]: the Fourier
+/// coefficients of a periodic filament's transverse displacement over its material
+/// coordinate `s_i = i L/N` (its `N` vertices, equal edges), so that
+/// `y = a sin(2πk s/L + φ)` has `ŷ_k = (a/2i) e^{iφ}`; a small mode evolves as
+/// `ŷ_k ∝ e^{λ t}` with `λ` from the flat dispersion relation at `q = 2πk/P`. (The mean
+/// `y` is mode 0, not reported.)
+pub fn periodic_modes(x: &[Vec2], vertices: usize) -> Vec<Complex64> {
+    let mut coefficients = vec![Complex64::new(0.0, 0.0); PERIODIC_MODES.count()];
+    for (i, p) in x[..vertices].iter().enumerate() {
+        let unit = Complex64::from_polar(1.0, -std::f64::consts::TAU * i as f64 / vertices as f64);
+        let mut phase = unit.powu(*PERIODIC_MODES.start()) * p.y;
+        for sum in coefficients.iter_mut() {
+            *sum += phase;
+            phase *= unit;
+        }
+    }
+    for sum in coefficients.iter_mut() {
+        *sum /= vertices as f64;
+    }
+    coefficients
+}
 
 /// Radial-displacement statistics of a ring.
 #[derive(Clone, Debug, PartialEq)]
@@ -83,6 +110,32 @@ impl ModeBasis {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A periodic filament's modes are the Fourier coefficients of `y` over the vertex
+    /// index: `a sin(θ + φ)` gives `(a/2i) e^{iφ}`.
+    #[test]
+    fn the_periodic_modes_are_the_fourier_coefficients_of_y() {
+        let n = 64;
+        let mut x: Vec<Vec2> = (0..n)
+            .map(|i| {
+                let t = std::f64::consts::TAU * i as f64 / n as f64;
+                Vec2::new(
+                    i as f64,
+                    0.3 + 0.01 * (2.0 * t + 0.7).sin() + 0.002 * (5.0 * t).cos(),
+                )
+            })
+            .collect();
+        x.push(Vec2::new(n as f64, 0.0));
+        let modes = periodic_modes(&x, n);
+        let expected = |k: u32| match k {
+            2 => Complex64::from_polar(0.005, 0.7) / Complex64::i(),
+            5 => Complex64::new(0.001, 0.0),
+            _ => Complex64::new(0.0, 0.0),
+        };
+        for (k, c) in PERIODIC_MODES.zip(&modes) {
+            assert!((c - expected(k)).norm() < 1e-15, "k = {k}: {c}");
+        }
+    }
 
     /// The regular polygon, the relaxed state of an unperturbed ring, has no radial
     /// displacement at all.

@@ -8,10 +8,10 @@ use serde::Serialize;
 
 use super::warnings::{relative_budget_error, warnings};
 use super::{
-    LIMIT_CYCLE_FRACTION, LimitCycle, MODES, limit_cycle, ring_modes, write_atomic,
-    write_atomic_with,
+    LIMIT_CYCLE_FRACTION, LimitCycle, MODES, PERIODIC_MODES, limit_cycle, periodic_modes,
+    ring_modes, write_atomic, write_atomic_with,
 };
-use crate::ddg;
+use crate::ddg::{self, Polyline};
 use crate::scenario::{Observer, RunStatus, Scenario, Simulation};
 
 /// Time series of scalar diagnostics, one row per output time.
@@ -128,7 +128,7 @@ impl Recorder {
 impl Observer for Recorder {
     fn observe(&mut self, sim: &Simulation) -> std::io::Result<()> {
         if self.series.columns.is_empty() {
-            self.series.columns = series_columns(sim.model.rod.polyline().is_closed());
+            self.series.columns = series_columns(sim.model.rod.polyline());
         }
         self.series.rows.push(series_row(sim));
         if self.keep_frames {
@@ -161,13 +161,15 @@ impl Frames {
     }
 }
 
-/// The frame of a simulation's current state.
+/// The frame of a simulation's current state (the vertices: a periodic filament's
+/// period is in the series).
 pub fn frame_of(sim: &Simulation) -> Frame {
     let rod = &sim.model.rod;
+    let vertices = &rod.positions[..rod.polyline().vertices];
     Frame {
         t: rod.time,
-        x: rod.positions.iter().map(|p| p.x).collect(),
-        y: rod.positions.iter().map(|p| p.y).collect(),
+        x: vertices.iter().map(|p| p.x).collect(),
+        y: vertices.iter().map(|p| p.y).collect(),
         kappa: rod.curvatures(),
     }
 }
@@ -199,11 +201,19 @@ pub fn series_row(sim: &Simulation) -> Vec<f64> {
             &rod.positions,
         ))),
     ];
-    if rod.polyline().is_closed() {
+    let polyline = rod.polyline();
+    if polyline.is_closed() {
         row.push(ddg::area(&rod.positions));
         let modes = ring_modes(&rod.positions, &rod.rest.voronoi, rod.rest.length());
         row.push(modes.amp_rms);
         for c in &modes.coefficients {
+            row.push(c.re);
+            row.push(c.im);
+        }
+    }
+    if let Some(w) = polyline.period_index() {
+        row.push(rod.positions[w].x);
+        for c in periodic_modes(&rod.positions, polyline.vertices) {
             row.push(c.re);
             row.push(c.im);
         }
@@ -218,8 +228,9 @@ pub fn csv_line(row: &[f64]) -> String {
     cells.join(",")
 }
 
-/// The names of the series columns (rings add area and mode coefficients).
-pub fn series_columns(closed: bool) -> Vec<String> {
+/// The names of the series columns (rings add area and mode coefficients, periodic
+/// filaments their period and mode coefficients).
+pub fn series_columns(polyline: Polyline) -> Vec<String> {
     let mut c: Vec<String> = [
         "t",
         "kinetic",
@@ -239,12 +250,19 @@ pub fn series_columns(closed: bool) -> Vec<String> {
     ]
     .map(String::from)
     .to_vec();
-    if closed {
+    if polyline.is_closed() {
         c.push("area".into());
         c.push("amp_rms".into());
         for m in MODES {
             c.push(format!("re_m{m}"));
             c.push(format!("im_m{m}"));
+        }
+    }
+    if polyline.is_periodic() {
+        c.push("period".into());
+        for k in PERIODIC_MODES {
+            c.push(format!("re_q{k}"));
+            c.push(format!("im_q{k}"));
         }
     }
     c

@@ -130,7 +130,7 @@ impl RunFiles {
                  feature (set them to false)",
             ));
         }
-        let mut header = series_columns(sim.model.rod.polyline().is_closed()).join(",");
+        let mut header = series_columns(sim.model.rod.polyline()).join(",");
         header.push('\n');
         let mut series = BufWriter::new(File::create(dir.join(names::SERIES_PARTIAL))?);
         series.write_all(header.as_bytes())?;
@@ -227,7 +227,7 @@ impl RunFiles {
         if self.frames.is_some() {
             recorder.frames = read_frames(
                 &self.dir.join(names::FRAMES_PARTIAL),
-                sim.model.rod.positions.len(),
+                sim.model.rod.polyline().vertices,
             )?;
             recorder.frames.write_npz(&self.dir.join(names::FRAMES))?;
         }

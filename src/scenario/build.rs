@@ -5,8 +5,8 @@ use crate::Vec2;
 use crate::constraints::{Boundary, EndSupport};
 use crate::ddg::Polyline;
 use crate::forces::{
-    BendingViscosity, ElasticBending, EndLoad, ExternalField, Force, NonreciprocalMoment, Pressure,
-    SelfContact, SubstrateFriction, WallFriction, Walls,
+    AppliedTension, BendingViscosity, ElasticBending, EndLoad, ExternalField, Force,
+    NonreciprocalMoment, Pressure, SelfContact, SubstrateFriction, WallFriction, Walls,
 };
 use crate::integrator::Model;
 use crate::rod::Rod;
@@ -30,15 +30,7 @@ pub fn build(s: &Scenario) -> Result<Model, ScenarioError> {
     let f = &s.filament;
     let n = f.vertices;
     let boundary = boundary(s);
-    let perturbations: Vec<Perturbation> = f
-        .perturbation
-        .iter()
-        .map(|p| Perturbation {
-            mode: p.mode,
-            amplitude: p.amplitude,
-            phase: p.phase,
-        })
-        .collect();
+    let perturbations: Vec<Perturbation> = f.perturbation.iter().map(|&p| p.into()).collect();
     let (polyline, points) = match f.shape {
         Shape::Ring => (
             Polyline::ring(n),
@@ -47,6 +39,11 @@ pub fn build(s: &Scenario) -> Result<Model, ScenarioError> {
         Shape::Line => (
             boundary.polyline(n),
             shapes::line(f.length.expect("validated"), n, &perturbations),
+        ),
+        Shape::Periodic => (
+            Polyline::periodic(n),
+            shapes::periodic(f.length.expect("validated"), n, &perturbations)
+                .ok_or_else(|| ScenarioError(super::PERIODIC_WAVES_TOO_LARGE.into()))?,
         ),
         Shape::Points => (
             if f.is_closed() {
@@ -63,7 +60,10 @@ pub fn build(s: &Scenario) -> Result<Model, ScenarioError> {
             "filament: the initial shape could not be sampled".into(),
         ));
     }
-    let rod = Rod::at_rest(polyline, points, s.material.density);
+    let mut rod = Rod::at_rest(polyline, points, s.material.density);
+    if let Some(mass) = f.period_mass {
+        rod.period_mass = mass;
+    }
     let m = &s.material;
     let mut forces: Vec<Box<dyn Force>> = vec![
         Box::new(ElasticBending {
@@ -80,6 +80,11 @@ pub fn build(s: &Scenario) -> Result<Model, ScenarioError> {
         forces.push(Box::new(Pressure {
             chi: p.chi,
             target_area: p.target_area,
+        }));
+    }
+    if polyline.is_periodic() {
+        forces.push(Box::new(AppliedTension {
+            tension: e.tension.unwrap_or(0.0),
         }));
     }
     if let Some([fx, fy]) = e.field {

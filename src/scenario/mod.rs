@@ -84,6 +84,10 @@ pub enum Shape {
     Ring,
     /// An open filament of length `length` along +x.
     Line,
+    /// A periodic filament of length `length` per period along +x, with `vertices`
+    /// vertices per period; its period is an unknown that `environment.tension` pulls
+    /// on ([`crate::forces::AppliedTension`]).
+    Periodic,
     /// The polyline through `points` (or the points of `file`), open or `closed`,
     /// resampled to `vertices` vertices with equal edges ([`crate::shapes::resample`]).
     Points,
@@ -93,15 +97,15 @@ pub enum Shape {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Filament {
-    /// `"ring"` or `"line"`.
+    /// `"ring"`, `"line"`, `"periodic"` or `"points"`.
     pub shape: Shape,
     /// Ring radius (length); rings only.
     pub radius: Option<f64>,
-    /// Filament length (length); lines only.
+    /// Filament length (length): of a line, or of one period of a periodic filament.
     pub length: Option<f64>,
     /// Number of vertices (≥ 3).
     pub vertices: usize,
-    /// Initial perturbation modes (rings and lines).
+    /// Initial perturbation modes (rings, lines and periodic filaments).
     #[serde(default)]
     pub perturbation: Vec<Perturbation>,
     /// The polyline of a `"points"` shape, `[[x, y], …]` (length).
@@ -125,6 +129,10 @@ pub struct Filament {
     /// Whether a `"points"` polyline closes into a ring (default false).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub closed: Option<bool>,
+    /// The inertia of a periodic filament's period (mass), a fictitious degree of
+    /// freedom (see [`crate::rod::Rod::period_mass`]); default the mass of one period.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub period_mass: Option<f64>,
 }
 
 impl Filament {
@@ -132,9 +140,14 @@ impl Filament {
     pub fn is_closed(&self) -> bool {
         match self.shape {
             Shape::Ring => true,
-            Shape::Line => false,
+            Shape::Line | Shape::Periodic => false,
             Shape::Points => self.closed.unwrap_or(false),
         }
+    }
+
+    /// Whether the filament is periodic.
+    pub fn is_periodic(&self) -> bool {
+        self.shape == Shape::Periodic
     }
 
     /// The given points of a `"points"` shape (empty for the other shapes).
@@ -147,17 +160,32 @@ impl Filament {
     }
 }
 
+/// Why a periodic filament's perturbations cannot be built.
+const PERIODIC_WAVES_TOO_LARGE: &str = "filament.perturbation: the waves are too large for \
+     one period of filament.length (the period would be below half of it)";
+
 /// One initial perturbation mode.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Perturbation {
     /// Mode number `m ≥ 1`.
     pub mode: u32,
-    /// Amplitude (relative radial displacement for a ring, length for a line).
+    /// Amplitude (relative radial displacement for a ring, length for a line or a
+    /// periodic filament).
     pub amplitude: f64,
     /// Phase (radians), default 0.
     #[serde(default)]
     pub phase: f64,
+}
+
+impl From<Perturbation> for crate::shapes::Perturbation {
+    fn from(p: Perturbation) -> Self {
+        Self {
+            mode: p.mode,
+            amplitude: p.amplitude,
+            phase: p.phase,
+        }
+    }
 }
 
 /// `[material]`
@@ -231,6 +259,9 @@ pub struct Environment {
     pub field: Option<[f64; 2]>,
     /// Self-contact, `{ thickness = …, stiffness = … }`.
     pub contact: Option<ContactSpec>,
+    /// The axial tension `Λ₀` (force) applied to a periodic filament, negative in
+    /// compression (default 0).
+    pub tension: Option<f64>,
 }
 
 /// `friction = β` or `friction = { tangential = …, normal = … }`.
@@ -605,15 +636,20 @@ impl Scenario {
                     ));
                 }
             }
-            Shape::Line => {
+            Shape::Line | Shape::Periodic => {
+                let kind = if f.is_periodic() {
+                    "a periodic filament"
+                } else {
+                    "a line"
+                };
                 let l = f
                     .length
-                    .ok_or_else(|| bad("filament.length is required for a line"))?;
+                    .ok_or_else(|| bad(format!("filament.length is required for {kind}")))?;
                 positive("filament.length", l)?;
                 if f.radius.is_some() {
-                    return Err(bad(
-                        "filament.radius is for rings; a line takes filament.length",
-                    ));
+                    return Err(bad(format!(
+                        "filament.radius is for rings; {kind} takes filament.length"
+                    )));
                 }
             }
             Shape::Points => {
@@ -652,9 +688,10 @@ impl Scenario {
             }
         }
         let mut total_amplitude = 0.0;
-        // The highest mode the vertices resolve: N/2 around a ring (cos mθ at N angles),
-        // N − 1 along a line (sin(mπx/L) at N points); above it a mode aliases.
-        let highest_mode = if f.is_closed() {
+        // The highest mode the vertices resolve: N/2 around a ring (cos mθ at N angles)
+        // or a period (sin(2πmx/P) at N points), N − 1 along a line (sin(mπx/L) at N
+        // points); above it a mode aliases.
+        let highest_mode = if f.is_closed() || f.is_periodic() {
             f.vertices / 2
         } else {
             f.vertices - 1
@@ -676,6 +713,13 @@ impl Scenario {
             )?;
             finite(&format!("filament.perturbation[{k}].phase"), p.phase)?;
             total_amplitude += p.amplitude.abs();
+        }
+        if f.is_periodic() {
+            let perturbations: Vec<_> = f.perturbation.iter().map(|&p| p.into()).collect();
+            let length = f.length.expect("checked above");
+            if crate::shapes::periodic(length, f.vertices, &perturbations).is_none() {
+                return Err(bad(PERIODIC_WAVES_TOO_LARGE));
+            }
         }
         if f.shape == Shape::Ring && total_amplitude >= 1.0 {
             return Err(bad(
@@ -700,6 +744,36 @@ impl Scenario {
             finite("environment.field[0]", fx)?;
             finite("environment.field[1]", fy)?;
         }
+        if let Some(mass) = f.period_mass {
+            if !f.is_periodic() {
+                return Err(bad(
+                    "filament.period_mass is for a periodic filament (shape = \"periodic\")",
+                ));
+            }
+            if m.density == 0.0 {
+                return Err(bad(
+                    "filament.period_mass is for an inertial filament; with material.density \
+                     = 0 the period has no inertia",
+                ));
+            }
+            positive("filament.period_mass", mass)?;
+        }
+        match e.tension {
+            Some(t) if f.is_periodic() => finite("environment.tension", t)?,
+            Some(_) => {
+                return Err(bad(
+                    "environment.tension is for a periodic filament (shape = \"periodic\"); \
+                     load a line's ends with boundary.start/end.force",
+                ));
+            }
+            None => {}
+        }
+        if f.is_periodic() && e.contact.is_some() {
+            return Err(bad(
+                "environment.contact: contact is not yet available on a periodic filament \
+                 (its images in the neighbouring periods are not searched)",
+            ));
+        }
         if let Some(c) = &e.contact {
             positive("environment.contact.thickness", c.thickness)?;
             if let Some(v) = c.slip_velocity {
@@ -710,7 +784,7 @@ impl Scenario {
             // on a line.
             let length = match f.shape {
                 Shape::Ring => std::f64::consts::TAU * f.radius.unwrap_or(0.0),
-                Shape::Line => f.length.unwrap_or(0.0),
+                Shape::Line | Shape::Periodic => f.length.unwrap_or(0.0),
                 Shape::Points => {
                     let points = f.given_points();
                     let n = points.len();
@@ -744,8 +818,13 @@ impl Scenario {
         }
         for (name, end) in [("start", &self.boundary.start), ("end", &self.boundary.end)] {
             let key = |field: &str| format!("boundary.{name}.{field}");
-            if f.is_closed() && *end != EndSpec::default() {
-                return Err(bad(format!("boundary.{name}: a ring has no ends")));
+            if (f.is_closed() || f.is_periodic()) && *end != EndSpec::default() {
+                let kind = if f.is_periodic() {
+                    "a periodic filament"
+                } else {
+                    "a ring"
+                };
+                return Err(bad(format!("boundary.{name}: {kind} has no ends")));
             }
             finite(&key("force[0]"), end.force[0])?;
             finite(&key("force[1]"), end.force[1])?;
@@ -904,6 +983,7 @@ impl Scenario {
                     "chi" | "target_area" if e.pressure.is_none() => Some("environment.pressure"),
                     "field_x" | "field_y" if e.field.is_none() => Some("environment.field"),
                     "contact_stiffness" if e.contact.is_none() => Some("environment.contact"),
+                    "tension" if !f.is_periodic() => Some("a periodic filament"),
                     _ => None,
                 };
                 if let Some(table) = needs {

@@ -62,6 +62,36 @@ pub fn sample(closed: bool) -> impl Strategy<Value = Sample> {
     })
 }
 
+/// A random periodic filament: a wave `y = 0.3 P sin(2π x/P + φ)` over one period `P`
+/// sampled at `N` vertices, jittered as in [`sample`], followed by the period vector
+/// `(P, 0)`; random velocities, the period's along x.
+pub fn periodic_sample() -> impl Strategy<Value = Sample> {
+    (5usize..12).prop_flat_map(|n| {
+        let jitter = proptest::collection::vec((-0.3f64..0.3, -0.3f64..0.3), n);
+        let vel = proptest::collection::vec((-1.0f64..1.0, -1.0f64..1.0), n + 1);
+        (Just(n), jitter, vel, 0.5f64..3.0, -3.0f64..3.0).prop_map(|(n, jit, vel, p, phase)| {
+            let h = p / n as f64;
+            let mut positions: Vec<Vec2> = jit
+                .iter()
+                .enumerate()
+                .map(|(i, (a, b))| {
+                    let x = i as f64 * h;
+                    let y = 0.3 * p * (std::f64::consts::TAU * x / p + phase).sin();
+                    Vec2::new(x + a * h, y + b * h)
+                })
+                .collect();
+            positions.push(Vec2::new(p, 0.0));
+            let mut velocities: Vec<Vec2> = vel.iter().map(|(a, b)| Vec2::new(*a, *b)).collect();
+            velocities[n].y = 0.0;
+            Sample {
+                polyline: Polyline::periodic(n),
+                positions,
+                velocities,
+            }
+        })
+    })
+}
+
 /// Force of `force` at `(x, v)` with geometry recomputed, Voronoi lengths from `rest`.
 pub fn force_at(force: &dyn Force, rest: &RestShape, x: &[Vec2], v: &[Vec2]) -> Vec<Vec2> {
     let mut g = rest.geometry();

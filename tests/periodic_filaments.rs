@@ -1,0 +1,525 @@
+//! Periodic flat filaments against the flat dispersion relation and the elastica.
+//!
+//! * Small modes `ŷ_k` of a filament of length 2π per period (so `q = 2πk/P ≈ k`) grow
+//!   and travel at `λ₊` of `ρ λ² + (β + η q⁴) λ + A q⁴ + Λ₀ q² + i ζ q⁵ = 0` within 1% at
+//!   128 vertices: the inertial instability, buckling under compression (real growth
+//!   inside `q² < −Λ₀/A`, decay outside), its advection by ζ, friction, the overdamped
+//!   limit; second order in Δs and in dt.
+//! * The friction threshold `ζ* = (4/3) q*³`, `q* = (3β)^{1/4}`, found by a sweep over ζ.
+//! * Under a compression beyond Euler's load the stress-controlled period settles at the
+//!   periodic elastica's, `P/L = 2E(m)/K(m) − 1` with `Λ₀ = −16 A K(m)²/L²`, second order
+//!   in Δs.
+//! * Momentum is conserved to round-off; with nothing dissipating, the energy
+//!   `T + E_bend − Λ₀ P` is conserved to the scheme's order; a stopped run resumes bit for
+//!   bit; bad input is refused naming the key.
+
+mod common;
+
+use num_complex::Complex64;
+use oddrod::integrator::{Integrator, IntegratorParams, Model};
+use oddrod::output::periodic_modes;
+use oddrod::scenario::{Scenario, build};
+use std::f64::consts::{PI, TAU};
+
+/// A periodic filament of length 2π with `n` vertices, mode `k` seeded at `amplitude`.
+fn scenario(n: usize, k: u32, amplitude: f64, body: &str, dt: f64, duration: f64) -> Scenario {
+    let text = format!(
+        "[filament]\nshape = \"periodic\"\nlength = {TAU}\nvertices = {n}\n\
+         perturbation = [{{ mode = {k}, amplitude = {amplitude} }}]\n{body}\n\
+         [time]\ndt = {dt}\nduration = {duration}\noutput_interval = {duration}\n"
+    );
+    Scenario::parse(&text, &[]).unwrap_or_else(|e| panic!("{e}\n{text}"))
+}
+
+/// The period `P` of a model.
+fn period(model: &Model) -> f64 {
+    let p = model.rod.polyline();
+    model.rod.positions[p.period_index().expect("periodic")].x
+}
+
+/// `ŷ_k` of a model.
+fn mode(model: &Model, k: u32) -> Complex64 {
+    let p = model.rod.polyline();
+    periodic_modes(&model.rod.positions, p.vertices)[k as usize - 1]
+}
+
+/// `λ₊` of the flat dispersion relation (A = η = 1).
+fn flat_lambda(q: f64, zeta: f64, beta: f64, tension: f64, density: f64) -> Complex64 {
+    let (b, c) = (
+        Complex64::from(beta + q.powi(4)),
+        Complex64::new(q.powi(4) + tension * q * q, zeta * q.powi(5)),
+    );
+    if density == 0.0 {
+        return -c / b;
+    }
+    let d = (b * b - 4.0 * density * c).sqrt();
+    let roots = [(-b + d) / (2.0 * density), (-b - d) / (2.0 * density)];
+    if roots[0].re >= roots[1].re {
+        roots[0]
+    } else {
+        roots[1]
+    }
+}
+
+/// The measured `d ln ŷ_k / dt` between `t_start` and `t_end`, and the period then.
+fn measured_rate(s: &Scenario, k: u32, t_start: f64, t_end: f64) -> (Complex64, f64) {
+    let mut model = build(s).unwrap();
+    let mut integrator = Integrator::new(&model, IntegratorParams::default()).unwrap();
+    let dt = s.time.dt;
+    let steps = |t: f64| (t / dt).round() as usize;
+    for _ in 0..steps(t_start) {
+        integrator.step(&mut model, dt).unwrap();
+    }
+    let (before, t0) = (mode(&model, k), model.rod.time);
+    for _ in steps(t_start)..steps(t_end) {
+        integrator.step(&mut model, dt).unwrap();
+    }
+    let (after, t1) = (mode(&model, k), model.rod.time);
+    // Unwrap the phase over the interval from its increments at every step would need
+    // them; instead the interval is short enough that |Im λ| (t1 − t0) < π.
+    ((after / before).ln() / (t1 - t0), period(&model))
+}
+
+/// One case: `(ζ, β, Λ₀, ρ, k)`.
+struct Case {
+    zeta: f64,
+    beta: f64,
+    tension: f64,
+    density: f64,
+    k: u32,
+}
+
+impl Case {
+    /// A window of measurement at wavenumber `q`: from when the other root has fallen
+    /// to 1e−7 of `λ₊`'s mode (the seed excites both), over an interval short enough
+    /// for the phase (`|Im λ| Δt < π/2`) and whole in steps of `dt`.
+    fn window(&self, q: f64) -> (f64, f64) {
+        let plus = flat_lambda(q, self.zeta, self.beta, self.tension, self.density);
+        let start = if self.density == 0.0 {
+            0.5
+        } else {
+            // The two roots sum to −(β + η q⁴)/ρ.
+            let minus = -(self.beta + q.powi(4)) / self.density - plus;
+            (16.0 / (plus.re - minus.re)).ceil()
+        };
+        (start, start + 0.4)
+    }
+
+    fn body(&self) -> String {
+        format!(
+            "[material]\nzeta = {}\ndensity = {}\n[environment]\nfriction = {}\ntension = {}\n",
+            self.zeta, self.density, self.beta, self.tension
+        )
+    }
+
+    /// The relative errors of the measured growth rate and frequency at `n` vertices and
+    /// step `dt`, against `λ₊` at the measured period's `q`.
+    fn errors(&self, n: usize, dt: f64) -> (f64, f64, Complex64, Complex64) {
+        let q = f64::from(self.k);
+        let (t_start, t_end) = self.window(q);
+        let s = scenario(n, self.k, 1e-6, &self.body(), dt, t_end);
+        let (measured, p) = measured_rate(&s, self.k, t_start, t_end);
+        let q = TAU * f64::from(self.k) / p;
+        let expected = flat_lambda(q, self.zeta, self.beta, self.tension, self.density);
+        let re = (measured.re - expected.re).abs() / expected.re.abs();
+        let im = if expected.im == 0.0 {
+            measured.im.abs()
+        } else {
+            (measured.im - expected.im).abs() / expected.im.abs()
+        };
+        (re, im, measured, expected)
+    }
+}
+
+const CASES: [Case; 6] = [
+    // The inertial instability (q < ζ), no prestress.
+    Case {
+        zeta: 2.0,
+        beta: 0.0,
+        tension: 0.0,
+        density: 1.0,
+        k: 1,
+    },
+    // Reciprocal buckling: q² = 1 < −Λ₀ grows (real), q² = 4 > −Λ₀ decays.
+    Case {
+        zeta: 0.0,
+        beta: 0.0,
+        tension: -2.0,
+        density: 1.0,
+        k: 1,
+    },
+    Case {
+        zeta: 0.0,
+        beta: 0.0,
+        tension: -2.0,
+        density: 1.0,
+        k: 2,
+    },
+    // Buckling advected by ζ.
+    Case {
+        zeta: 3.0,
+        beta: 0.0,
+        tension: -1.0,
+        density: 1.0,
+        k: 2,
+    },
+    // Friction.
+    Case {
+        zeta: 4.0,
+        beta: 1.0,
+        tension: 0.0,
+        density: 1.0,
+        k: 1,
+    },
+    // The overdamped limit, under tension.
+    Case {
+        zeta: 2.0,
+        beta: 1.0,
+        tension: 0.5,
+        density: 0.0,
+        k: 1,
+    },
+];
+
+#[test]
+fn small_modes_grow_and_travel_at_the_flat_dispersion_rate() {
+    for case in &CASES {
+        let (re, im, measured, expected) = case.errors(128, 1e-3);
+        println!(
+            "ζ = {}, β = {}, Λ₀ = {}, ρ = {}, k = {}: measured {measured:.6}, λ₊ {expected:.6}, \
+             errors {re:.2e} / {im:.2e}",
+            case.zeta, case.beta, case.tension, case.density, case.k
+        );
+        assert!(re < 0.01, "growth rate off by {:.2}%", 100.0 * re);
+        assert!(
+            im < 0.01 || (expected.im == 0.0 && im < 1e-9),
+            "frequency off by {im:e} (or wrong travel direction)"
+        );
+        assert_eq!(measured.re > 0.0, expected.re > 0.0, "growth against decay");
+    }
+}
+
+/// The period's inertia, a fictitious degree of freedom, does not change the small modes
+/// (the period moves at second order in their amplitude).
+#[test]
+fn the_rates_do_not_depend_on_the_period_mass() {
+    let case = &CASES[3];
+    let (start, end) = case.window(2.0);
+    let rate = |mass: &str| {
+        let body = case
+            .body()
+            .replace("[material]", &format!("period_mass = {mass}\n[material]"));
+        let s = scenario(64, 2, 1e-6, &body, 1e-3, end);
+        measured_rate(&s, 2, start, end).0
+    };
+    let (light, heavy) = (rate("0.01"), rate("100.0"));
+    println!("M_P = 0.01: {light:.9}, M_P = 100: {heavy:.9}");
+    assert!(
+        (light - heavy).norm() < 1e-6 * light.norm(),
+        "{light} vs {heavy}"
+    );
+}
+
+/// The rate's error against the continuum is second order in Δs (at a step small enough
+/// not to matter), and its change with the step second order in dt (against the same
+/// filament at dt/8).
+#[test]
+fn the_rates_converge_at_second_order_in_space_and_time() {
+    let case = &CASES[3];
+    let space: Vec<f64> = [32, 64, 128]
+        .iter()
+        .map(|&n| (case.errors(n, 1e-3).2 - case.errors(n, 1e-3).3).norm())
+        .collect();
+    let space_orders: Vec<f64> = space.windows(2).map(|e| (e[0] / e[1]).log2()).collect();
+    println!("Δs errors {space:.3?}, orders {space_orders:.3?}");
+    // Differences of successive halvings: `λ(dt) − λ(dt/2) ∝ dt²`.
+    let rates: Vec<Complex64> = [0.05, 0.025, 0.0125, 0.00625]
+        .iter()
+        .map(|&dt| case.errors(64, dt).2)
+        .collect();
+    let time: Vec<f64> = rates.windows(2).map(|r| (r[0] - r[1]).norm()).collect();
+    let time_orders: Vec<f64> = time.windows(2).map(|e| (e[0] / e[1]).log2()).collect();
+    println!("dt errors {time:.3?}, orders {time_orders:.3?}");
+    for order in space_orders.iter().chain(&time_orders) {
+        assert!((1.8..2.3).contains(order), "order {order:.2}, expected 2");
+    }
+}
+
+/// A sweep over ζ at β = 1/3, where `q* = (3β)^{1/4} = 1` is mode 1: the growth rate of
+/// mode 1 changes sign at `ζ* = (4/3) q*³ = 4/3`.
+#[test]
+fn a_sweep_over_zeta_finds_the_friction_threshold() {
+    let zetas = [1.2, 1.3, 1.4, 1.5];
+    let rates: Vec<f64> = zetas
+        .iter()
+        .map(|&zeta| {
+            let case = Case {
+                zeta,
+                beta: 1.0 / 3.0,
+                tension: 0.0,
+                density: 1.0,
+                k: 1,
+            };
+            let (start, end) = case.window(1.0);
+            let s = scenario(128, 1, 1e-6, &case.body(), 2e-3, end);
+            measured_rate(&s, 1, start, end).0.re
+        })
+        .collect();
+    println!("Re λ(ζ) = {rates:.5?}");
+    let crossing = rates
+        .windows(2)
+        .zip(zetas.windows(2))
+        .find(|(r, _)| r[0] < 0.0 && r[1] >= 0.0)
+        .map(|(r, z)| z[0] + (z[1] - z[0]) * r[0] / (r[0] - r[1]))
+        .expect("mode 1 turns unstable within the sweep");
+    let (q_star, zeta_star) = oddrod::linear::friction_threshold(&oddrod::linear::Parameters {
+        friction: 1.0 / 3.0,
+        ..Default::default()
+    });
+    println!("threshold at ζ = {crossing:.5}; theory q* = {q_star:.5}, ζ* = {zeta_star:.5}");
+    assert!((q_star - 1.0).abs() < 1e-12);
+    assert!(
+        (crossing - zeta_star).abs() < 0.01 * zeta_star,
+        "threshold {crossing} vs {zeta_star}"
+    );
+}
+
+/// Complete elliptic integrals `K(m)` and `E(m)` (parameter `m = k²`) by the AGM.
+fn elliptic(m: f64) -> (f64, f64) {
+    let (mut a, mut b) = (1.0f64, (1.0 - m).sqrt());
+    let mut sum = 0.5 * m;
+    let mut power = 0.5;
+    for _ in 0..40 {
+        let c = 0.5 * (a - b);
+        (a, b) = (0.5 * (a + b), (a * b).sqrt());
+        power *= 2.0;
+        sum += power * c * c;
+        if c.abs() < 1e-17 {
+            break;
+        }
+    }
+    let k = PI / (2.0 * a);
+    (k, k * (1.0 - sum))
+}
+
+/// The period of the periodic elastica of length `L` (one wave) under the compression
+/// `F = −Λ₀ = 16 A K(m)²/L²`: `P = L (2E(m)/K(m) − 1)`.
+fn elastica_period(length: f64, compression: f64) -> f64 {
+    let target = (compression).sqrt() * length / 4.0;
+    let (mut lo, mut hi) = (0.0, 1.0 - 1e-15);
+    for _ in 0..200 {
+        let m = 0.5 * (lo + hi);
+        if elliptic(m).0 < target {
+            lo = m;
+        } else {
+            hi = m;
+        }
+    }
+    let (k, e) = elliptic(0.5 * (lo + hi));
+    length * (2.0 * e / k - 1.0)
+}
+
+/// Beyond Euler's load `A (2π/L)² = 1` a compressed periodic filament buckles into the
+/// elastica, and its period, free under the applied tension, settles at the elastica's.
+#[test]
+fn a_compressed_period_settles_at_the_elasticas() {
+    let tension = -1.2;
+    let expected = elastica_period(TAU, -tension);
+    let body = format!(
+        "[material]\ndensity = 0\nviscosity = 1\n[environment]\ntension = {tension}\nfriction = 1\n"
+    );
+    let errors: Vec<f64> = [32, 64, 128]
+        .iter()
+        .map(|&n| {
+            let s = scenario(n, 1, 0.5, &body, 0.2, 600.0);
+            let mut model = build(&s).unwrap();
+            let mut integrator = Integrator::new(&model, IntegratorParams::default()).unwrap();
+            let mut last = period(&model);
+            for step in 0..3000 {
+                integrator.step(&mut model, 0.2).unwrap();
+                if step == 2900 {
+                    last = period(&model);
+                }
+            }
+            let p = period(&model);
+            assert!((p - last).abs() < 1e-12, "still moving: {last} → {p}");
+            println!("N = {n}: P = {p:.12}, elastica {expected:.12}");
+            (p - expected).abs() / expected
+        })
+        .collect();
+    let orders: Vec<f64> = errors.windows(2).map(|e| (e[0] / e[1]).log2()).collect();
+    println!("errors {errors:.3?}, orders {orders:.3?}");
+    assert!(errors[2] < 1e-3, "{errors:?}");
+    for order in orders {
+        assert!((1.8..2.3).contains(&order), "order {order:.2}");
+    }
+    // Under tension the period opens to the full length.
+    let s = scenario(64, 1, 0.3, &body.replace("-1.2", "0.5"), 0.05, 100.0);
+    let mut model = build(&s).unwrap();
+    let mut integrator = Integrator::new(&model, IntegratorParams::default()).unwrap();
+    for _ in 0..2000 {
+        integrator.step(&mut model, 0.05).unwrap();
+    }
+    let p = period(&model);
+    assert!((p - model.rod.rest.length()).abs() < 1e-9, "P = {p}");
+}
+
+/// Momentum is conserved to round-off under active waves; with no dissipation the
+/// energy `T + E_bend − Λ₀ P` stays within the midpoint rule's error.
+#[test]
+fn momentum_and_energy_are_conserved() {
+    let s = scenario(
+        64,
+        2,
+        0.05,
+        "[material]\nzeta = 2.0\nviscosity = 0.3\n[environment]\ntension = -0.5\n",
+        0.01,
+        5.0,
+    );
+    let mut model = build(&s).unwrap();
+    let mut integrator = Integrator::new(&model, IntegratorParams::default()).unwrap();
+    let mut largest = 0.0f64;
+    for _ in 0..500 {
+        integrator.step(&mut model, 0.01).unwrap();
+        largest = largest.max(model.rod.momentum().norm());
+    }
+    let speed = model
+        .rod
+        .velocities
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.norm()));
+    println!("largest |Σ m v| {largest:e}, largest speed {speed:e}");
+    assert!(speed > 1e-3, "the waves move the filament");
+    assert!(largest < 1e-13, "momentum {largest:e}");
+
+    let s = scenario(
+        64,
+        2,
+        0.1,
+        "[material]\nviscosity = 0\n[environment]\ntension = -0.5\n",
+        0.01,
+        5.0,
+    );
+    let mut model = build(&s).unwrap();
+    let mut integrator = Integrator::new(&model, IntegratorParams::default()).unwrap();
+    let energy = |m: &Model| m.energy_budget().total();
+    let start = energy(&model);
+    let mut drift = 0.0f64;
+    for _ in 0..500 {
+        integrator.step(&mut model, 0.01).unwrap();
+        drift = drift.max((energy(&model) - start).abs());
+    }
+    // `E = T + E_bend − Λ₀ P`, from rest.
+    let bending = start - 0.5 * build(&s).map(|m| period(&m)).unwrap();
+    println!("energy {start:.12}, bending part {bending:e}, largest drift {drift:e}");
+    assert!(drift < 1e-4 * bending, "energy drift {drift:e}");
+}
+
+/// A periodic run stopped between checkpoints and resumed writes what the whole run does.
+#[test]
+fn a_stopped_periodic_run_resumes_bit_for_bit() {
+    use oddrod::output::{Checkpoint, RunFiles};
+    use oddrod::scenario::{RunStatus, Simulation};
+    let text = format!(
+        "[filament]\nshape = \"periodic\"\nlength = {TAU}\nvertices = 48\n\
+         perturbation = [{{ mode = 1, amplitude = 0.05 }}]\n\
+         [material]\nzeta = 2.0\n[environment]\ntension = -0.5\n\
+         [time]\ndt = 0.01\nduration = 2\noutput_interval = 0.1\n\
+         [output]\ncheckpoint_every = 3\nplots = false\n\
+         [[protocol]]\nat = 0.5\nuntil = 1.5\nramp = {{ tension = -1.5 }}\n"
+    );
+    let scenario = Scenario::parse(&text, &[]).unwrap();
+    let base = std::env::temp_dir().join(format!("oddrod-periodic-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    let (clean, stopped) = (base.join("clean"), base.join("stopped"));
+    for (dir, stop) in [(&clean, u64::MAX), (&stopped, 77)] {
+        std::fs::create_dir_all(dir).unwrap();
+        let mut sim = Simulation::new(scenario.clone()).unwrap();
+        let mut files = RunFiles::create(dir, &sim).unwrap();
+        let status = sim.run_until(&mut files, common::stop_after(stop));
+        files.finish(&sim, &status).unwrap();
+    }
+    let checkpoint = Checkpoint::read(&stopped).unwrap();
+    let mut sim = Simulation::restore(checkpoint.simulation).unwrap();
+    let mut files = RunFiles::reopen(&stopped, &sim, checkpoint.outputs).unwrap();
+    let status = sim.run(&mut files, |_| {});
+    assert_eq!(status, RunStatus::Completed);
+    assert_eq!(sim.model.parameter("tension"), Some(-1.5));
+    files.finish(&sim, &status).unwrap();
+    common::assert_same_outputs(&clean, &stopped);
+    let series = std::fs::read_to_string(clean.join("series.csv")).unwrap();
+    let header = series.lines().next().unwrap();
+    assert!(header.ends_with(",period,re_q1,im_q1,re_q2,im_q2,re_q3,im_q3,re_q4,im_q4,re_q5,im_q5,re_q6,im_q6,re_q7,im_q7,re_q8,im_q8"), "{header}");
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+/// Bad input names the key.
+#[test]
+fn bad_periodic_input_is_refused_naming_the_key() {
+    let periodic = format!("[filament]\nshape = \"periodic\"\nlength = {TAU}\nvertices = 32\n");
+    let time = "[time]\ndt = 0.01\nduration = 1\noutput_interval = 0.1\n";
+    let cases = [
+        (
+            "[filament]\nshape = \"ring\"\nradius = 1\nvertices = 32\n[environment]\ntension = 1\n"
+                .to_string(),
+            "environment.tension is for a periodic filament",
+        ),
+        (
+            "[filament]\nshape = \"line\"\nlength = 1\nvertices = 32\n[environment]\ntension = 1\n"
+                .to_string(),
+            "environment.tension is for a periodic filament",
+        ),
+        (
+            format!("{periodic}[environment]\ntension = nan\n"),
+            "environment.tension must be a finite number",
+        ),
+        (
+            format!("{periodic}perturbation = [{{ mode = 17, amplitude = 0.01 }}]\n"),
+            "filament.perturbation[0].mode = 17 is above 16",
+        ),
+        (
+            format!("{periodic}perturbation = [{{ mode = 1, amplitude = 5 }}]\n"),
+            "filament.perturbation: the waves are too large",
+        ),
+        (
+            format!("{periodic}[boundary]\nstart = {{ condition = \"pinned\" }}\n"),
+            "boundary.start: a periodic filament has no ends",
+        ),
+        (
+            format!("{periodic}[environment]\ncontact = {{ thickness = 0.05 }}\n"),
+            "environment.contact: contact is not yet available on a periodic filament",
+        ),
+        (
+            format!("{periodic}[environment]\npressure = {{ chi = 1, target_area = 1 }}\n"),
+            "environment.pressure needs a ring",
+        ),
+        (
+            format!("{periodic}period_mass = 0\n"),
+            "filament.period_mass must be > 0",
+        ),
+        (
+            format!("{periodic}period_mass = 1\n[material]\ndensity = 0\n"),
+            "filament.period_mass is for an inertial filament",
+        ),
+        (
+            "[filament]\nshape = \"line\"\nlength = 1\nvertices = 32\nperiod_mass = 1\n"
+                .to_string(),
+            "filament.period_mass is for a periodic filament",
+        ),
+        (
+            "[filament]\nshape = \"periodic\"\nradius = 1\nvertices = 32\n".to_string(),
+            "filament.length is required for a periodic filament",
+        ),
+        (
+            "[filament]\nshape = \"ring\"\nradius = 1\nvertices = 32\n\
+             [[protocol]]\nat = 0\nset = { tension = 1 }\n"
+                .to_string(),
+            "protocol[0].tension needs a periodic filament",
+        ),
+    ];
+    for (text, expected) in cases {
+        let text = format!("{text}{time}");
+        let error = Scenario::parse(&text, &[]).expect_err(&text).to_string();
+        assert!(error.contains(expected), "{error}\n  expected: {expected}");
+    }
+}
