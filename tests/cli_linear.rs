@@ -43,6 +43,43 @@ fn ring_json_lists_both_roots_larger_real_part_first() {
     assert!(m3[0].as_f64().unwrap() > 0.4 && m3[1].as_f64().unwrap() < 0.0);
 }
 
+/// `dispersion flat --vertices N` adds the discrete periodic filament's rates, which
+/// approach the continuum's at second order in Δs.
+#[test]
+fn flat_json_adds_the_discrete_periodic_spectrum() {
+    let (code, stdout, stderr) = oddrod(&[
+        "dispersion",
+        "flat",
+        "--zeta",
+        "3",
+        "--tension",
+        "-1",
+        "--q",
+        "1:3:3",
+        "--vertices",
+        "32",
+        "--vertices",
+        "64",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    for e in v.as_array().unwrap() {
+        let re = |r: &serde_json::Value| r[0][0].as_f64().unwrap();
+        let im = |r: &serde_json::Value| r[0][1].as_f64().unwrap();
+        let continuum = &e["roots"];
+        let error = |n: &str| {
+            let d = &e["discrete"][n];
+            (re(d) - re(continuum)).hypot(im(d) - im(continuum))
+        };
+        let order = (error("32") / error("64")).log2();
+        assert!((1.9..2.1).contains(&order), "q = {}: order {order}", e["q"]);
+    }
+    let (code, _, stderr) = oddrod(&["dispersion", "flat", "--vertices", "64", "--length", "0"]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("--length"), "{stderr}");
+}
+
 #[test]
 fn flat_json_and_files() {
     let dir = std::env::temp_dir().join(format!("oddrod-disp-{}", std::process::id()));
@@ -144,6 +181,7 @@ fn invalid_ranges_fail_with_one_line() {
         &["dispersion", "ring", "--m", "1:4"],
         &["dispersion", "ring", "--m", "5:3"],
         &["dispersion", "ring", "--vertices", "2"],
+        &["dispersion", "flat", "--vertices", "2"],
         &["dispersion", "flat", "--zeta", "nan"],
         &["dispersion", "peak", "--zetas", "1", "--beta", "3:1:2"],
     ];

@@ -199,6 +199,52 @@ fn small_modes_grow_and_travel_at_the_flat_dispersion_rate() {
     }
 }
 
+/// The discrete model's own spectrum (`flat_spectrum`) predicts what the simulation does
+/// at the same resolution, far closer than the continuum (the difference left is the
+/// time step's), and converges to the continuum at second order in Δs.
+#[test]
+fn the_discrete_flat_spectrum_predicts_the_simulation() {
+    for case in &CASES {
+        let s = scenario(32, case.k, 0.0, &case.body(), 1e-3, 1.0);
+        let model = build(&s).unwrap();
+        let q = TAU * f64::from(case.k) / period(&model);
+        let discrete = oddrod::linear::flat_spectrum(&model, [q]).unwrap()[0].1[0];
+        let (_, _, measured, continuum) = case.errors(32, 1e-3);
+        let (to_discrete, to_continuum) =
+            ((measured - discrete).norm(), (measured - continuum).norm());
+        println!(
+            "k = {}: measured {measured:.6}, discrete {discrete:.6}, continuum {continuum:.6}",
+            case.k
+        );
+        assert!(to_discrete < 1e-5 * continuum.norm() && to_discrete < 0.01 * to_continuum);
+    }
+    let case = &CASES[3];
+    let errors: Vec<f64> = [32, 64, 128]
+        .iter()
+        .map(|&n| {
+            let model = build(&scenario(n, case.k, 0.0, &case.body(), 1e-3, 1.0)).unwrap();
+            let q = f64::from(case.k);
+            let discrete = oddrod::linear::flat_spectrum(&model, [q]).unwrap()[0].1[0];
+            (discrete - flat_lambda(q, case.zeta, case.beta, case.tension, case.density)).norm()
+        })
+        .collect();
+    let orders: Vec<f64> = errors.windows(2).map(|e| (e[0] / e[1]).log2()).collect();
+    println!("discrete against continuum: {errors:.3?}, orders {orders:.3?}");
+    for order in orders {
+        assert!((1.9..2.1).contains(&order), "order {order:.2}");
+    }
+    let ring = build(
+        &Scenario::parse(
+            "[filament]\nshape = \"ring\"\nradius = 1\nvertices = 32\n\
+             [time]\ndt = 0.01\nduration = 1\noutput_interval = 1\n",
+            &[],
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    assert!(oddrod::linear::flat_spectrum(&ring, [1.0]).is_err());
+}
+
 /// The period's inertia, a fictitious degree of freedom, does not change the small modes
 /// (the period moves at second order in their amplitude).
 #[test]

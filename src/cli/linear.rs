@@ -5,8 +5,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use oddrod::linear::{
-    Grid, Parameters, Roots, flat_peak, flat_roots, friction_threshold, phase_map, ring_roots,
-    ring_spectrum,
+    Grid, Parameters, Roots, flat_peak, flat_roots, flat_spectrum, friction_threshold, phase_map,
+    ring_roots, ring_spectrum,
 };
 use oddrod::output::plots::{Curve, MINUS, PLUS, Panel, category_map, line_plot};
 use oddrod::output::write_atomic;
@@ -93,6 +93,14 @@ pub enum Dispersion {
         /// Wavenumbers LO:HI:N.
         #[arg(long, default_value = "0:3:301", value_name = "LO:HI:N")]
         q: Grid,
+        /// Also the spectrum of the discrete periodic filament with this many vertices
+        /// per period --length (repeatable): its own modes are q = 2πk/L, and between
+        /// them its lattice's rates.
+        #[arg(long)]
+        vertices: Vec<usize>,
+        /// The period of the discrete filaments of --vertices.
+        #[arg(long, default_value_t = std::f64::consts::TAU)]
+        length: f64,
         #[command(flatten)]
         output: OutputArgs,
     },
@@ -246,6 +254,8 @@ pub fn dispersion(command: Dispersion) -> Result<(), Failure> {
             beta,
             tension,
             q,
+            vertices,
+            length,
             output,
         } => {
             let p = material.parameters(beta)?;
@@ -255,8 +265,22 @@ pub fn dispersion(command: Dispersion) -> Result<(), Failure> {
             if q.lo < 0.0 {
                 return Err(Failure::bad_input("--q must be ≥ 0"));
             }
+            positive("length", length)?;
             let qs = q.values();
             let roots: Vec<Roots> = qs.iter().map(|&q| flat_roots(&p, tension, q)).collect();
+            let mut discrete = Vec::new();
+            for &n in &vertices {
+                if n < 3 {
+                    return Err(Failure::bad_input(format!(
+                        "--vertices must be ≥ 3, got {n}"
+                    )));
+                }
+                let scenario = flat_scenario(&p, tension, length, n);
+                let model = scenario::build(&scenario).map_err(Failure::bad_input)?;
+                let spectrum =
+                    flat_spectrum(&model, qs.iter().copied()).map_err(Failure::run_failed)?;
+                discrete.push((n, spectrum.into_iter().map(|(_, r)| r).collect::<Vec<_>>()));
+            }
             let title = format!(
                 "flat filament: ζ = {}, β = {beta}, Λ₀ = {tension}, ρ = {}",
                 p.zeta, p.density
@@ -269,7 +293,7 @@ pub fn dispersion(command: Dispersion) -> Result<(), Failure> {
                 &title,
                 "wavenumber q",
                 false,
-                None,
+                Some(&discrete),
             )
         }
         Dispersion::Ring {
@@ -348,6 +372,18 @@ pub fn dispersion(command: Dispersion) -> Result<(), Failure> {
     }
 }
 
+/// The scenario of a resting, straight periodic filament with the given parameters.
+fn flat_scenario(p: &Parameters, tension: f64, length: f64, vertices: usize) -> Scenario {
+    let text = format!(
+        "[filament]\nshape = \"periodic\"\nlength = {length}\nvertices = {vertices}\n\
+         [material]\nbending = {}\nviscosity = {}\ndensity = {}\nzeta = {}\n\
+         [environment]\nfriction = {}\ntension = {tension}\n\
+         [time]\ndt = 1.0\nduration = 1.0\noutput_interval = 1.0\n",
+        p.bending, p.viscosity, p.density, p.zeta, p.friction
+    );
+    Scenario::parse(&text, &[]).expect("a valid generated scenario")
+}
+
 /// The scenario of a resting, unperturbed ring with the given parameters.
 fn ring_scenario(p: &Parameters, radius: f64, vertices: usize) -> Scenario {
     let text = format!(
@@ -415,15 +451,26 @@ fn report(
         println!("{}", serde_json::to_string(&entries).expect("serialisable"));
     } else if output.out.is_none() {
         let mut table = format!(
-            "{key:>8}  {:>13} {:>13}  {:>13} {:>13}\n",
+            "{key:>8}  {:>13} {:>13}  {:>13} {:>13}",
             "Re λ+", "Im λ+", "Re λ-", "Im λ-"
         );
-        for (x, r) in xs.iter().zip(roots) {
-            let cells: Vec<String> = r
-                .iter()
-                .map(|l| format!("{:>13.6e} {:>13.6e}", l.re, l.im))
-                .collect();
-            let _ = writeln!(table, "{x:>8.4}  {}", cells.join("  "));
+        for (n, _) in discrete {
+            let _ = write!(
+                table,
+                "  {:>13} {:>13}",
+                format!("Re λ+ N={n}"),
+                format!("Im λ+ N={n}")
+            );
+        }
+        table.push('\n');
+        let cell = |l: &num_complex::Complex64| format!("{:>13.6e} {:>13.6e}", l.re, l.im);
+        for (k, (x, r)) in xs.iter().zip(roots).enumerate() {
+            let cells: Vec<String> = r.iter().map(cell).collect();
+            let _ = write!(table, "{x:>8.4}  {}", cells.join("  "));
+            for (_, rs) in discrete {
+                let _ = write!(table, "  {}", rs[k].first().map_or(String::new(), cell));
+            }
+            table.push('\n');
         }
         print!("{table}");
     }
