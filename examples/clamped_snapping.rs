@@ -69,6 +69,7 @@ fn main() {
             colour,
             dashed: false,
             markers: false,
+            line: true,
             fit: true,
         });
     }

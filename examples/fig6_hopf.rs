@@ -145,6 +145,7 @@ fn main() {
                 colour: PLUS,
                 dashed: false,
                 markers: true,
+                line: true,
                 fit: true,
             },
             Curve {
@@ -157,6 +158,7 @@ fn main() {
                 colour: (0, 0, 0),
                 dashed: true,
                 markers: false,
+                line: true,
                 fit: true,
             },
         ],
@@ -170,6 +172,7 @@ fn main() {
                 colour: PLUS,
                 dashed: false,
                 markers: true,
+                line: true,
                 fit: true,
             },
             Curve {
@@ -195,6 +198,7 @@ fn main() {
                 colour: (0, 0, 0),
                 dashed: true,
                 markers: false,
+                line: true,
                 fit: true,
             },
         ],

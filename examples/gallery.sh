@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Runs the nonlinear examples of the paper (Figs. 5d, 6, 7a–b, 7c–d) into figs/ and
-# copies their plots into docs/gallery/ (the images of docs/gallery.md).
+# Runs the examples of the paper (Figs. 2–4 by simulation, 5d, 6, 7a–b, 7c–d) into figs/
+# and copies their plots into docs/gallery/ (the images of docs/gallery.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-figs}
@@ -23,4 +23,10 @@ start=$SECONDS
 target/release/examples/fig6_hopf "$out/fig6"
 echo "fig6_hopf: $((SECONDS - start)) s"
 cp "$out/fig6/hopf.png" docs/gallery/fig6_hopf.png
+start=$SECONDS
+target/release/examples/fig234_flat "$out/fig234"
+echo "fig234_flat: $((SECONDS - start)) s"
+for name in fig2_flat_inertial fig3_flat_prestress fig4a_flat_friction fig4b_flat_friction; do
+  cp "$out/fig234/$name.png" "docs/gallery/$name.png"
+done
 echo "gallery images in docs/gallery/"

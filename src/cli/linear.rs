@@ -227,6 +227,7 @@ fn root_panels(xs: &[f64], roots: &[Roots], markers: bool) -> [Panel; 2] {
         colour,
         dashed,
         markers,
+        line: true,
         fit,
     };
     [
@@ -509,6 +510,7 @@ fn report(
                     colour,
                     dashed: false,
                     markers: true,
+                    line: true,
                     fit: true,
                 });
             }
@@ -568,6 +570,7 @@ fn peak_report(rows: &[(f64, f64, f64, f64, f64)], output: OutputArgs) -> Result
                 colour: palette[k % palette.len()],
                 dashed: false,
                 markers: false,
+                line: true,
                 fit: true,
             })
             .collect();
@@ -582,6 +585,7 @@ fn peak_report(rows: &[(f64, f64, f64, f64, f64)], output: OutputArgs) -> Result
             colour: (0, 0, 0),
             dashed: true,
             markers: false,
+            line: true,
             fit: true,
         });
         let panel = Panel {

@@ -12,7 +12,9 @@ pub mod run_files;
 pub mod warnings;
 
 pub use limit_cycle::{LIMIT_CYCLE_FRACTION, LimitCycle, PhaseTracker, limit_cycle};
-pub use modes::{MODES, ModeBasis, PERIODIC_MODES, RingModes, periodic_modes, ring_modes};
+pub use modes::{
+    MODES, ModeBasis, PERIODIC_MODES, RingModes, periodic_mode, periodic_modes, ring_modes,
+};
 pub use record::{
     Frame, Frames, Locomotion, Recorder, Series, Summary, csv_line, frame_of, series_columns,
     series_row,

@@ -24,19 +24,20 @@ pub const PERIODIC_MODES: std::ops::RangeInclusive<u32> = 1..=8;
 /// `ŷ_k ∝ e^{λ t}` with `λ` from the flat dispersion relation at `q = 2πk/P`. (The mean
 /// `y` is mode 0, not reported.)
 pub fn periodic_modes(x: &[Vec2], vertices: usize) -> Vec<Complex64> {
-    let mut coefficients = vec![Complex64::new(0.0, 0.0); PERIODIC_MODES.count()];
-    for (i, p) in x[..vertices].iter().enumerate() {
-        let unit = Complex64::from_polar(1.0, -std::f64::consts::TAU * i as f64 / vertices as f64);
-        let mut phase = unit.powu(*PERIODIC_MODES.start()) * p.y;
-        for sum in coefficients.iter_mut() {
-            *sum += phase;
-            phase *= unit;
-        }
-    }
-    for sum in coefficients.iter_mut() {
-        *sum /= vertices as f64;
-    }
-    coefficients
+    PERIODIC_MODES
+        .map(|k| periodic_mode(x, vertices, k))
+        .collect()
+}
+
+/// `ŷ_k` of any `k` (see [`periodic_modes`]).
+pub fn periodic_mode(x: &[Vec2], vertices: usize, k: u32) -> Complex64 {
+    let step = -std::f64::consts::TAU * f64::from(k) / vertices as f64;
+    let sum: Complex64 = x[..vertices]
+        .iter()
+        .enumerate()
+        .map(|(i, p)| Complex64::from_polar(p.y, step * i as f64))
+        .sum();
+    sum / vertices as f64
 }
 
 /// Radial-displacement statistics of a ring.

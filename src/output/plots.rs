@@ -300,6 +300,7 @@ fn energy(path: &Path, r: &Recorder) -> std::io::Result<()> {
         colour,
         dashed: false,
         markers: false,
+        line: true,
         fit: true,
     };
     let stored = Panel {
@@ -472,6 +473,9 @@ pub struct Curve {
     pub dashed: bool,
     /// Mark the points with dots (for discrete abscissae such as mode numbers).
     pub markers: bool,
+    /// Join the points with a line (without one, only the markers show: measurements
+    /// over a theory curve).
+    pub line: bool,
     /// Whether the y axis is fitted to this curve; a curve that is not (say a fast
     /// decay rate hundreds of times larger than the growth rate of interest) is
     /// clipped at the panel's edge.
@@ -592,6 +596,14 @@ fn draw_panels(path: &Path, title: &str, x_label: &str, panels: &[Panel]) -> Res
                 c.label.clone()
             };
             let legend = move |(x, y): (i32, i32)| PathElement::new([(x, y), (x + 24, y)], style);
+            if !c.line {
+                let dot = move |(x, y): (i32, i32)| Circle::new((x + 12, y), 4, colour.filled());
+                chart
+                    .draw_series(pts.iter().map(|&p| Circle::new(p, 4, colour.filled())))?
+                    .label(label)
+                    .legend(dot);
+                continue;
+            }
             if c.dashed {
                 chart
                     .draw_series(DashedLineSeries::new(pts.clone(), 8, 5, style))?
