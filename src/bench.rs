@@ -25,6 +25,30 @@ pub fn step_cost_scenario(vertices: usize, steps: usize) -> Result<Scenario, Sce
     Scenario::parse(&step_cost_text(vertices, steps), &[])
 }
 
+/// The periodic step-cost workload as scenario text: a periodic filament of the step-cost
+/// ring's length (2π per period, ζ = 2, β = Λ₀ = 0) with `vertices` vertices, released
+/// from rest with a large k = 2 wave (amplitude 0.3) and run for `steps` steps of
+/// [`STEP_COST_DT`] — the same transient along a line, to compare a periodic step's cost
+/// with a ring's.
+pub fn periodic_step_cost_text(vertices: usize, steps: usize) -> String {
+    format!(
+        "[filament]\nshape = \"periodic\"\nlength = {length}\nvertices = {vertices}\n\
+         perturbation = [{{ mode = 2, amplitude = 0.3 }}]\n[material]\nzeta = 2.0\n\
+         [time]\ndt = {STEP_COST_DT}\nduration = {duration}\noutput_interval = {duration}\n\
+         [output]\nframes = false\nplots = false\n",
+        length = std::f64::consts::TAU,
+        duration = steps as f64 * STEP_COST_DT,
+    )
+}
+
+/// The periodic step-cost workload (see [`periodic_step_cost_text`]).
+pub fn periodic_step_cost_scenario(
+    vertices: usize,
+    steps: usize,
+) -> Result<Scenario, ScenarioError> {
+    Scenario::parse(&periodic_step_cost_text(vertices, steps), &[])
+}
+
 /// Time step of the near-linear workload.
 pub const NEAR_LINEAR_DT: f64 = 1e-3;
 

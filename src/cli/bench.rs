@@ -5,8 +5,8 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use oddrod::bench::{
-    NEAR_LINEAR_DT, NEAR_LINEAR_VERTICES, STEP_COST_DT, near_linear_text, step_cost_scenario,
-    step_cost_text,
+    NEAR_LINEAR_DT, NEAR_LINEAR_VERTICES, STEP_COST_DT, near_linear_text,
+    periodic_step_cost_scenario, step_cost_scenario, step_cost_text,
 };
 use oddrod::output::run_files::read_summary;
 use oddrod::output::{LIMIT_CYCLE_FRACTION, Recorder, limit_cycle};
@@ -106,6 +106,57 @@ struct StepCost {
     factorizations: f64,
 }
 
+impl StepCost {
+    /// Wall time per step (s).
+    fn per_step(&self) -> f64 {
+        self.wall.fastest / self.steps
+    }
+
+    /// A table row after N: steps, µs/step, ns/step/N, Newton iterations and
+    /// factorisations per step, spread.
+    fn row(&self, n: usize) -> String {
+        let per_step = self.per_step();
+        format!(
+            "{:>7} {:>11.1} {:>13.1} {:>10.2} {:>14.3} {:>8}",
+            self.steps,
+            per_step * 1e6,
+            per_step * 1e9 / n as f64,
+            self.iterations / self.steps,
+            self.factorizations / self.steps,
+            self.wall.text()
+        )
+    }
+}
+
+/// The fastest run of each size of a step-cost workload (`workload(N, steps)`), in
+/// rounds over all sizes: the sizes are compared with one another, so a busy spell of a
+/// shared machine should slow them alike, not only the sizes measured while it lasts.
+fn step_costs(
+    sizes: &[usize],
+    repeat: usize,
+    workload: impl Fn(usize, usize) -> Result<Scenario, oddrod::scenario::ScenarioError>,
+) -> Result<Vec<StepCost>, Failure> {
+    let none = StepCost {
+        wall: Spread::NONE,
+        steps: 0.0,
+        iterations: 0.0,
+        factorizations: 0.0,
+    };
+    let mut fastest_runs = vec![none; sizes.len()];
+    for _ in 0..repeat {
+        for (best, &n) in fastest_runs.iter_mut().zip(sizes) {
+            let steps = (200_000 / n).clamp(200, 2000);
+            let (sim, wall) = run(workload(n, steps).map_err(Failure::bad_input)?)?;
+            if best.wall.add(wall) {
+                best.steps = sim.steps_taken as f64;
+                best.iterations = sim.stats.newton_iterations as f64;
+                best.factorizations = sim.stats.factorizations as f64;
+            }
+        }
+    }
+    Ok(fastest_runs)
+}
+
 /// Runs `scenario` to its end: the simulation and the wall time of its stepping.
 fn run(scenario: Scenario) -> Result<(Simulation, f64), Failure> {
     let mut sim = Simulation::new(scenario).map_err(Failure::bad_input)?;
@@ -154,44 +205,32 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
         "{:>7} {:>7} {:>11} {:>13} {:>10} {:>14} {:>8}",
         "N", "steps", "µs/step", "ns/step/N", "Newton/it", "factor./step", "spread"
     );
-    // Rounds over all sizes, each size's fastest run kept: the sizes are compared with one
-    // another, so a busy spell of a shared machine should slow them alike, not only the
-    // sizes measured while it lasts.
-    let none = StepCost {
-        wall: Spread::NONE,
-        steps: 0.0,
-        iterations: 0.0,
-        factorizations: 0.0,
-    };
-    let mut fastest_runs = vec![none; args.sizes.len()];
-    for _ in 0..repeat {
-        for (best, &n) in fastest_runs.iter_mut().zip(&args.sizes) {
-            let steps = (200_000 / n).clamp(200, 2000);
-            let (sim, wall) = run(step_cost_scenario(n, steps).map_err(Failure::bad_input)?)?;
-            if best.wall.add(wall) {
-                best.steps = sim.steps_taken as f64;
-                best.iterations = sim.stats.newton_iterations as f64;
-                best.factorizations = sim.stats.factorizations as f64;
-            }
-        }
+    let costs = step_costs(&args.sizes, repeat, step_cost_scenario)?;
+    for (run, &n) in costs.iter().zip(&args.sizes) {
+        println!("{n:>7} {}", run.row(n));
     }
-    let mut costs = Vec::new();
-    for (run, &n) in fastest_runs.iter().zip(&args.sizes) {
-        let per_step = run.wall.fastest / run.steps;
-        costs.push((n, per_step));
-        println!(
-            "{n:>7} {:>7} {:>11.1} {:>13.1} {:>10.2} {:>14.3} {:>8}",
-            run.steps,
-            per_step * 1e6,
-            per_step * 1e9 / n as f64,
-            run.iterations / run.steps,
-            run.factorizations / run.steps,
-            run.wall.text()
-        );
-    }
+    let costs: Vec<(usize, f64)> = args
+        .sizes
+        .iter()
+        .zip(&costs)
+        .map(|(&n, run)| (n, run.per_step()))
+        .collect();
     let cost = |n: usize| costs.iter().find(|c| c.0 == n).map(|c| c.1);
     if let (Some(a), Some(b)) = (cost(1024), cost(16384)) {
         println!("cost(16384)/cost(1024) = {:.1} (linear scaling: 16)", b / a);
+    }
+    println!();
+    println!(
+        "Step cost: periodic filament of the same length (2π), ζ = 2, β = Λ₀ = 0, dt = {STEP_COST_DT}, \
+         large k = 2 wave (amplitude 0.3)"
+    );
+    println!(
+        "{:>7} {:>7} {:>11} {:>13} {:>10} {:>14} {:>8} {:>8}",
+        "N", "steps", "µs/step", "ns/step/N", "Newton/it", "factor./step", "spread", "/ring"
+    );
+    let periodic = step_costs(&args.sizes, repeat, periodic_step_cost_scenario)?;
+    for ((run, &n), (_, ring)) in periodic.iter().zip(&args.sizes).zip(&costs) {
+        println!("{n:>7} {} {:>8.2}", run.row(n), run.per_step() / ring);
     }
     let steps = 20_000;
     let (sim, wall) = fastest(repeat, || {
