@@ -410,6 +410,52 @@ fn a_compressed_period_settles_at_the_elasticas() {
     assert!((p - model.rod.rest.length()).abs() < 1e-9, "P = {p}");
 }
 
+/// The nonlinear fate of a compressed nonreciprocal filament, overdamped and without
+/// friction: the Euler elastica of the applied compression, advected along the filament
+/// at exactly `c = ζ/η`, one way (the sign of ζ). For `κ(s − ct)` the moment
+/// `A κ + ζ ∂ₛκ + η ∂ₜκ` is `A κ` when `c = ζ/η`, so the passive elastica is an exact
+/// travelling solution: its period, amplitude and shape do not depend on ζ.
+#[test]
+fn the_buckled_nonreciprocal_filament_is_the_elastica_advected_at_zeta_over_eta() {
+    let run = |zeta: f64| {
+        let body =
+            format!("[material]\ndensity = 0\nzeta = {zeta}\n[environment]\ntension = -1.2\n");
+        let s = scenario(64, 1, 0.5, &body, 0.04, 120.0);
+        let mut model = build(&s).unwrap();
+        let mut integrator = Integrator::new(&model, IntegratorParams::default()).unwrap();
+        for _ in 0..2500 {
+            integrator.step(&mut model, 0.04).unwrap();
+        }
+        let before = mode(&model, 1);
+        let t0 = model.rod.time;
+        for _ in 0..25 {
+            integrator.step(&mut model, 0.04).unwrap();
+        }
+        let rate = (mode(&model, 1) / before).ln() / (model.rod.time - t0);
+        (period(&model), mode(&model, 1).norm(), rate)
+    };
+    let (still, amplitude, _) = run(0.0);
+    for zeta in [1.0, -2.0] {
+        let (p, a, rate) = run(zeta);
+        println!(
+            "ζ = {zeta}: P = {p:.9} (ζ = 0: {still:.9}), |ŷ₁| = {a:.9} ({amplitude:.9}), λ = {rate:.6}"
+        );
+        assert!((p - still).abs() < 1e-4 * still, "period {p} vs {still}");
+        assert!(
+            (a - amplitude).abs() < 1e-4 * amplitude,
+            "amplitude {a} vs {amplitude}"
+        );
+        assert!(rate.re.abs() < 1e-6, "steady: {rate}");
+        // ŷ₁ ∝ e^{−i c q t}: travelling towards +s for ζ > 0 at c = ζ/η (q = 2π/L = 1),
+        // to the discretisation error (2–3e-3 at 64 vertices and dt = 0.04, 4e-4 at 128).
+        assert!(
+            (-rate.im - zeta).abs() < 5e-3 * zeta.abs(),
+            "speed {} vs ζ/η = {zeta}",
+            -rate.im
+        );
+    }
+}
+
 /// Momentum is conserved to round-off under active waves; with no dissipation the
 /// energy `T + E_bend − Λ₀ P` stays within the midpoint rule's error.
 #[test]

@@ -235,12 +235,18 @@ fn kymograph(path: &Path, r: &Recorder, closed: bool, window: Option<[f64; 2]>) 
         .y_desc("t")
         .disable_mesh()
         .draw()?;
-    let dt = (t1 - t0) / rows.len().max(1) as f64;
     let ds = width / cols.len() as f64;
     let mut cells = Vec::with_capacity(rows.len() * cols.len());
     let mut material = Vec::with_capacity(rows.len());
-    for &k in &rows {
+    for (r, &k) in rows.iter().enumerate() {
         let t = f.t[k];
+        // Each row's cells reach the next row's time (the last row's, as far again as
+        // the row before it), so that the rows leave no gaps between them.
+        let dt = match (rows.get(r + 1), r.checked_sub(1).map(|p| rows[p])) {
+            (Some(&next), _) => f.t[next] - t,
+            (None, Some(previous)) => t - f.t[previous],
+            (None, None) => (t1 - t0).max(f64::MIN_POSITIVE),
+        };
         // Each column's cell spans from midway to the previous column to midway to the
         // next, so that unevenly spread (or folded) shapes leave no gaps.
         let (centres, halves): (Vec<f64>, Vec<(f64, f64)>) = if closed {
