@@ -1,7 +1,8 @@
 //! The stepping loop allocates nothing: once the integrator has seen its
 //! sparsity pattern, steps that refactorise the Newton matrix and steps that reuse it
 //! run without a single heap allocation — for inertial and overdamped rings with every
-//! smooth force, and for a clamped filament under an end load.
+//! smooth force, for a clamped filament under an end load, and for a compressed periodic
+//! filament with anisotropic friction.
 //!
 //! A counting global allocator sees every allocation of this test binary, so the binary
 //! holds a single test: with several, the harness allocates on its own thread (reporting
@@ -68,10 +69,16 @@ fn stepping_allocates_nothing() {
         [boundary]\nstart = { condition = \"clamped\" }\n\
         end = { condition = \"free\", force = [0.0, -0.5] }\n\
         [time]\ndt = 0.01\nduration = 10\noutput_interval = 1\n";
+    let periodic = "[filament]\nshape = \"periodic\"\nlength = 6.283185307179586\nvertices = 128\n\
+        perturbation = [{ mode = 2, amplitude = 0.3 }]\n\
+        [material]\nzeta = 2.0\nviscosity = 0.5\n\
+        [environment]\ntension = -1.5\nfriction = { tangential = 0.5, normal = 1.0 }\n\
+        [time]\ndt = 0.01\nduration = 10\noutput_interval = 1\n";
     for (case, scenario) in [
         ("an inertial ring", RING),
         ("an overdamped ring", overdamped.as_str()),
         ("a clamped filament", clamped),
+        ("a periodic filament", periodic),
     ] {
         let (allocations, factorizations) = allocations_while_stepping(scenario);
         assert!(factorizations > 0, "{case}: the test must refactorise");

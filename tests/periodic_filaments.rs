@@ -545,6 +545,68 @@ fn a_stopped_periodic_run_resumes_bit_for_bit() {
     let _ = std::fs::remove_dir_all(&base);
 }
 
+/// `tension` sweeps on the command line, and each point's period follows it (further
+/// compression, a smaller period beyond Euler's load).
+#[test]
+fn a_sweep_over_the_applied_tension_runs() {
+    let base = std::env::temp_dir().join(format!("oddrod-tension-sweep-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    std::fs::create_dir_all(&base).unwrap();
+    let file = base.join("s.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "[filament]\nshape = \"periodic\"\nlength = {TAU}\nvertices = 32\n\
+             perturbation = [{{ mode = 1, amplitude = 0.3 }}]\n\
+             [material]\ndensity = 0\n[environment]\nfriction = 1\n\
+             [time]\ndt = 0.2\nduration = 200\noutput_interval = 10\n\
+             [output]\nplots = false\nframes = false\n"
+        ),
+    )
+    .unwrap();
+    let out = base.join("sweep");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_oddrod"))
+        .args([
+            "sweep",
+            file.to_str().unwrap(),
+            "--param",
+            "tension=-1.5:-1.2:2",
+        ])
+        .args(["--out", out.to_str().unwrap(), "--quiet"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    assert_eq!(table.lines().count(), 3, "{table}");
+    let periods: Vec<f64> = table
+        .lines()
+        .skip(1)
+        .map(|line| {
+            let index: usize = line.split(',').next().unwrap().parse().unwrap();
+            let dir = out.join(format!("point-{index:05}"));
+            let series = std::fs::read_to_string(dir.join("series.csv")).unwrap();
+            let header: Vec<&str> = series.lines().next().unwrap().split(',').collect();
+            let column = header.iter().position(|&c| c == "period").unwrap();
+            series
+                .lines()
+                .last()
+                .unwrap()
+                .split(',')
+                .nth(column)
+                .unwrap()
+                .parse()
+                .unwrap()
+        })
+        .collect();
+    println!("{table}periods {periods:?}");
+    assert!(
+        (periods[0] - elastica_period(TAU, 1.5)).abs() < 0.05
+            && (periods[1] - elastica_period(TAU, 1.2)).abs() < 0.05,
+        "{periods:?}"
+    );
+    let _ = std::fs::remove_dir_all(&base);
+}
+
 /// Bad input names the key.
 #[test]
 fn bad_periodic_input_is_refused_naming_the_key() {
