@@ -456,6 +456,133 @@ fn the_buckled_nonreciprocal_filament_is_the_elastica_advected_at_zeta_over_eta(
     }
 }
 
+/// Whether any segment of one period crosses another of it or of the neighbouring
+/// periods (not sharing a vertex), checked pair by pair: independent of the library's
+/// own flag.
+fn crosses_itself_or_its_images(model: &Model) -> bool {
+    let p = model.rod.polyline();
+    let (n, x) = (p.vertices, &model.rod.positions);
+    let w = x[n];
+    let segment = |k: usize, image: f64| {
+        let end = if k + 1 == n { x[0] + w } else { x[k + 1] };
+        (x[k] + w * image, end + w * image)
+    };
+    let cross = |a: oddrod::Vec2, b: oddrod::Vec2| a.x * b.y - a.y * b.x;
+    let proper = |(p0, p1): (oddrod::Vec2, oddrod::Vec2),
+                  (q0, q1): (oddrod::Vec2, oddrod::Vec2)| {
+        let d1 = cross(q1 - q0, p0 - q0);
+        let d2 = cross(q1 - q0, p1 - q0);
+        let d3 = cross(p1 - p0, q0 - p0);
+        let d4 = cross(p1 - p0, q1 - p0);
+        d1 * d2 < 0.0 && d3 * d4 < 0.0
+    };
+    for k in 0..n {
+        for image in [-1.0, 0.0, 1.0] {
+            for l in 0..n {
+                // Unwrapped indices k and l + image·n; neighbours share a vertex.
+                let gap = (l as f64 + image * n as f64 - k as f64).abs();
+                if gap > 1.5 && proper(segment(k, 0.0), segment(l, image)) {
+                    return true;
+                }
+            }
+        }
+    }
+    false
+}
+
+/// Under 1.8 Euler loads with friction the pulsating buckle reaches the neighbouring
+/// periods: without contact it passes through them, with contact (which searches the
+/// images) it never does, and the contact force's Jacobian, image pairs and the period's
+/// entries included, matches finite differences.
+#[test]
+fn contact_keeps_a_buckled_filament_out_of_its_images() {
+    let run = |contact: &str| {
+        let body = format!(
+            "[material]\ndensity = 0\nzeta = 1\n[environment]\ntension = -1.8\nfriction = 1\n{contact}"
+        );
+        let s = scenario(64, 1, 0.3, &body, 0.02, 40.0);
+        let mut model = build(&s).unwrap();
+        let mut integrator = Integrator::new(&model, IntegratorParams::default()).unwrap();
+        let probe = oddrod::forces::SelfContact::new(0.1, 1.0);
+        let image_contacts = |model: &Model| {
+            let rod = &model.rod;
+            probe
+                .contacts(rod.polyline(), &rod.positions, &rod.rest.edge_lengths)
+                .iter()
+                .filter(|c| c.image != 0.0)
+                .count()
+        };
+        let (mut crossed, mut touching) = (0, None);
+        for step in 1..=2000 {
+            integrator.step(&mut model, 0.02).unwrap();
+            if step % 10 == 0 && crosses_itself_or_its_images(&model) {
+                crossed += 1;
+            }
+            if step % 10 == 0 && image_contacts(&model) > 0 {
+                touching = Some((model.rod.clone(), image_contacts(&model)));
+            }
+        }
+        (model, crossed, touching)
+    };
+    let (_, without, _) = run("");
+    let (mut model, with, touching) = run("contact = { thickness = 0.1 }\n");
+    println!("outputs crossing: {without} of 200 without contact, {with} with it");
+    assert!(without > 20, "the test must reach the images");
+    assert_eq!(with, 0);
+    let (rod, images) = touching.expect("contacts with the neighbouring periods");
+    model.rod = rod;
+    let contact = model
+        .forces
+        .iter()
+        .find(|f| f.name() == "self-contact")
+        .expect("contact");
+    let rod = &model.rod;
+    // The force is −∇E, image pairs and the period's entry included (central differences
+    // of the energy; the barrier's Newton matrix freezes the closest points, so it is
+    // not the exact Hessian and is not compared).
+    let energy = |x: &[oddrod::Vec2]| {
+        let geometry = {
+            let mut g = rod.rest.geometry();
+            g.update(x, &rod.rest.voronoi);
+            g
+        };
+        let state = oddrod::forces::RodState {
+            rest: &rod.rest,
+            positions: x,
+            velocities: &rod.velocities,
+            geometry: &geometry,
+            time: rod.time,
+        };
+        (contact.energy(&state).unwrap(), {
+            let mut out = vec![oddrod::Vec2::zeros(); x.len()];
+            contact.add_force(&state, &mut out);
+            out
+        })
+    };
+    let (_, force) = energy(&rod.positions);
+    let scale = force.iter().fold(0.0f64, |m, f| m.max(f.amax()));
+    let eps = 1e-8;
+    for i in 0..rod.positions.len() {
+        for d in 0..2 {
+            let (mut up, mut down) = (rod.positions.clone(), rod.positions.clone());
+            up[i][d] += eps;
+            down[i][d] -= eps;
+            let fd = -(energy(&up).0 - energy(&down).0) / (2.0 * eps);
+            assert!(
+                (fd - force[i][d]).abs() <= 1e-5 * scale,
+                "entry {i}.{d}: {fd} vs {}",
+                force[i][d]
+            );
+        }
+    }
+    let period = force[rod.polyline().vertices];
+    println!("{images} image contacts; force on the period {period:?} (largest force {scale:.3e})");
+    assert!(
+        period.x.abs() > 1e-3 * scale,
+        "the image contacts push on the period"
+    );
+}
+
 /// Momentum is conserved to round-off under active waves; with no dissipation the
 /// energy `T + E_bend − Λ₀ P` stays within the midpoint rule's error.
 #[test]
@@ -640,8 +767,11 @@ fn bad_periodic_input_is_refused_naming_the_key() {
             "boundary.start: a periodic filament has no ends",
         ),
         (
-            format!("{periodic}[environment]\ncontact = {{ thickness = 0.05 }}\n"),
-            "environment.contact: contact is not yet available on a periodic filament",
+            format!(
+                "{periodic}[environment]\ncontact = {{ thickness = 0.05 }}\n\
+                 [[obstacle]]\nshape = \"wall\"\npoint = [0, -1]\nnormal = [0, 1]\n"
+            ),
+            "obstacle[0]: obstacles are not yet available with a periodic filament",
         ),
         (
             format!("{periodic}[environment]\npressure = {{ chi = 1, target_area = 1 }}\n"),

@@ -65,6 +65,9 @@ pub struct VertexContact {
     pub distance: f64,
     /// Unit vector from the segment's closest point to the vertex.
     pub normal: Vec2,
+    /// The period of a periodic filament the segment is seen in, relative to the
+    /// vertex's: −1 or 1 for its neighbouring periods (shifted by `∓W`), 0 otherwise.
+    pub image: f64,
 }
 
 #[derive(Default)]
@@ -98,7 +101,8 @@ impl SelfContact {
         0.5 * std::f64::consts::PI * self.thickness
     }
 
-    /// Every vertex–segment pair closer than the thickness and not excluded, sorted.
+    /// Every vertex–segment pair closer than the thickness and not excluded, sorted; on
+    /// a periodic filament the segments of its neighbouring periods too.
     pub fn contacts(
         &self,
         polyline: Polyline,
@@ -116,13 +120,15 @@ impl SelfContact {
         let total = start[m];
         let exclusion = self.exclusion_length();
         let grow = Vec2::repeat(0.5 * h);
-        let boxes = (0..m).map(|k| {
-            let (a, b) = polyline.edge_vertices(k);
-            (x[a].inf(&x[b]) - grow, x[a].sup(&x[b]) + grow)
+        let boxes = segment_copies(polyline).map(|(j, image)| {
+            let [(_, _, a), (_, _, b)] = segment_ends(polyline, x, j, image);
+            (a.inf(&b) - grow, a.sup(&b) + grow)
         });
-        // Rest arclength from vertex v to the nearest point of segment j.
-        let gap = |v: usize, j: usize| {
-            let (sv, a, b) = (start[v], start[j], start[j + 1]);
+        // Rest arclength from vertex v to the nearest point of segment j (in the period
+        // `image` along, on a periodic filament).
+        let gap = |v: usize, j: usize, image: f64| {
+            let shift = image * total;
+            let (sv, a, b) = (start[v], start[j] + shift, start[j + 1] + shift);
             let inside = if sv < a {
                 a - sv
             } else if sv > b {
@@ -137,20 +143,18 @@ impl SelfContact {
             }
         };
         let mut out = Vec::new();
-        for (v, j) in self.candidates(polyline, boxes) {
-            if gap(v, j) < exclusion {
+        for (v, j, image) in self.candidates(polyline, boxes) {
+            if gap(v, j, image) < exclusion {
                 continue;
             }
-            let (c, d) = polyline.edge_vertices(j);
-            let (seg_c, seg_d) = (g(x[c]), g(x[d]));
-            let (_, loc) =
-                closest_points_segment_segment_2d((&g(x[v]), &g(x[v])), (&seg_c, &seg_d));
+            let [(_, _, c), (_, _, d)] = segment_ends(polyline, x, j, image);
+            let (_, loc) = closest_points_segment_segment_2d((&g(x[v]), &g(x[v])), (&g(c), &g(d)));
             let t = match loc {
                 SegmentPointLocation::OnVertex(0) => 0.0,
                 SegmentPointLocation::OnVertex(_) => 1.0,
                 SegmentPointLocation::OnEdge(w) => w[1],
             };
-            let q = x[c] * (1.0 - t) + x[d] * t;
+            let q = c * (1.0 - t) + d * t;
             let distance = (x[v] - q).norm();
             if distance < h && distance > 0.0 {
                 out.push(VertexContact {
@@ -159,6 +163,7 @@ impl SelfContact {
                     t,
                     distance,
                     normal: (x[v] - q) / distance,
+                    image,
                 });
             }
         }
@@ -172,19 +177,18 @@ impl SelfContact {
     /// such pair is checked, however near along the filament (none can cross without
     /// folding it through itself); candidates are the pairs whose swept boxes overlap.
     pub fn first_impact(&self, polyline: Polyline, from: &[Vec2], to: &[Vec2]) -> Option<Impact> {
-        let m = polyline.edge_count();
-        let boxes = (0..m).map(|k| {
-            let (a, b) = polyline.edge_vertices(k);
-            let lo = from[a].inf(&from[b]).inf(&to[a].inf(&to[b]));
-            let hi = from[a].sup(&from[b]).sup(&to[a].sup(&to[b]));
-            (lo, hi)
+        let boxes = segment_copies(polyline).map(|(j, image)| {
+            let [(_, _, a0), (_, _, b0)] = segment_ends(polyline, from, j, image);
+            let [(_, _, a1), (_, _, b1)] = segment_ends(polyline, to, j, image);
+            (a0.inf(&b0).inf(&a1.inf(&b1)), a0.sup(&b0).sup(&a1.sup(&b1)))
         });
         let mut first: Option<Impact> = None;
-        for (v, j) in self.candidates(polyline, boxes) {
-            let (a, b) = polyline.edge_vertices(j);
+        for (v, j, image) in self.candidates(polyline, boxes) {
+            let [(_, _, a0), (_, _, b0)] = segment_ends(polyline, from, j, image);
+            let [(_, _, a1), (_, _, b1)] = segment_ends(polyline, to, j, image);
             let motion = PointSegmentMotion {
-                start: [from[v], from[a], from[b]],
-                end: [to[v], to[a], to[b]],
+                start: [from[v], a0, b0],
+                end: [to[v], a1, b1],
             };
             if let Some(time) = motion.time_of_impact(IMPACT_KEEP)
                 && first.is_none_or(|f| time < f.time)
@@ -199,15 +203,17 @@ impl SelfContact {
         first
     }
 
-    /// The vertex–segment pairs `(v, j)`, sorted, `v` not an end of `j`, from the
-    /// segments whose `boxes` (lower, upper corners) overlap: parry's bounding-volume
-    /// hierarchy over them, refitted from the last call's.
+    /// The vertex–segment pairs `(v, j, image)`, sorted, `v` not an end of `j`, from the
+    /// segments whose `boxes` (lower, upper corners; one per [`segment_copies`]) overlap:
+    /// parry's bounding-volume hierarchy over them, refitted from the last call's. `image`
+    /// is the segment's period relative to the vertex's (see [`VertexContact::image`]).
     fn candidates(
         &self,
         polyline: Polyline,
         boxes: impl Iterator<Item = (Vec2, Vec2)>,
-    ) -> Vec<(usize, usize)> {
-        let m = polyline.edge_count();
+    ) -> Vec<(usize, usize, f64)> {
+        let copies: Vec<(usize, f64)> = segment_copies(polyline).collect();
+        let m = copies.len();
         let boxes = boxes.map(|(lo, hi)| Aabb::new(g(lo), g(hi)));
         let mut guard = self.broad_phase.lock().expect("contact broad phase");
         let bp = &mut *guard;
@@ -224,29 +230,75 @@ impl SelfContact {
         bp.bvh
             .as_ref()
             .expect("built")
-            .traverse_bvtt_single_tree::<false>(&mut bp.workspace, &mut |i, j| {
-                let (i, j) = (i as usize, j as usize);
-                let ((a, b), (c, d)) = (polyline.edge_vertices(i), polyline.edge_vertices(j));
-                candidates.extend([(a, j), (b, j), (c, i), (d, i)]);
+            .traverse_bvtt_single_tree::<false>(&mut bp.workspace, &mut |p, q| {
+                let (p, q) = (copies[p as usize], copies[q as usize]);
+                for ((j, image), (k, other)) in [(p, q), (q, p)] {
+                    // The ends of segment j (in period `image`) against segment k.
+                    let (a, b) = polyline.edge_vertices(j);
+                    let ends = [(a, image), (b, image + polyline.image(j, 1))];
+                    for (v, at) in ends {
+                        // Relative images of ±2 would be two periods apart: too far.
+                        let relative = other - at;
+                        if relative.abs() <= 1.0 {
+                            candidates.push((v, k, relative as i8));
+                        }
+                    }
+                }
             });
         candidates.sort_unstable();
         candidates.dedup();
-        candidates.retain(|&(v, j)| {
+        candidates.retain(|&(v, j, image)| {
             let (c, d) = polyline.edge_vertices(j);
-            v != c && v != d
+            let d_image = f64::from(image) + polyline.image(j, 1);
+            !((v == c && image == 0) || (v == d && d_image == 0.0))
         });
         candidates
+            .into_iter()
+            .map(|(v, j, image)| (v, j, f64::from(image)))
+            .collect()
     }
 
-    /// `(vertex, weight)` of the three vertices of a contact: `∇d = weight · n` at each.
-    fn stencil(polyline: Polyline, c: &VertexContact) -> [(usize, f64); 3] {
+    /// `(vertex, weight, image)` of the three vertices of a contact: `∇d = weight · n` at
+    /// each, the segment's ends in the period they are seen in (see
+    /// [`crate::ddg::Polyline::image`]).
+    fn stencil(polyline: Polyline, c: &VertexContact) -> [(usize, f64, f64); 3] {
         let (a, b) = polyline.edge_vertices(c.segment);
-        [(c.vertex, 1.0), (a, c.t - 1.0), (b, -c.t)]
+        let b_image = c.image + polyline.image(c.segment, 1);
+        [
+            (c.vertex, 1.0, 0.0),
+            (a, c.t - 1.0, c.image),
+            (b, -c.t, b_image),
+        ]
     }
 
     fn pair_scale(&self, state: &RodState<'_>, c: &VertexContact) -> f64 {
         self.stiffness * state.rest.voronoi[c.vertex] * state.rest.edge_lengths[c.segment]
     }
+}
+
+/// The segments the broad phase sees, `(segment, image)`: a filament's own, and on a
+/// periodic filament also those of its neighbouring periods (images −1 and 1).
+fn segment_copies(polyline: Polyline) -> impl Iterator<Item = (usize, f64)> + Clone {
+    let images: &[f64] = if polyline.is_periodic() {
+        &[-1.0, 0.0, 1.0]
+    } else {
+        &[0.0]
+    };
+    images
+        .iter()
+        .flat_map(move |&image| (0..polyline.edge_count()).map(move |j| (j, image)))
+}
+
+/// The ends `(vertex, image, position)` of segment `j` seen `image` periods along (its
+/// second end one more across a periodic filament's seam).
+fn segment_ends(polyline: Polyline, x: &[Vec2], j: usize, image: f64) -> [(usize, f64, Vec2); 2] {
+    let (a, b) = polyline.edge_vertices(j);
+    let b_image = image + polyline.image(j, 1);
+    let period = polyline.period_index().map_or(Vec2::zeros(), |w| x[w]);
+    [
+        (a, image, x[a] + period * image),
+        (b, b_image, x[b] + period * b_image),
+    ]
 }
 
 /// The name of the contact stiffness, a parameter of every contact force (self-contact
@@ -282,8 +334,11 @@ impl Force for SelfContact {
         for c in self.contacts(polyline, state.positions, &state.rest.edge_lengths) {
             let (_, db, _) = barrier(c.distance / self.thickness);
             let push = -self.pair_scale(state, &c) * db / self.thickness;
-            for (v, w) in Self::stencil(polyline, &c) {
+            for (v, w, image) in Self::stencil(polyline, &c) {
                 out[v] += c.normal * (push * w);
+                if let Some(period) = polyline.period_index().filter(|_| image != 0.0) {
+                    out[period] += c.normal * (push * w * image);
+                }
             }
         }
     }
@@ -300,11 +355,11 @@ impl Force for SelfContact {
             let normal_part = nn * u2;
             let tangent_part = (Mat2::identity() - nn) * (u1 / c.distance);
             let stencil = Self::stencil(polyline, &c);
-            for &(va, wa) in &stencil {
-                for &(vb, wb) in &stencil {
-                    jac.add(
-                        va,
-                        vb,
+            for &(va, wa, ia) in &stencil {
+                for &(vb, wb, ib) in &stencil {
+                    jac.add_imaged(
+                        (va, ia),
+                        (vb, ib),
                         (normal_part + tangent_part) * (-scale.position * wa * wb),
                     );
                 }

@@ -768,10 +768,9 @@ impl Scenario {
             }
             None => {}
         }
-        if f.is_periodic() && e.contact.is_some() {
+        if f.is_periodic() && !self.obstacle.is_empty() {
             return Err(bad(
-                "environment.contact: contact is not yet available on a periodic filament \
-                 (its images in the neighbouring periods are not searched)",
+                "obstacle[0]: obstacles are not yet available with a periodic filament",
             ));
         }
         if let Some(c) = &e.contact {
@@ -797,7 +796,8 @@ impl Scenario {
                 }
             };
             let farthest = if f.is_closed() { 0.5 * length } else { length };
-            if 0.5 * std::f64::consts::PI * c.thickness >= farthest {
+            // (A periodic filament's images are as far along it as they come.)
+            if !f.is_periodic() && 0.5 * std::f64::consts::PI * c.thickness >= farthest {
                 return Err(bad(format!(
                     "environment.contact.thickness = {} leaves nothing to touch: points closer \
                      than π·thickness/2 along the filament are excluded, and none of this \
