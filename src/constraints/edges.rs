@@ -88,23 +88,30 @@ impl EdgeLengths {
     /// The entry of the period vector `W` in constraint `j`'s edge vector, if `j` is the
     /// edge across a periodic filament's seam (whose gradient with respect to `W` is
     /// that with respect to `x_b`).
-    #[inline]
+    #[inline(always)]
     pub fn period(&self, j: usize) -> Option<usize> {
-        self.seam.filter(|&(k, _)| k == j).map(|(_, w)| w)
+        match self.seam {
+            Some((k, w)) if k == j => Some(w),
+            _ => None,
+        }
     }
 
     /// Constraint `j`'s edge vector `e_j = x_b − x_a` (`+ W` across a periodic seam).
-    #[inline]
+    #[inline(always)]
     pub fn edge(&self, j: usize, x: &[Vec2]) -> Vec2 {
-        self.difference(j, |i| x[i])
+        let (a, b) = self.vertices[j];
+        match self.period(j) {
+            Some(w) => x[b] - x[a] + x[w],
+            None => x[b] - x[a],
+        }
     }
 
-    /// `u_b − u_a` (`+ u_W` across a periodic seam) of a vertex field `u` over constraint
-    /// `j`'s edge: its edge vector for positions, its rate of change for velocities.
-    #[inline]
-    fn difference(&self, j: usize, u: impl Fn(usize) -> Vec2) -> Vec2 {
-        let (a, b) = self.vertices(j);
-        match self.period(j) {
+    /// `u_b − u_a` (`+ u_W` with the period vector's entry `w`, across a periodic seam)
+    /// of a vertex field `u` over an edge `(a, b)`: the rate of change of its edge vector
+    /// for velocities.
+    #[inline(always)]
+    fn difference((a, b): (usize, usize), w: Option<usize>, u: impl Fn(usize) -> Vec2) -> Vec2 {
+        match w {
             Some(w) => u(b) - u(a) + u(w),
             None => u(b) - u(a),
         }
@@ -163,7 +170,7 @@ impl EdgeLengths {
         self.solve_normal_system(
             x,
             w,
-            |j, g| g.dot(&self.difference(j, |i| w.apply(i, f(i)))),
+            |ends, period, g| g.dot(&Self::difference(ends, period, |i| w.apply(i, f(i)))),
             scratch,
         )
     }
@@ -182,7 +189,7 @@ impl EdgeLengths {
         self.solve_normal_system(
             x,
             w,
-            |j, g| -g.dot(&self.difference(j, |i| velocities[i])),
+            |ends, period, g| -g.dot(&Self::difference(ends, period, |i| velocities[i])),
             scratch,
         );
         let rows = scratch.rhs.iter().zip(&scratch.gradients);
@@ -196,14 +203,16 @@ impl EdgeLengths {
         }
     }
 
-    /// Solves `(G W Gᵀ) ν = r` with `r_j = rhs(j, ∂g_j/∂x_b)` for constraint `j`, leaving
-    /// the gradients in `scratch`. (A periodic seam's constraint is the only one with
-    /// the period vector in its edge, so it adds to its diagonal only.)
+    /// Solves `(G W Gᵀ) ν = r` with `r_j = rhs((a, b), w, ∂g_j/∂x_b)` for constraint `j`
+    /// between vertices `a` and `b` (and `w`, the period vector's entry, across a
+    /// periodic seam), leaving the gradients in `scratch`. (The seam's constraint is the
+    /// only one with the period vector in its edge, so it adds to its diagonal only: its
+    /// row is redone after the others, which take the fast path.)
     fn solve_normal_system<'s, W: InverseMass + ?Sized>(
         &self,
         x: &[Vec2],
         w: &W,
-        rhs_of: impl Fn(usize, Vec2) -> f64,
+        rhs_of: impl Fn((usize, usize), Option<usize>, Vec2) -> f64,
         scratch: &'s mut ProjectionScratch,
     ) -> &'s [f64] {
         let m = self.len();
@@ -223,13 +232,17 @@ impl EdgeLengths {
         let unknowns = gradients
             .iter_mut()
             .zip(diag.iter_mut().zip(rhs.iter_mut()));
-        for (j, ((&(a, b), &inverse_rest), (g, (d, r)))) in rows.zip(unknowns).enumerate() {
-            *g = self.edge(j, x) * inverse_rest;
+        for ((&(a, b), &inverse_rest), (g, (d, r))) in rows.zip(unknowns) {
+            *g = (x[b] - x[a]) * inverse_rest;
             *d = g.dot(&(w.apply(a, *g) + w.apply(b, *g)));
-            if let Some(p) = self.period(j) {
-                *d += g.dot(&w.apply(p, *g));
-            }
-            *r = rhs_of(j, *g);
+            *r = rhs_of((a, b), None, *g);
+        }
+        if let Some((j, p)) = self.seam {
+            let (a, b) = self.vertices[j];
+            let g = self.edge(j, x) * self.inverse_rest[j];
+            gradients[j] = g;
+            diag[j] = g.dot(&(w.apply(a, g) + w.apply(b, g) + w.apply(p, g)));
+            rhs[j] = rhs_of((a, b), Some(p), g);
         }
         // Row j couples to the next constraint through their shared vertex, if they share
         // one (+g_j · −g_next); the last row wraps to the first on a ring.

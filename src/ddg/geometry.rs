@@ -135,7 +135,7 @@ impl CurveGeometry {
 
     /// A vertex field (positions, velocities) on hinge `i`'s stencil as its turning angle
     /// sees it, unwrapped across a periodic filament's seam: `u_j + image · u_W`.
-    #[inline]
+    #[inline(always)]
     pub fn hinge_values(&self, i: usize, u: &[Vec2]) -> [Vec2; 3] {
         let vertices = self.polyline.hinge_stencil(i).expect("hinge");
         let mut values = vertices.map(|j| u[j]);
@@ -158,10 +158,15 @@ impl CurveGeometry {
 
     /// Curvature rate `κ̇_i = ∇κ_i · v` at hinge `i` for vertex velocities `v`
     /// (1/(length·time)); on a periodic filament `v` includes the period's rate.
-    #[inline]
+    #[inline(always)]
     pub fn curvature_rate(&self, i: usize, v: &[Vec2]) -> f64 {
+        let [p, _, n] = self.polyline.hinge_stencil(i).expect("hinge");
         let g = &self.curvature_gradient[i];
-        let [a, b, c] = self.hinge_values(i, v);
-        g[0].dot(&a) + g[1].dot(&b) + g[2].dot(&c)
+        let rate = g[0].dot(&v[p]) + g[1].dot(&v[i]) + g[2].dot(&v[n]);
+        // `Σ_k ∇_k κ · (v_k + image_k v_W)`, the images' part gathered.
+        match self.polyline.period_index() {
+            Some(w) => rate + self.curvature_period_gradient(i).dot(&v[w]),
+            None => rate,
+        }
     }
 }

@@ -33,10 +33,13 @@ use crate::Vec2;
 /// the last edge, with the period vector `W` from `points`' last entry).
 #[inline]
 pub fn edge(polyline: Polyline, points: &[Vec2], k: usize) -> Vec2 {
-    polyline
-        .unwrapped(points, k, 1)
-        .expect("an edge has two ends")
-        - points[k]
+    let (a, b) = polyline.edge_vertices(k);
+    let e = points[b] - points[a];
+    match polyline.period_index() {
+        // The seam: the edge that wraps back to vertex 0.
+        Some(w) if b == 0 => e + points[w],
+        _ => e,
+    }
 }
 
 /// Edge vectors `e_k = x_{k+1} − x_k` (see [`edge`]), written into `out` (length = edge

@@ -151,11 +151,14 @@ pub fn add_moment_forces_with_powers<'a>(
             for (&j, gv) in vertices.iter().zip(g) {
                 out[j] += gv * c;
             }
-            if let Some(w) = period {
-                out[w] += state.geometry.curvature_period_gradient(i) * c;
+            let period_gradient = period.map(|w| (w, state.geometry.curvature_period_gradient(i)));
+            if let Some((w, gw)) = period_gradient {
+                out[w] += gw * c;
             }
             if let Some(p) = powers.as_deref_mut() {
-                let rate = state.geometry.curvature_rate(i, v);
+                // κ̇_i = ∇κ_i · v (see `CurveGeometry::curvature_rate`).
+                let own: f64 = vertices.iter().zip(g).map(|(&j, gv)| gv.dot(&v[j])).sum();
+                let rate = period_gradient.map_or(own, |(w, gw)| own + gw.dot(&v[w]));
                 let w = state.rest.voronoi[i] * rate;
                 p.active -= active[k] * w;
                 p.dissipation += dissipative[k] * w;
