@@ -664,8 +664,19 @@ fn a_stopped_periodic_run_resumes_bit_for_bit() {
     let status = sim.run(&mut files, |_| {});
     assert_eq!(status, RunStatus::Completed);
     assert_eq!(sim.model.parameter("tension"), Some(-1.5));
-    files.finish(&sim, &status).unwrap();
+    let summary = files.finish(&sim, &status).unwrap();
     common::assert_same_outputs(&clean, &stopped);
+    // A periodic filament conserves momentum (reported), not angular momentum.
+    assert!(
+        summary.momentum_drift.unwrap() < 1e-12,
+        "{:?}",
+        summary.momentum_drift
+    );
+    assert_eq!(summary.angular_momentum_drift, None);
+    assert_eq!(
+        summary.conservation.as_deref(),
+        Some("not conserved: angular momentum, by periodicity (momentum is)")
+    );
     let series = std::fs::read_to_string(clean.join("series.csv")).unwrap();
     let header = series.lines().next().unwrap();
     assert!(header.ends_with(",period,re_q1,im_q1,re_q2,im_q2,re_q3,im_q3,re_q4,im_q4,re_q5,im_q5,re_q6,im_q6,re_q7,im_q7,re_q8,im_q8"), "{header}");

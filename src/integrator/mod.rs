@@ -147,8 +147,28 @@ impl Model {
 
     /// Why the rod's momentum and angular momentum are not conserved, if they are not:
     /// a held vertex, friction with a substrate, or an external field or load (every
-    /// internal force and constraint force is force- and torque-free).
+    /// internal force and constraint force is force- and torque-free); a periodic
+    /// filament's angular momentum is not (its period fixes a direction), but its
+    /// momentum may be. `None` if both are conserved.
     pub fn momentum_loss(&self) -> Option<String> {
+        let mut causes = self.momentum_causes();
+        if self.rod.polyline().is_periodic() {
+            causes.push(if causes.is_empty() {
+                "angular momentum, by periodicity (momentum is)"
+            } else {
+                "periodicity"
+            });
+        }
+        (!causes.is_empty()).then(|| format!("not conserved: {}", causes.join(", ")))
+    }
+
+    /// Whether the rod's momentum is conserved (see [`momentum_loss`](Self::momentum_loss)).
+    pub fn conserves_momentum(&self) -> bool {
+        self.momentum_causes().is_empty()
+    }
+
+    /// What takes momentum out of the rod (or puts it in).
+    fn momentum_causes(&self) -> Vec<&'static str> {
         let mut causes = Vec::new();
         let polyline = self.rod.polyline();
         if self.supports[..polyline.vertices]
@@ -156,9 +176,6 @@ impl Model {
             .any(|s| *s != Support::Free)
         {
             causes.push("held vertices");
-        }
-        if polyline.is_periodic() {
-            causes.push("periodicity (momentum alone is conserved)");
         }
         let friction = ["friction_tangential", "friction_normal"]
             .iter()
@@ -172,7 +189,7 @@ impl Model {
         if self.rod.density == 0.0 {
             causes.push("no inertia");
         }
-        (!causes.is_empty()).then(|| format!("not conserved: {}", causes.join(", ")))
+        causes
     }
 
     /// The value of a named parameter (from the first force that owns it).

@@ -295,8 +295,8 @@ pub struct Summary {
     pub relative_length_change: f64,
     /// Stored energy (kinetic + bending + pressure) at the end.
     pub final_energy: f64,
-    /// `|P(t_end) − P(0)|`; `null` where momentum is not conserved (friction, a held
-    /// vertex, an external field or load), see `conservation`.
+    /// `|P(t_end) − P(0)|` of the vertices; `null` where momentum is not conserved
+    /// (friction, a held vertex, an external field or load), see `conservation`.
     pub momentum_drift: Option<f64>,
     /// `|L(t_end) − L(0)|` about the origin; `null` where it is not conserved.
     pub angular_momentum_drift: Option<f64>,
@@ -382,8 +382,9 @@ impl Summary {
             max_edge_error: sim.stats.max_edge_error,
             relative_length_change: rod.length() / sim.initial.length - 1.0,
             final_energy: sim.model.energy_budget().total(),
-            momentum_drift: conserved
-                .is_none()
+            momentum_drift: sim
+                .model
+                .conserves_momentum()
                 .then(|| (rod.momentum() - sim.initial.momentum()).norm()),
             angular_momentum_drift: conserved
                 .is_none()
