@@ -235,8 +235,12 @@ impl Sweep {
         if !path.exists() {
             std::fs::create_dir_all(dir)
                 .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-            // Another shard's sweep.json may appear meanwhile: then it is compared.
-            if !path.exists() && crate::output::run_dir::is_occupied(dir)? {
+            // Another shard's sweep.json may appear meanwhile: then it is compared. The
+            // directory is looked at before sweep.json: a shard writes sweep.json before
+            // anything else, so whatever is seen here was preceded by it. (The other way
+            // round, a shard's sweep.json and first points could both appear between the
+            // two looks, and the directory would be refused as someone else's.)
+            if crate::output::run_dir::is_occupied(dir)? && !path.exists() {
                 return Err(format!(
                     "{} is not empty and holds no {SWEEP_FILE}: choose a new or empty \
                      directory for the sweep",
