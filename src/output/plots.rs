@@ -135,6 +135,7 @@ fn snapshots(path: &Path, r: &Recorder, walls: &[Wall]) -> Result<()> {
     chart.configure_mesh().x_desc("x").y_desc("y").draw()?;
     draw_walls(&mut chart, walls, &xs, &ys)?;
     let closed = r.series.columns.iter().any(|c| c == "amp_rms");
+    let period_column = r.series.columns.iter().position(|c| c == "period");
     for (j, &k) in picks.iter().enumerate() {
         let alpha = 0.15 + 0.85 * (j + 1) as f64 / picks.len() as f64;
         let mut pts: Vec<(f64, f64)> = f.x[k].iter().copied().zip(f.y[k].iter().copied()).collect();
@@ -142,6 +143,22 @@ fn snapshots(path: &Path, r: &Recorder, walls: &[Wall]) -> Result<()> {
             pts.push(pts[0]);
         }
         let colour = RGBColor(30, 80, 180).mix(alpha);
+        // A periodic filament: its seam edge to vertex 0's image, and the neighbouring
+        // periods faintly (the series row of the frame's time holds its period).
+        let period = period_column.and_then(|c| {
+            r.series
+                .rows
+                .iter()
+                .find(|row| row[0] == f.t[k])
+                .map(|row| row[c])
+        });
+        if let Some(p) = period {
+            pts.push((pts[0].0 + p, pts[0].1));
+            for image in [-1.0, 1.0] {
+                let shifted = pts.iter().map(|&(x, y)| (x + image * p, y));
+                chart.draw_series(LineSeries::new(shifted, colour.mix(0.3).stroke_width(1)))?;
+            }
+        }
         chart.draw_series(LineSeries::new(pts, colour.stroke_width(2)))?;
         chart.draw_series(std::iter::once(Circle::new(
             (f.x[k][0], f.y[k][0]),
