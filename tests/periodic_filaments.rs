@@ -43,24 +43,6 @@ fn mode(model: &Model, k: u32) -> Complex64 {
     periodic_modes(&model.rod.positions, p.vertices)[k as usize - 1]
 }
 
-/// `λ₊` of the flat dispersion relation (A = η = 1).
-fn flat_lambda(q: f64, zeta: f64, beta: f64, tension: f64, density: f64) -> Complex64 {
-    let (b, c) = (
-        Complex64::from(beta + q.powi(4)),
-        Complex64::new(q.powi(4) + tension * q * q, zeta * q.powi(5)),
-    );
-    if density == 0.0 {
-        return -c / b;
-    }
-    let d = (b * b - 4.0 * density * c).sqrt();
-    let roots = [(-b + d) / (2.0 * density), (-b - d) / (2.0 * density)];
-    if roots[0].re >= roots[1].re {
-        roots[0]
-    } else {
-        roots[1]
-    }
-}
-
 /// The measured `d ln ŷ_k / dt` between `t_start` and `t_end`, and the period then.
 fn measured_rate(s: &Scenario, k: u32, t_start: f64, t_end: f64) -> (Complex64, f64) {
     let mut model = build(s).unwrap();
@@ -90,17 +72,29 @@ struct Case {
 }
 
 impl Case {
+    /// The roots of the flat dispersion relation at `q` (A = η = 1), `λ₊` first.
+    fn roots(&self, q: f64) -> oddrod::linear::Roots {
+        let p = oddrod::linear::Parameters {
+            density: self.density,
+            zeta: self.zeta,
+            friction: self.beta,
+            ..Default::default()
+        };
+        oddrod::linear::flat_roots(&p, self.tension, q)
+    }
+
+    /// `λ₊` at `q`.
+    fn lambda(&self, q: f64) -> Complex64 {
+        self.roots(q)[0]
+    }
+
     /// A window of measurement at wavenumber `q`: from when the other root has fallen
     /// to 1e−7 of `λ₊`'s mode (the seed excites both), over an interval short enough
     /// for the phase (`|Im λ| Δt < π/2`) and whole in steps of `dt`.
     fn window(&self, q: f64) -> (f64, f64) {
-        let plus = flat_lambda(q, self.zeta, self.beta, self.tension, self.density);
-        let start = if self.density == 0.0 {
-            0.5
-        } else {
-            // The two roots sum to −(β + η q⁴)/ρ.
-            let minus = -(self.beta + q.powi(4)) / self.density - plus;
-            (16.0 / (plus.re - minus.re)).ceil()
+        let start = match self.roots(q)[..] {
+            [plus, minus] => (16.0 / (plus.re - minus.re)).ceil(),
+            _ => 0.5,
         };
         (start, start + 0.4)
     }
@@ -120,7 +114,7 @@ impl Case {
         let s = scenario(n, self.k, 1e-6, &self.body(), dt, t_end);
         let (measured, p) = measured_rate(&s, self.k, t_start, t_end);
         let q = TAU * f64::from(self.k) / p;
-        let expected = flat_lambda(q, self.zeta, self.beta, self.tension, self.density);
+        let expected = self.lambda(q);
         let re = (measured.re - expected.re).abs() / expected.re.abs();
         let im = if expected.im == 0.0 {
             measured.im.abs()
@@ -225,7 +219,7 @@ fn the_discrete_flat_spectrum_predicts_the_simulation() {
             let model = build(&scenario(n, case.k, 0.0, &case.body(), 1e-3, 1.0)).unwrap();
             let q = f64::from(case.k);
             let discrete = oddrod::linear::flat_spectrum(&model, [q]).unwrap()[0].1[0];
-            (discrete - flat_lambda(q, case.zeta, case.beta, case.tension, case.density)).norm()
+            (discrete - case.lambda(q)).norm()
         })
         .collect();
     let orders: Vec<f64> = errors.windows(2).map(|e| (e[0] / e[1]).log2()).collect();

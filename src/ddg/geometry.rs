@@ -138,13 +138,8 @@ impl CurveGeometry {
     #[inline(always)]
     pub fn hinge_values(&self, i: usize, u: &[Vec2]) -> [Vec2; 3] {
         let vertices = self.polyline.hinge_stencil(i).expect("hinge");
-        let mut values = vertices.map(|j| u[j]);
-        if let Some(w) = self.polyline.period_index() {
-            for (value, image) in values.iter_mut().zip(self.hinge_images(i)) {
-                *value += u[w] * image;
-            }
-        }
-        values
+        let images = self.hinge_images(i);
+        std::array::from_fn(|k| self.polyline.at_image(u, vertices[k], images[k]))
     }
 
     /// The gradient of `κ_i` with respect to the period vector of a periodic filament,

@@ -150,18 +150,18 @@ impl Polyline {
     /// [`image`](Self::image)); `None` past the ends of an open filament.
     #[inline]
     pub fn unwrapped(self, u: &[crate::Vec2], i: usize, offset: isize) -> Option<crate::Vec2> {
-        let j = self.offset(i, offset)?;
-        Some(match self.period_index() {
-            Some(w) => {
-                let image = self.image(i, offset);
-                if image == 0.0 {
-                    u[j]
-                } else {
-                    u[j] + u[w] * image
-                }
-            }
-            None => u[j],
-        })
+        let (j, image) = self.imaged(i, offset)?;
+        Some(self.at_image(u, j, image))
+    }
+
+    /// Vertex `j`'s value of a vertex field seen `image` periods along, `u_j + image · u_W`
+    /// (`u_j` on rings and open filaments, whose images are 0).
+    #[inline]
+    pub fn at_image(self, u: &[crate::Vec2], j: usize, image: f64) -> crate::Vec2 {
+        match self.period_index() {
+            Some(w) if image != 0.0 => u[j] + u[w] * image,
+            _ => u[j],
+        }
     }
 
     /// The two vertices `(k, k + 1)` of edge `k` (modulo `N` on a ring).

@@ -294,10 +294,9 @@ fn segment_copies(polyline: Polyline) -> impl Iterator<Item = (usize, f64)> + Cl
 fn segment_ends(polyline: Polyline, x: &[Vec2], j: usize, image: f64) -> [(usize, f64, Vec2); 2] {
     let (a, b) = polyline.edge_vertices(j);
     let b_image = image + polyline.image(j, 1);
-    let period = polyline.period_index().map_or(Vec2::zeros(), |w| x[w]);
     [
-        (a, image, x[a] + period * image),
-        (b, b_image, x[b] + period * b_image),
+        (a, image, polyline.at_image(x, a, image)),
+        (b, b_image, polyline.at_image(x, b, b_image)),
     ]
 }
 

@@ -32,11 +32,10 @@ impl SubstrateFriction {
     /// (see [`crate::ddg::Polyline::imaged`]), `(before, after)`.
     fn chord(state: &RodState<'_>, i: usize) -> (Vec2, (usize, f64), (usize, f64)) {
         let p = state.rest.polyline;
+        // One-sided at an open end: the vertex itself.
         let end = |offset| {
-            p.unwrapped(state.positions, i, offset)
-                .map_or((state.positions[i], (i, 0.0)), |x| {
-                    (x, p.imaged(i, offset).expect("on the filament"))
-                })
+            let (j, image) = p.imaged(i, offset).unwrap_or((i, 0.0));
+            (p.at_image(state.positions, j, image), (j, image))
         };
         let ((before_x, before), (after_x, after)) = (end(-1), end(1));
         (after_x - before_x, before, after)
