@@ -4,12 +4,13 @@
 //!   the wall, the ring stops, and at rest the wall carries its weight.
 //! * Hard impacts at a large time step never cross a wall, tilted or not: every step's
 //!   vertices are checked against the wall by their own signed distances.
-//! * A straight filament on a wall tilted by α under gravity, with Coulomb friction μ,
-//!   slides at g (sin α − μ cos α) when tan α > μ, to 10⁻⁶, and is held when tan α < μ at
-//!   the smoothed law's creep speed, which is proportional to the slip velocity ε (the
-//!   sliding does not depend on ε).
+//! * A straight filament (with ends, or periodic) on a wall tilted by α under gravity,
+//!   with Coulomb friction μ, slides at g (sin α − μ cos α) when tan α > μ, to 10⁻⁶, and
+//!   is held when tan α < μ at the smoothed law's creep speed, which is proportional to
+//!   the slip velocity ε (the sliding does not depend on ε).
 //! * The walls' and their friction's Jacobians agree with finite differences of their
-//!   forces, and the walls' force with differences of their energy.
+//!   forces, and the walls' force with differences of their energy, on a line and on a
+//!   periodic filament (whose period vector they leave alone).
 //! * Walls without contact, zero normals, a filament starting inside a wall and unknown
 //!   shapes are refused by key.
 
@@ -17,6 +18,7 @@ mod common;
 
 use common::*;
 use oddrod::Vec2;
+use oddrod::ddg::Polyline;
 use oddrod::forces::{Force, JacobianScale, RodState, Wall, WallFriction, Walls};
 use oddrod::output::Recorder;
 use oddrod::scenario::{RunStatus, Scenario, Simulation};
@@ -118,19 +120,38 @@ fn hard_impacts_at_a_large_time_step_never_cross_a_wall() {
 #[test]
 fn wall_jacobians_match_finite_differences() {
     // A wavy line whose vertices lie within the thickness of a tilted wall.
-    let wall = Wall::new(Vec2::new(0.0, -0.02), Vec2::new(0.02, 1.0));
-    let x: Vec<Vec2> = (0..9)
+    let wavy: Vec<Vec2> = (0..9)
         .map(|i| Vec2::new(0.1 * i as f64, 0.01 * (1.7 * i as f64).sin()))
         .collect();
+    let wall = Wall::new(Vec2::new(0.0, -0.02), Vec2::new(0.02, 1.0));
+    check_wall_jacobians(wall, Polyline::open(9), wavy.clone());
+    // The same wave one period of a periodic filament, above a wall along it that the
+    // period vector (P, 0), no point of the plane, lies beyond: it touches the vertices.
+    let mut periodic: Vec<Vec2> = wavy.iter().map(|p| p + Vec2::new(0.0, 0.03)).collect();
+    periodic.push(Vec2::new(0.9, 0.0));
+    let wall = Wall::new(Vec2::new(0.0, 0.01), Vec2::new(0.0, 1.0));
+    check_wall_jacobians(wall, Polyline::periodic(9), periodic);
+}
+
+/// The walls' and their friction's Jacobians at `x` against finite differences of their
+/// forces, and the walls' force against differences of their energy.
+fn check_wall_jacobians(wall: Wall, polyline: Polyline, x: Vec<Vec2>) {
+    let name = if polyline.is_periodic() {
+        "periodic"
+    } else {
+        "open"
+    };
     let v = vec![Vec2::zeros(); x.len()];
-    let rest = oddrod::rod::RestShape::from_points(oddrod::ddg::Polyline::open(x.len()), &x);
+    let rest = oddrod::rod::RestShape::from_points(polyline, &x);
     let walls = Walls {
         walls: vec![wall],
         thickness: 0.05,
         stiffness: 3.0,
     };
     assert!(
-        x.iter()
+        polyline
+            .vertices_of(&x)
+            .iter()
             .all(|&p| wall.distance(p) > 0.0 && wall.distance(p) < 0.05)
     );
     let scale = JacobianScale {
@@ -140,7 +161,7 @@ fn wall_jacobians_match_finite_differences() {
     let analytic = dense_jacobian(&walls, &rest, &x, &v, scale);
     let numeric = fd_jacobian(&x, 1e-8, |xx| force_at(&walls, &rest, xx, &v));
     let error = relative_difference(&analytic, &numeric);
-    println!("∂F/∂x differs by {error:.1e}");
+    println!("{name}: ∂F/∂x differs by {error:.1e}");
     assert!(error < 1e-6);
     // Friction, with vertices sliding slower and faster than the slip velocity.
     let friction = WallFriction {
@@ -149,10 +170,13 @@ fn wall_jacobians_match_finite_differences() {
         stiffness: 3.0,
         slip_velocity: 0.05,
     };
-    let moving: Vec<Vec2> = (0..x.len())
+    let mut moving: Vec<Vec2> = (0..x.len())
         .map(|i| Vec2::new(0.03 * (i as f64 - 4.0), 0.01 * i as f64))
         .collect();
-    for (name, scale) in [
+    if let Some(w) = polyline.period_index() {
+        moving[w].y = 0.0;
+    }
+    for (derivative, scale) in [
         ("∂F/∂x", scale),
         (
             "∂F/∂v",
@@ -169,8 +193,8 @@ fn wall_jacobians_match_finite_differences() {
             fd_jacobian(&moving, 1e-9, |vv| force_at(&friction, &rest, &x, vv))
         };
         let error = relative_difference(&analytic, &numeric);
-        println!("friction {name} differs by {error:.1e}");
-        assert!(error < 1e-5, "friction {name}: {error:e}");
+        println!("{name}: friction {derivative} differs by {error:.1e}");
+        assert!(error < 1e-5, "{name}: friction {derivative}: {error:e}");
     }
     // The force is minus the energy's gradient.
     let energy = |xx: &[Vec2]| {
@@ -241,11 +265,18 @@ fn bad_walls_are_refused_by_key() {
     }
 }
 
-/// A straight unit filament (17 vertices, ρ = A = 1) lying on the wall y = 0 with
-/// friction `mu`, under gravity g tilted by `alpha` from the wall's normal, placed at the
-/// height where the barrier carries its weight's normal part; run for `duration`.
-/// Returns the mean velocity along the wall at `duration / 2` and at `duration`.
-fn on_a_tilted_wall(alpha: f64, mu: f64, slip: f64, duration: f64) -> (f64, f64) {
+/// A straight filament along y = 0 (ρ = A = 1, one unit long, or one period long), lying
+/// on a wall beneath it with friction `mu`, under gravity g tilted by `alpha` from the
+/// wall's normal: the wall placed where the barrier carries its weight's normal part;
+/// run for `duration`. Returns the mean velocity along the wall at `duration / 2` and at
+/// `duration`.
+fn on_a_tilted_wall(
+    filament: Filament,
+    alpha: f64,
+    mu: f64,
+    slip: f64,
+    duration: f64,
+) -> (f64, f64) {
     let (g, h): (f64, f64) = (10.0, 0.05);
     let k = 1.0 / h.powi(3);
     // −b′(r) = ρ g cos α h / k, by bisection (−b′ falls from ∞ at 0 to 0 at 1).
@@ -257,14 +288,18 @@ fn on_a_tilted_wall(alpha: f64, mu: f64, slip: f64, duration: f64) -> (f64, f64)
         if slope > load { lo = r } else { hi = r }
     }
     let y0 = 0.5 * (lo + hi) * h;
+    let filament = match filament {
+        Filament::Line => "shape = \"points\"\npoints = [[0.0, 0.0], [1.0, 0.0]]\nvertices = 17",
+        Filament::Periodic => "shape = \"periodic\"\nlength = 1.0\nvertices = 16",
+    };
     let text = format!(
-        "[filament]\nshape = \"points\"\npoints = [[0.0, {y0}], [1.0, {y0}]]\nvertices = 17\n\
-         [material]\nviscosity = 0.0\n\
+        "[filament]\n{filament}\n[material]\nviscosity = 0.0\n\
          [environment]\nfield = [{}, {}]\ncontact = {{ thickness = {h}, slip_velocity = {slip} }}\n\
-         [[obstacle]]\nshape = \"wall\"\npoint = [0.0, 0.0]\nnormal = [0.0, 1.0]\nfriction = {mu}\n\
+         [[obstacle]]\nshape = \"wall\"\npoint = [0.0, {}]\nnormal = [0.0, 1.0]\nfriction = {mu}\n\
          [time]\ndt = 1e-3\nduration = {duration}\noutput_interval = {}\n[output]\nframes = false\n",
         g * alpha.sin(),
         -g * alpha.cos(),
+        -y0,
         duration / 2.0
     );
     let mut sim = Simulation::new(Scenario::parse(&text, &[]).unwrap()).unwrap();
@@ -289,17 +324,32 @@ fn on_a_tilted_wall(alpha: f64, mu: f64, slip: f64, duration: f64) -> (f64, f64)
     (middle, mean_vx(&sim))
 }
 
+/// A filament on a wall: a line with ends, or a periodic filament (an infinite one).
+#[derive(Clone, Copy, Debug)]
+enum Filament {
+    Line,
+    Periodic,
+}
+
 #[test]
 fn a_filament_on_a_tilted_wall_slides_above_the_friction_angle_and_sticks_below() {
+    for filament in [Filament::Line, Filament::Periodic] {
+        slides_above_the_friction_angle_and_sticks_below(filament);
+    }
+}
+
+fn slides_above_the_friction_angle_and_sticks_below(filament: Filament) {
     let mu = 0.3;
     let g = 10.0;
     // Above: tan 30° = 0.58 > μ, sliding at g (sin α − μ cos α).
     let alpha = 30f64.to_radians();
     let expected = g * (alpha.sin() - mu * alpha.cos());
     for slip in [1e-3, 1e-4] {
-        let (v1, v2) = on_a_tilted_wall(alpha, mu, slip, 1.0);
+        let (v1, v2) = on_a_tilted_wall(filament, alpha, mu, slip, 1.0);
         let a = (v2 - v1) / 0.5;
-        println!("α = 30°, ε = {slip:e}: acceleration {a:.6} (Coulomb {expected:.6})");
+        println!(
+            "{filament:?}, α = 30°, ε = {slip:e}: acceleration {a:.6} (Coulomb {expected:.6})"
+        );
         assert!(
             (a / expected - 1.0).abs() < 1e-6,
             "acceleration {a} vs {expected}"
@@ -310,8 +360,10 @@ fn a_filament_on_a_tilted_wall_slides_above_the_friction_angle_and_sticks_below(
     let alpha = 10f64.to_radians();
     for slip in [1e-3, 1e-4] {
         let creep = slip * (1.0 - (1.0 - alpha.tan() / mu).sqrt());
-        let (v1, v2) = on_a_tilted_wall(alpha, mu, slip, 1.0);
-        println!("α = 10°, ε = {slip:e}: velocity {v1:.3e}, {v2:.3e} (creep {creep:.3e})");
+        let (v1, v2) = on_a_tilted_wall(filament, alpha, mu, slip, 1.0);
+        println!(
+            "{filament:?}, α = 10°, ε = {slip:e}: velocity {v1:.3e}, {v2:.3e} (creep {creep:.3e})"
+        );
         assert!((v2 / creep - 1.0).abs() < 1e-4 && (v1 / creep - 1.0).abs() < 1e-4);
     }
 }

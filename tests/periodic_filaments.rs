@@ -9,6 +9,8 @@
 //! * Under a compression beyond Euler's load the stress-controlled period settles at the
 //!   periodic elastica's, `P/L = 2E(m)/K(m) − 1` with `Λ₀ = −16 A K(m)²/L²`, second order
 //!   in Δs.
+//! * Walls along the filament confine its travelling buckle to a channel, which it never
+//!   enters, and it keeps travelling one way there.
 //! * Momentum is conserved to round-off; with nothing dissipating, the energy
 //!   `T + E_bend − Λ₀ P` is conserved to the scheme's order; a stopped run resumes bit for
 //!   bit; bad input is refused naming the key.
@@ -774,9 +776,9 @@ fn bad_periodic_input_is_refused_naming_the_key() {
         (
             format!(
                 "{periodic}[environment]\ncontact = {{ thickness = 0.05 }}\n\
-                 [[obstacle]]\nshape = \"wall\"\npoint = [0, -1]\nnormal = [0, 1]\n"
+                 [[obstacle]]\nshape = \"wall\"\npoint = [-1, 0]\nnormal = [1, 0.2]\n"
             ),
-            "obstacle[0]: obstacles are not yet available with a periodic filament",
+            "obstacle[0].normal: a wall beside a periodic filament runs along it",
         ),
         (
             format!("{periodic}[environment]\npressure = {{ chi = 1, target_area = 1 }}\n"),
@@ -811,4 +813,66 @@ fn bad_periodic_input_is_refused_naming_the_key() {
         let error = Scenario::parse(&text, &[]).expect_err(&text).to_string();
         assert!(error.contains(expected), "{error}\n  expected: {expected}");
     }
+}
+
+/// A channel: walls along the filament at `y = ±a` keep the compressed, travelling
+/// buckle inside, every vertex at every step (checked here from the positions), where
+/// without them it rises to twice `a`; inside it the pressed wave still travels one way,
+/// steadily, with a steady period.
+#[test]
+fn walls_along_a_periodic_filament_confine_its_travelling_buckle() {
+    let a = 0.5;
+    let channel = format!(
+        "contact = {{ thickness = 0.05 }}
+\
+         [[obstacle]]\nshape = \"wall\"\npoint = [0, {}]\nnormal = [0, 1]\n\
+         [[obstacle]]\nshape = \"wall\"\npoint = [0, {a}]\nnormal = [0, -1]\n",
+        -a
+    );
+    // (highest |y| over the run; the mode's angular frequency over the second third and
+    // the last; the period at both ends of the last third)
+    let run = |walls: &str| {
+        let body = format!(
+            "[material]\ndensity = 0\nzeta = 1\n[environment]\ntension = -1.5\nfriction = 1\n{walls}"
+        );
+        let s = scenario(64, 1, 0.3, &body, 0.02, 30.0);
+        let mut model = build(&s).unwrap();
+        let mut integrator = Integrator::new(&model, IntegratorParams::default()).unwrap();
+        let n = model.rod.polyline().vertices;
+        let (mut highest, mut phase, mut last) = (0.0f64, 0.0, mode(&model, 1));
+        let mut marks = Vec::new();
+        for step in 1..=1500 {
+            integrator.step(&mut model, 0.02).unwrap();
+            let x = &model.rod.positions[..n];
+            highest = x.iter().fold(highest, |m, p| m.max(p.y.abs()));
+            let now = mode(&model, 1);
+            phase += (now / last).arg();
+            last = now;
+            if step % 500 == 0 {
+                marks.push((model.rod.time, phase, period(&model)));
+            }
+        }
+        let omega = |i: usize| -(marks[i].1 - marks[i - 1].1) / (marks[i].0 - marks[i - 1].0);
+        (highest, [omega(1), omega(2)], [marks[1].2, marks[2].2])
+    };
+    let (free, ..) = run("");
+    let (confined, omega, periods) = run(&channel);
+    println!(
+        "highest |y|: {free:.4} free, {confined:.4} in the channel |y| < {a}; there ω/ζ = \
+         {omega:.5?}, P = {periods:.5?}"
+    );
+    assert!(
+        free > 2.0 * a,
+        "the free buckle does not reach the walls: {free}"
+    );
+    assert!(confined < a, "a vertex reached a wall: {confined}");
+    assert!(omega[1] > 0.1, "not travelling towards +s: {omega:?}");
+    assert!(
+        (omega[0] / omega[1] - 1.0).abs() < 1e-2,
+        "not steady: {omega:?}"
+    );
+    assert!(
+        (periods[0] / periods[1] - 1.0).abs() < 1e-3,
+        "not steady: {periods:?}"
+    );
 }

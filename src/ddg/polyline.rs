@@ -108,6 +108,13 @@ impl Polyline {
         self.vertices + usize::from(self.is_periodic())
     }
 
+    /// The vertices among the entries `x` of a vertex array: all of them but a periodic
+    /// filament's period vector, which is no point of the plane.
+    #[inline]
+    pub fn vertices_of<T>(self, x: &[T]) -> &[T] {
+        &x[..self.vertices]
+    }
+
     /// Number of edges: `N` on a ring or per period, `N − 1` on an open filament.
     pub fn edge_count(self) -> usize {
         match self.closure {

@@ -62,7 +62,9 @@ impl Wall {
     }
 }
 
-/// Contact of a filament's vertices with fixed walls.
+/// Contact of a filament's vertices with fixed walls. (A periodic filament's walls run
+/// along it, so that every period meets them alike: they touch its vertices, and nothing
+/// of them reaches the period.)
 #[derive(Clone, Debug, PartialEq)]
 pub struct Walls {
     /// The walls.
@@ -75,14 +77,18 @@ pub struct Walls {
 
 impl Walls {
     /// Every `(vertex, wall, distance)` within the thickness.
-    fn contacts<'a>(&'a self, x: &'a [Vec2]) -> impl Iterator<Item = (usize, &'a Wall, f64)> + 'a {
+    fn contacts<'a>(
+        &'a self,
+        state: &'a RodState<'_>,
+    ) -> impl Iterator<Item = (usize, &'a Wall, f64)> + 'a {
+        let x = state.rest.polyline.vertices_of(state.positions);
         self.walls
             .iter()
             .flat_map(move |w| w.within(x, self.thickness).map(move |(i, d)| (i, w, d)))
     }
 
     /// The first vertex that the linear motion `from → to` brings within [`IMPACT_KEEP`]
-    /// of its distance to a wall, and when.
+    /// of its distance to a wall, and when. (`from` and `to` hold vertices only.)
     pub fn first_impact(&self, from: &[Vec2], to: &[Vec2]) -> Option<Impact> {
         let mut first: Option<Impact> = None;
         for (k, wall) in self.walls.iter().enumerate() {
@@ -118,7 +124,7 @@ impl Force for Walls {
     /// `F_i = −U'(d) n = −k ℓ̄_i b′(d/h)/h · n`.
     fn add_force(&self, state: &RodState<'_>, out: &mut [Vec2]) {
         let h = self.thickness;
-        for (i, wall, d) in self.contacts(state.positions) {
+        for (i, wall, d) in self.contacts(state) {
             let (_, db, _) = barrier(d / h);
             out[i] -= wall.normal * (self.stiffness * state.rest.voronoi[i] * db / h);
         }
@@ -127,7 +133,7 @@ impl Force for Walls {
     /// `∂F_i/∂x_i = −U''(d) n nᵀ` (a plane's distance has no curvature).
     fn add_jacobian(&self, state: &RodState<'_>, scale: JacobianScale, jac: &mut JacobianBlocks) {
         let h = self.thickness;
-        for (i, wall, d) in self.contacts(state.positions) {
+        for (i, wall, d) in self.contacts(state) {
             let (_, _, ddb) = barrier(d / h);
             let u2 = self.stiffness * state.rest.voronoi[i] * ddb / (h * h);
             jac.add(
@@ -141,14 +147,17 @@ impl Force for Walls {
     fn energy(&self, state: &RodState<'_>) -> Option<f64> {
         let h = self.thickness;
         Some(
-            self.contacts(state.positions)
+            self.contacts(state)
                 .map(|(i, _, d)| self.stiffness * state.rest.voronoi[i] * barrier(d / h).0)
                 .sum(),
         )
     }
 
-    fn time_of_impact(&self, _rest: &RestShape, from: &[Vec2], to: &[Vec2]) -> Option<Impact> {
-        self.first_impact(from, to)
+    fn time_of_impact(&self, rest: &RestShape, from: &[Vec2], to: &[Vec2]) -> Option<Impact> {
+        self.first_impact(
+            rest.polyline.vertices_of(from),
+            rest.polyline.vertices_of(to),
+        )
     }
 
     fn guards_crossings(&self) -> bool {
@@ -210,11 +219,12 @@ impl WallFriction {
             .iter()
             .filter(|(_, mu)| *mu > 0.0)
             .flat_map(move |(w, mu)| {
-                w.within(state.positions, h).map(move |(i, d)| {
-                    let (_, db, ddb) = barrier(d / h);
-                    let k = self.stiffness * state.rest.voronoi[i];
-                    (i, w, *mu, -k * db / h, -k * ddb / (h * h))
-                })
+                w.within(state.rest.polyline.vertices_of(state.positions), h)
+                    .map(move |(i, d)| {
+                        let (_, db, ddb) = barrier(d / h);
+                        let k = self.stiffness * state.rest.voronoi[i];
+                        (i, w, *mu, -k * db / h, -k * ddb / (h * h))
+                    })
             })
     }
 

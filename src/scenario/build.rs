@@ -98,8 +98,8 @@ pub fn build(s: &Scenario) -> Result<Model, ScenarioError> {
         if !s.obstacle.is_empty() {
             let walls = s.walls();
             for (k, wall) in walls.iter().enumerate() {
-                if let Some((i, d)) = rod
-                    .positions
+                if let Some((i, d)) = polyline
+                    .vertices_of(&rod.positions)
                     .iter()
                     .map(|&p| wall.distance(p))
                     .enumerate()

@@ -768,11 +768,6 @@ impl Scenario {
             }
             None => {}
         }
-        if f.is_periodic() && !self.obstacle.is_empty() {
-            return Err(bad(
-                "obstacle[0]: obstacles are not yet available with a periodic filament",
-            ));
-        }
         if let Some(c) = &e.contact {
             positive("environment.contact.thickness", c.thickness)?;
             if let Some(v) = c.slip_velocity {
@@ -871,6 +866,13 @@ impl Scenario {
             if o.normal == [0.0, 0.0] {
                 return Err(bad(format!(
                     "{}: a wall's normal cannot be zero",
+                    key("normal")
+                )));
+            }
+            if f.is_periodic() && o.normal[0] != 0.0 {
+                return Err(bad(format!(
+                    "{}: a wall beside a periodic filament runs along it, normal = [0, ±1] \
+                     (one across it would cut every period)",
                     key("normal")
                 )));
             }
