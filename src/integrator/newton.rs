@@ -366,7 +366,7 @@ impl Integrator {
             let r = &mut self.ws.residual;
             negate_into_frames(r, &self.ws.frames);
             match &mut self.shift {
-                Some(shift) if shift.offset != 0 => shift.solve(&mut self.kkt, r),
+                Some(shift) if shift.offset != 0 => shift.solve(&mut self.kkt, r, &self.ws.frames),
                 _ => self.kkt.solve_in_place(r),
             }
             let moved = rotate_out_of_frames(r, &self.ws.frames) * h;

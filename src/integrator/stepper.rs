@@ -272,7 +272,8 @@ impl Integrator {
         };
         let uniform_ring = CyclicShift::applies(model, gauge_count);
         let shifted = uniform_ring && params.reuse == Reuse::Shifted;
-        let travelling = uniform_ring && params.predictor == Predictor::Travelling;
+        let travelling =
+            uniform_ring && !polyline.is_periodic() && params.predictor == Predictor::Travelling;
         Ok(Self {
             params,
             scheme,
@@ -293,7 +294,7 @@ impl Integrator {
             lagging: LaggedFactorization::default(),
             uniform_ring,
             follows_waves: false,
-            shift: shifted.then(|| CyclicShift::new(n)),
+            shift: shifted.then(|| CyclicShift::new(polyline.vertices, polyline.is_periodic())),
             moving: travelling.then(|| MovingPredictor::new(n, m)),
             rate: None,
             spent: (0, 0),

@@ -1,5 +1,5 @@
-//! Reusing a ring's factorisation under the cyclic shift by which a travelling wave has
-//! moved since.
+//! Reusing a ring's or a periodic filament's factorisation under the cyclic shift by which
+//! a travelling wave has moved since.
 
 use num_complex::Complex64;
 
@@ -7,6 +7,7 @@ use crate::constraints::Support;
 use crate::integrator::Model;
 use crate::integrator::kkt::KktSolver;
 use crate::integrator::predictor::travelling::shifted_mismatch;
+use crate::{Mat2, Vec2};
 
 /// How far (in vertices) a ring's curvature pattern has travelled along it since the
 /// matrix was factorised.
@@ -24,6 +25,18 @@ use crate::integrator::predictor::travelling::shifted_mismatch;
 /// step's drift predicts it, and near where the phase of the pattern's dominant Fourier
 /// mode puts it (which finds fast waves on fine rings, that move tens of vertices a
 /// step).
+///
+/// A periodic filament is equivariant under the shift too, with vertex `i − k` seen
+/// across the seam where `i < k`: the current vertex `i` is then the factorised vertex
+/// `i − k + N` one period back, `x_i = x_{i−k+N} − W`, and its velocity
+/// `v_i = v_{i−k+N} − Ẇ`. With that map `T` (a permutation, and `−Ẇ` on the `k` vertices
+/// it wraps) the current matrix is `T⁻ᵀ K T⁻¹` and the correction `T K⁻¹ Tᵀ r`: `Tᵀ`
+/// shifts the residual back and subtracts the wrapped vertices' residuals, taken out of
+/// their frames, from the period's; `T` shifts the solution forward and subtracts the
+/// period's velocity from the wrapped vertices'. (The map leaves the energies and the
+/// curvature rates alone but not the kinetic energy `½ Σ m v_i²` nor a substrate's drag
+/// `β v_i`, which see the velocities themselves: their share of the matrix is only
+/// nearly shifted.)
 #[derive(Clone, Debug)]
 pub(in crate::integrator) struct CyclicShift {
     /// Turning angles of the factorised configuration.
@@ -39,6 +52,8 @@ pub(in crate::integrator) struct CyclicShift {
     coefficient: Complex64,
     /// `Σ_i (φ_i − φ̄)²` of the factorised pattern.
     spread: f64,
+    /// Whether the filament is periodic (its period vector the entry after the vertices).
+    periodic: bool,
 }
 
 /// Shifts tried on either side of each candidate.
@@ -48,21 +63,26 @@ const SHIFT_SEARCH: usize = 4;
 const SHIFT_MODES: usize = 8;
 
 impl CyclicShift {
-    /// Whether `model` is a ring that shifts leave unchanged: closed, every vertex free,
-    /// all rest edge lengths equal, no gauge rows.
+    /// Whether `model` is a ring or a periodic filament that shifts leave unchanged: every
+    /// vertex free, all rest edge lengths equal, no gauge rows.
     pub fn applies(model: &Model, gauge: usize) -> bool {
         let rod = &model.rod;
+        let polyline = rod.polyline();
         let lengths = &rod.rest.edge_lengths;
         let Some(&first) = lengths.first() else {
             return false;
         };
         gauge == 0
-            && rod.polyline().is_closed()
-            && model.supports.iter().all(|s| *s == Support::Free)
+            && polyline.is_cyclic()
+            && polyline
+                .vertices_of(&model.supports)
+                .iter()
+                .all(|s| *s == Support::Free)
             && lengths.iter().all(|l| (l - first).abs() <= 1e-9 * first)
     }
 
-    pub fn new(n: usize) -> Self {
+    /// A shift for `n` vertices, of a periodic filament or a ring.
+    pub fn new(n: usize, periodic: bool) -> Self {
         let unit = (0..n)
             .map(|i| Complex64::from_polar(1.0, -std::f64::consts::TAU * i as f64 / n as f64))
             .collect();
@@ -74,6 +94,7 @@ impl CyclicShift {
             mode: 1,
             coefficient: Complex64::ZERO,
             spread: 0.0,
+            periodic,
         }
     }
 
@@ -159,18 +180,39 @@ impl CyclicShift {
     }
 
     /// Solves with the factorised matrix shifted by the current offset: `r` (vertex-major
-    /// velocities, then one multiplier per edge) is shifted back (`r_i` to `i − k`),
-    /// solved, and shifted forward.
-    pub fn solve(&self, kkt: &mut KktSolver, r: &mut [f64]) {
-        let k = self.offset;
-        let (velocities, multipliers) = r.split_at_mut(2 * self.turning.len());
-        velocities.rotate_left(2 * k);
-        multipliers.rotate_left(k);
+    /// velocities in the vertex `frames`, a periodic filament's period after them, then
+    /// one multiplier per edge) is shifted back (`r_i` to `i − k`), solved, and shifted
+    /// forward; on a periodic filament through the map `T` of [`CyclicShift`].
+    pub fn solve(&self, kkt: &mut KktSolver, r: &mut [f64], frames: &[Mat2]) {
+        let (k, n) = (self.offset, self.turning.len());
+        let period = 2 * n;
+        let entries = period + if self.periodic { 2 } else { 0 };
+        if self.periodic {
+            // The period's x (its frame is the lab's; its y is held).
+            r[period] -= (0..k).map(|i| (frames[i] * local(r, i)).x).sum::<f64>();
+        }
+        {
+            let (velocities, multipliers) = r.split_at_mut(entries);
+            velocities[..period].rotate_left(2 * k);
+            multipliers.rotate_left(k);
+        }
         kkt.solve_in_place(r);
-        let (velocities, multipliers) = r.split_at_mut(2 * self.turning.len());
-        velocities.rotate_right(2 * k);
+        let (velocities, multipliers) = r.split_at_mut(entries);
+        velocities[..period].rotate_right(2 * k);
         multipliers.rotate_right(k);
+        if self.periodic {
+            let rate = Vec2::new(velocities[period], 0.0);
+            for (i, frame) in frames[..k].iter().enumerate() {
+                let v = local(velocities, i) - frame.transpose() * rate;
+                (velocities[2 * i], velocities[2 * i + 1]) = (v.x, v.y);
+            }
+        }
     }
+}
+
+/// Vertex `i`'s two entries of `r`.
+fn local(r: &[f64], i: usize) -> Vec2 {
+    Vec2::new(r[2 * i], r[2 * i + 1])
 }
 
 #[cfg(test)]
@@ -195,7 +237,7 @@ mod tests {
     #[test]
     fn the_shift_follows_a_travelling_pattern_near_and_far() {
         let n = 1024;
-        let mut shift = CyclicShift::new(n);
+        let mut shift = CyclicShift::new(n, false);
         shift.factorized(&pattern(n, 0));
         assert_eq!(shift.mode, 2);
         for k in [3, 9, 15, 15, 221, 227] {
@@ -241,16 +283,77 @@ mod tests {
             y[2 * n + back(i)] = r[2 * n + i];
         }
         let x = dense.lu().solve(&y).expect("nonsingular");
-        let mut shift = CyclicShift::new(n);
+        let mut shift = CyclicShift::new(n, false);
         shift.offset = k;
         let mut solved = r.clone();
-        shift.solve(&mut kkt, &mut solved);
+        shift.solve(&mut kkt, &mut solved, &vec![Mat2::identity(); n]);
         for i in 0..n {
             let expected = [x[2 * back(i)], x[2 * back(i) + 1], x[2 * n + back(i)]];
             let got = [solved[2 * i], solved[2 * i + 1], solved[2 * n + i]];
             for (e, g) in expected.iter().zip(got) {
                 assert!((e - g).abs() < 1e-12, "vertex {i}: {e} vs {g}");
             }
+        }
+    }
+
+    /// On a periodic filament the shifted solve is `T K⁻¹ Tᵀ r`, `T` mapping the
+    /// factorised velocities (in their frames), period and multipliers to the current
+    /// ones: vertex `i` is the factorised `i − k`, the `k` it wraps one period back.
+    #[test]
+    fn the_periodic_shifted_solve_maps_the_wrapped_vertices_through_the_period() {
+        let (n, k) = (6, 2);
+        let (period, size) = (2 * n, 3 * n + 2);
+        let entry = |r: usize, c: usize| match r.abs_diff(c) {
+            0 => 5.0 + 0.3 * r as f64,
+            1 => 0.4 + 0.1 * c as f64,
+            7 => -0.2 + 0.05 * r as f64,
+            _ => 0.0,
+        };
+        let mut kkt = KktSolver::default();
+        kkt.begin(size);
+        let mut dense = nalgebra::DMatrix::zeros(size, size);
+        for r in 0..size {
+            for c in 0..size {
+                if entry(r, c) != 0.0 {
+                    kkt.push(r, c, entry(r, c));
+                    dense[(r, c)] = entry(r, c);
+                }
+            }
+        }
+        kkt.factorize().expect("nonsingular");
+        let frames: Vec<Mat2> = (0..=n)
+            .map(|i| {
+                let a = if i == n { 0.0 } else { 0.7 * i as f64 - 1.0 };
+                Mat2::new(a.cos(), -a.sin(), a.sin(), a.cos())
+            })
+            .collect();
+        let mut t = nalgebra::DMatrix::zeros(size, size);
+        for i in 0..n {
+            let j = (i + n - k) % n;
+            for a in 0..2 {
+                t[(2 * i + a, 2 * j + a)] = 1.0;
+            }
+            if i < k {
+                let wrapped = frames[i].transpose() * Vec2::x();
+                t[(2 * i, period)] = -wrapped.x;
+                t[(2 * i + 1, period)] = -wrapped.y;
+            }
+            t[(period + 2 + i, period + 2 + j)] = 1.0;
+        }
+        t[(period, period)] = 1.0;
+        t[(period + 1, period + 1)] = 1.0;
+        let r = nalgebra::DVector::from_fn(size, |i, _| (i as f64 * 0.61).cos());
+        let expected = &t
+            * dense
+                .lu()
+                .solve(&(t.transpose() * &r))
+                .expect("nonsingular");
+        let mut shift = CyclicShift::new(n, true);
+        shift.offset = k;
+        let mut solved: Vec<f64> = r.iter().copied().collect();
+        shift.solve(&mut kkt, &mut solved, &frames);
+        for (i, (e, g)) in expected.iter().zip(&solved).enumerate() {
+            assert!((e - g).abs() < 1e-12, "entry {i}: {e} vs {g}");
         }
     }
 }
