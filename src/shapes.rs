@@ -179,19 +179,7 @@ pub fn line(length: f64, vertices: usize, perturbations: &[Perturbation]) -> Vec
 /// vertex's image, has the same length as the others; `P = L` with no perturbation.
 /// `None` if the waves are so large that the period would be below `L/2`.
 pub fn periodic(length: f64, vertices: usize, perturbations: &[Perturbation]) -> Option<Vec<Vec2>> {
-    let chord = length / vertices as f64;
-    let walk_at = |period: f64| {
-        let curve = |x: f64| {
-            let (mut y, mut dy) = (0.0, 0.0);
-            for p in perturbations {
-                let k = std::f64::consts::TAU * f64::from(p.mode) / period;
-                y += p.amplitude * (k * x + p.phase).sin();
-                dy += p.amplitude * k * (k * x + p.phase).cos();
-            }
-            (Vec2::new(x, y), Vec2::new(1.0, dy))
-        };
-        walk(&curve, 0.0, chord, vertices)
-    };
+    let walk_at = |period: f64| periodic_walk(length, vertices, perturbations, period, 1.0);
     // How far beyond one period the walk ends: ≤ 0 at P = L (the curve is at least as
     // long as its period), and growing as the period shrinks under the same waves.
     let overshoot = |period: f64| walk_at(period)[vertices].x - period;
@@ -218,6 +206,73 @@ pub fn periodic(length: f64, vertices: usize, perturbations: &[Perturbation]) ->
     let mut points = walk_at(period);
     points[vertices] = Vec2::new(period, 0.0);
     Some(points)
+}
+
+/// A periodic filament as in [`periodic`], but of the given `period ≤ L`: the
+/// perturbations' amplitudes are scaled by the factor (found by bisection, to a few ulps)
+/// at which the walk of `vertices` chords of `L / vertices` lands on `x = period`; flat
+/// if they are all zero. `None` if no factor up to 2⁴⁰ shortens the walk to the period,
+/// or there are no waves and the period is not `L`.
+pub fn periodic_with_period(
+    length: f64,
+    vertices: usize,
+    perturbations: &[Perturbation],
+    period: f64,
+) -> Option<Vec<Vec2>> {
+    let walk_at = |scale: f64| periodic_walk(length, vertices, perturbations, period, scale);
+    // How far beyond the period the walk ends: L − P ≥ 0 unscaled, falling as the waves
+    // grow and the same chords cover less of x.
+    let overshoot = |scale: f64| walk_at(scale)[vertices].x - period;
+    let mut points = if perturbations.iter().all(|p| p.amplitude == 0.0) {
+        if period != length {
+            return None;
+        }
+        walk_at(0.0)
+    } else {
+        let (mut small, mut large) = (0.0, 1.0);
+        while overshoot(large) > 0.0 {
+            (small, large) = (large, 2.0 * large);
+            if large > 2f64.powi(40) {
+                return None;
+            }
+        }
+        for _ in 0..200 {
+            let mid = 0.5 * (small + large);
+            if mid <= small || mid >= large {
+                break;
+            }
+            if overshoot(mid) > 0.0 {
+                small = mid;
+            } else {
+                large = mid;
+            }
+        }
+        walk_at(large)
+    };
+    points[vertices] = Vec2::new(period, 0.0);
+    Some(points)
+}
+
+/// The walk of `vertices` chords of `length / vertices` from `x = 0` along
+/// `y(x) = scale · Σ a sin(2π k x / period + phase)`: the vertices and the point after.
+fn periodic_walk(
+    length: f64,
+    vertices: usize,
+    perturbations: &[Perturbation],
+    period: f64,
+    scale: f64,
+) -> Vec<Vec2> {
+    let curve = |x: f64| {
+        let (mut y, mut dy) = (0.0, 0.0);
+        for p in perturbations {
+            let k = std::f64::consts::TAU * f64::from(p.mode) / period;
+            let a = scale * p.amplitude;
+            y += a * (k * x + p.phase).sin();
+            dy += a * k * (k * x + p.phase).cos();
+        }
+        (Vec2::new(x, y), Vec2::new(1.0, dy))
+    };
+    walk(&curve, 0.0, length / vertices as f64, vertices)
 }
 
 /// Walks `steps` chords of length `chord` along `curve` from parameter `t0`; returns the
@@ -532,6 +587,45 @@ mod tests {
         (0..points.len())
             .map(|i| (points[(i + 1) % points.len()] - points[i]).norm())
             .collect()
+    }
+
+    /// A periodic filament of a given period has equal edges, the seam's to the first
+    /// vertex's image included, and at the period its unscaled waves give it (free under
+    /// tension) it is that filament.
+    #[test]
+    fn a_held_period_scales_the_waves_to_fit() {
+        let waves = [
+            Perturbation {
+                mode: 1,
+                amplitude: 0.4,
+                phase: 0.3,
+            },
+            Perturbation {
+                mode: 3,
+                amplitude: 0.05,
+                phase: 0.0,
+            },
+        ];
+        let (length, n) = (std::f64::consts::TAU, 48);
+        for period in [0.9 * length, 0.5 * length] {
+            let x = periodic_with_period(length, n, &waves, period).expect("fits");
+            assert_eq!(x[n], Vec2::new(period, 0.0));
+            for i in 0..n {
+                let next = if i + 1 == n { x[0] + x[n] } else { x[i + 1] };
+                let edge = (next - x[i]).norm();
+                assert!(
+                    (edge / (length / n as f64) - 1.0).abs() < 1e-12,
+                    "edge {i}: {edge}"
+                );
+            }
+        }
+        let free = periodic(length, n, &waves).expect("fits");
+        let held = periodic_with_period(length, n, &waves, free[n].x).expect("fits");
+        for (a, b) in free.iter().zip(&held) {
+            assert!((a - b).norm() < 1e-12, "{a} vs {b}");
+        }
+        let flat = periodic_with_period(length, n, &[], length).expect("flat");
+        assert!(flat[..n].iter().all(|p| p.y == 0.0) && flat[n].x == length);
     }
 
     #[test]

@@ -630,53 +630,80 @@ fn momentum_and_energy_are_conserved() {
     assert!(drift < 1e-4 * bending, "energy drift {drift:e}");
 }
 
-/// A periodic run stopped between checkpoints and resumed writes what the whole run does.
+/// A periodic run stopped between checkpoints and resumed writes what the whole run does,
+/// with its period free under a tension ramp or held.
 #[test]
 fn a_stopped_periodic_run_resumes_bit_for_bit() {
-    use oddrod::output::{Checkpoint, RunFiles};
+    use oddrod::output::{Checkpoint, RunFiles, Series};
     use oddrod::scenario::{RunStatus, Simulation};
-    let text = format!(
-        "[filament]\nshape = \"periodic\"\nlength = {TAU}\nvertices = 48\n\
-         perturbation = [{{ mode = 1, amplitude = 0.05 }}]\n\
-         [material]\nzeta = 2.0\n[environment]\ntension = -0.5\n\
-         [time]\ndt = 0.01\nduration = 2\noutput_interval = 0.1\n\
-         [output]\ncheckpoint_every = 3\nplots = false\n\
-         [[protocol]]\nat = 0.5\nuntil = 1.5\nramp = {{ tension = -1.5 }}\n"
-    );
-    let scenario = Scenario::parse(&text, &[]).unwrap();
-    let base = std::env::temp_dir().join(format!("oddrod-periodic-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&base);
-    let (clean, stopped) = (base.join("clean"), base.join("stopped"));
-    for (dir, stop) in [(&clean, u64::MAX), (&stopped, 77)] {
-        std::fs::create_dir_all(dir).unwrap();
-        let mut sim = Simulation::new(scenario.clone()).unwrap();
-        let mut files = RunFiles::create(dir, &sim).unwrap();
-        let status = sim.run_until(&mut files, common::stop_after(stop));
-        files.finish(&sim, &status).unwrap();
+    let free = "[environment]\ntension = -0.5\n\
+                [[protocol]]\nat = 0.5\nuntil = 1.5\nramp = { tension = -1.5 }\n";
+    let held = "[[protocol]]\nat = 0.5\nuntil = 1.5\nramp = { zeta = 3.0 }\n";
+    for (period, control) in [("", free), ("period = 5.5\n", held)] {
+        let text = format!(
+            "[filament]\nshape = \"periodic\"\nlength = {TAU}\nvertices = 48\n{period}\
+             perturbation = [{{ mode = 1, amplitude = 0.05 }}]\n\
+             [material]\nzeta = 2.0\n\
+             [time]\ndt = 0.01\nduration = 2\noutput_interval = 0.1\n\
+             [output]\ncheckpoint_every = 3\nplots = false\n{control}"
+        );
+        let scenario = Scenario::parse(&text, &[]).unwrap();
+        let base = std::env::temp_dir().join(format!(
+            "oddrod-periodic-{}-{}",
+            std::process::id(),
+            period.len()
+        ));
+        let _ = std::fs::remove_dir_all(&base);
+        let (clean, stopped) = (base.join("clean"), base.join("stopped"));
+        for (dir, stop) in [(&clean, u64::MAX), (&stopped, 77)] {
+            std::fs::create_dir_all(dir).unwrap();
+            let mut sim = Simulation::new(scenario.clone()).unwrap();
+            let mut files = RunFiles::create(dir, &sim).unwrap();
+            let status = sim.run_until(&mut files, common::stop_after(stop));
+            files.finish(&sim, &status).unwrap();
+        }
+        let checkpoint = Checkpoint::read(&stopped).unwrap();
+        let mut sim = Simulation::restore(checkpoint.simulation).unwrap();
+        let mut files = RunFiles::reopen(&stopped, &sim, checkpoint.outputs).unwrap();
+        let status = sim.run(&mut files, |_| {});
+        assert_eq!(status, RunStatus::Completed);
+        let summary = files.finish(&sim, &status).unwrap();
+        common::assert_same_outputs(&clean, &stopped);
+        // A periodic filament conserves momentum (reported), not angular momentum.
+        assert!(
+            summary.momentum_drift.unwrap() < 1e-12,
+            "{:?}",
+            summary.momentum_drift
+        );
+        assert_eq!(summary.angular_momentum_drift, None);
+        assert_eq!(
+            summary.conservation.as_deref(),
+            Some("not conserved: angular momentum, by periodicity (momentum is)")
+        );
+        let text = std::fs::read_to_string(clean.join("series.csv")).unwrap();
+        let header = text.lines().next().unwrap();
+        assert!(header.ends_with(",period,tension,re_q1,im_q1,re_q2,im_q2,re_q3,im_q3,re_q4,im_q4,re_q5,im_q5,re_q6,im_q6,re_q7,im_q7,re_q8,im_q8"), "{header}");
+        let series = Series::from_csv(&text).unwrap();
+        let (p, tension) = (
+            series.column("period").unwrap(),
+            series.column("tension").unwrap(),
+        );
+        let last = tension.len() - 1;
+        println!(
+            "{period:?}: P {} → {}, tension {} → {}",
+            p[0], p[last], tension[0], tension[last]
+        );
+        if period.is_empty() {
+            // The applied tension, ramped.
+            assert_eq!((tension[0], tension[last]), (-0.5, -1.5));
+            assert_eq!(sim.model.parameter("tension"), Some(-1.5));
+        } else {
+            // Held: the force holding it, known once a step is taken.
+            assert!(p.iter().all(|&x| x == 5.5));
+            assert!(tension[0].is_nan() && tension[1..].iter().all(|t| t.is_finite()));
+        }
+        let _ = std::fs::remove_dir_all(&base);
     }
-    let checkpoint = Checkpoint::read(&stopped).unwrap();
-    let mut sim = Simulation::restore(checkpoint.simulation).unwrap();
-    let mut files = RunFiles::reopen(&stopped, &sim, checkpoint.outputs).unwrap();
-    let status = sim.run(&mut files, |_| {});
-    assert_eq!(status, RunStatus::Completed);
-    assert_eq!(sim.model.parameter("tension"), Some(-1.5));
-    let summary = files.finish(&sim, &status).unwrap();
-    common::assert_same_outputs(&clean, &stopped);
-    // A periodic filament conserves momentum (reported), not angular momentum.
-    assert!(
-        summary.momentum_drift.unwrap() < 1e-12,
-        "{:?}",
-        summary.momentum_drift
-    );
-    assert_eq!(summary.angular_momentum_drift, None);
-    assert_eq!(
-        summary.conservation.as_deref(),
-        Some("not conserved: angular momentum, by periodicity (momentum is)")
-    );
-    let series = std::fs::read_to_string(clean.join("series.csv")).unwrap();
-    let header = series.lines().next().unwrap();
-    assert!(header.ends_with(",period,re_q1,im_q1,re_q2,im_q2,re_q3,im_q3,re_q4,im_q4,re_q5,im_q5,re_q6,im_q6,re_q7,im_q7,re_q8,im_q8"), "{header}");
-    let _ = std::fs::remove_dir_all(&base);
 }
 
 /// `tension` sweeps on the command line, and each point's period follows it (further
@@ -807,6 +834,42 @@ fn bad_periodic_input_is_refused_naming_the_key() {
                 .to_string(),
             "protocol[0].tension needs a periodic filament",
         ),
+        (
+            "[filament]\nshape = \"ring\"\nradius = 1\nvertices = 32\nperiod = 1\n".to_string(),
+            "filament.period is for a periodic filament",
+        ),
+        (
+            format!("{periodic}period = 7\nperturbation = [{{ mode = 1, amplitude = 0.1 }}]\n"),
+            "filament.period = 7: a filament of length 6.28",
+        ),
+        (
+            format!("{periodic}period = 5\n"),
+            "filament.period = 5: a filament of length",
+        ),
+        (
+            format!("{periodic}period = 0\n"),
+            "filament.period must be > 0",
+        ),
+        (
+            format!(
+                "{periodic}period = 5\nperturbation = [{{ mode = 1, amplitude = 0.1 }}]\n\
+                 [environment]\ntension = -1\n"
+            ),
+            "environment.tension: a held period (filament.period) takes whatever tension",
+        ),
+        (
+            format!(
+                "{periodic}period = 5\nperturbation = [{{ mode = 1, amplitude = 0.1 }}]\nperiod_mass = 1\n"
+            ),
+            "filament.period_mass: a held period (filament.period) does not move",
+        ),
+        (
+            format!(
+                "{periodic}period = 5\nperturbation = [{{ mode = 1, amplitude = 0.1 }}]\n\
+                 [[protocol]]\nat = 0\nset = {{ tension = 1 }}\n"
+            ),
+            "protocol[0].tension needs a periodic filament whose period is free",
+        ),
     ];
     for (text, expected) in cases {
         let text = format!("{text}{time}");
@@ -823,8 +886,7 @@ fn bad_periodic_input_is_refused_naming_the_key() {
 fn walls_along_a_periodic_filament_confine_its_travelling_buckle() {
     let a = 0.5;
     let channel = format!(
-        "contact = {{ thickness = 0.05 }}
-\
+        "contact = {{ thickness = 0.05 }}\n\
          [[obstacle]]\nshape = \"wall\"\npoint = [0, {}]\nnormal = [0, 1]\n\
          [[obstacle]]\nshape = \"wall\"\npoint = [0, {a}]\nnormal = [0, -1]\n",
         -a
@@ -875,4 +937,178 @@ fn walls_along_a_periodic_filament_confine_its_travelling_buckle() {
         (periods[0] / periods[1] - 1.0).abs() < 1e-3,
         "not steady: {periods:?}"
     );
+}
+
+/// The same physical state with its seam `j` vertices further along: vertex `i` becomes
+/// vertex `i + j`, seen a period back where that passes the seam (`x_{i+j−N} + W`, its
+/// velocity plus the period's). `field` holds the vertices and then the period's entry.
+fn reseamed(field: &[oddrod::Vec2], j: usize) -> Vec<oddrod::Vec2> {
+    let n = field.len() - 1;
+    let w = field[n];
+    let mut moved: Vec<_> = (0..n)
+        .map(|i| {
+            if i + j < n {
+                field[i + j]
+            } else {
+                field[i + j - n] + w
+            }
+        })
+        .collect();
+    moved.push(w);
+    moved
+}
+
+/// Under strain control (a held period, `filament.period`) the filament's motion does not
+/// depend on where its seam is: the same state, seamed `j` vertices along, evolves into
+/// the same states, to round-off. Under stress control it does while the period moves:
+/// the drag and the inertia are those of the vertices of one window, and an infinite
+/// filament's images move at `v + nẆ` — the caveat docs/periodic.md states.
+#[test]
+fn a_held_period_makes_the_motion_independent_of_the_seam() {
+    let j = 21;
+    // (the largest distance between the two runs' vertices; their periods)
+    let difference = |control: &str, density: f64| {
+        let body = format!(
+            "{control}[material]\ndensity = {density}\nzeta = 1\n[environment]\nfriction = 1\n{}",
+            if control.is_empty() {
+                "tension = -1.2\n"
+            } else {
+                ""
+            }
+        );
+        let s = scenario(64, 1, 0.3, &body, 0.02, 20.0);
+        let mut a = build(&s).unwrap();
+        let mut b = build(&s).unwrap();
+        b.rod.positions = reseamed(&b.rod.positions, j);
+        b.rod.velocities = reseamed(&b.rod.velocities, j);
+        for model in [&mut a, &mut b] {
+            let mut integrator = Integrator::new(model, IntegratorParams::default()).unwrap();
+            for _ in 0..1000 {
+                integrator.step(model, 0.02).unwrap();
+            }
+        }
+        let moved = reseamed(&a.rod.positions, j);
+        let n = a.rod.polyline().vertices;
+        let largest = (0..n)
+            .map(|i| (moved[i] - b.rod.positions[i]).norm())
+            .fold(0.0, f64::max);
+        (largest, period(&a), period(&b))
+    };
+    for density in [0.0, 1.0] {
+        let (held, p, _) = difference("period = 4.2343\n", density);
+        let (free, pa, pb) = difference("", density);
+        println!(
+            "ρ = {density}: held period {p}: the runs differ by {held:.1e}; free period: by \
+             {free:.2} (P = {pa:.6} and {pb:.6})"
+        );
+        assert!(
+            held < 1e-10,
+            "a held period's motion depends on the seam: {held:e}"
+        );
+        // The stress-controlled period's dependence on the seam, as docs/periodic.md
+        // reports it (a change to the model that removed it would update both).
+        assert!((pa / pb - 1.0).abs() > 1e-3, "P = {pa}, {pb}");
+    }
+}
+
+/// A held period at the one a compression settles to (free under that tension) holds the
+/// same buckled equilibrium, by that tension: strain and stress control agree.
+#[test]
+fn a_held_period_holds_the_equilibrium_of_the_tension_that_gives_it() {
+    let settle = |control: &str, environment: &str| {
+        let body = format!(
+            "{control}[material]\ndensity = 0\nviscosity = 1\n[environment]\nfriction = 1\n{environment}"
+        );
+        let s = scenario(64, 1, 0.5, &body, 0.2, 600.0);
+        let mut model = build(&s).unwrap();
+        let mut integrator = Integrator::new(&model, IntegratorParams::default()).unwrap();
+        for _ in 0..3000 {
+            integrator.step(&mut model, 0.2).unwrap();
+        }
+        (
+            period(&model),
+            mode(&model, 1).norm(),
+            integrator.held_period_tension(),
+        )
+    };
+    let (p, free, none) = settle("", "tension = -1.2\n");
+    assert_eq!(none, None);
+    let (held_p, held, tension) = settle(&format!("period = {p}\n"), "");
+    let tension = tension.expect("held");
+    println!("P = {p:.12}: |ŷ₁| = {free:.12} free, {held:.12} held, by a tension {tension:.12}");
+    assert_eq!(held_p, p);
+    assert!((held / free - 1.0).abs() < 1e-9, "{held} vs {free}");
+    assert!(
+        (tension + 1.2).abs() < 1e-9,
+        "the held period's tension {tension}"
+    );
+}
+
+/// The inertial nonreciprocal filament with a held period and no friction is the Euler
+/// elastica of that period advected at `c = ζ/η` — the overdamped solution, which inertia
+/// does not change but for the tension: material flowing at `c` along a steady curve
+/// needs `ρc²` more tension along it (as a string does), so the force holding the period,
+/// the x-force across the seam, is `Λ_s + ρc² cos θ` with `θ` the seam edge's angle
+/// (over the step) and `Λ_s` the static elastica's.
+#[test]
+fn the_inertial_filament_with_a_held_period_is_the_advected_elastica() {
+    let period_held = "period = 4.2343\n";
+    // The static elastica of that period and the tension holding it.
+    let body = format!("{period_held}[material]\ndensity = 0\n[environment]\nfriction = 1\n");
+    let s = scenario(64, 1, 0.3, &body, 0.2, 600.0);
+    let mut model = build(&s).unwrap();
+    let mut integrator = Integrator::new(&model, IntegratorParams::default()).unwrap();
+    for _ in 0..3000 {
+        integrator.step(&mut model, 0.2).unwrap();
+    }
+    let (still, static_tension) = (
+        mode(&model, 1).norm(),
+        integrator.held_period_tension().unwrap(),
+    );
+    // The travelling one.
+    let body = format!("{period_held}[material]\ndensity = 1\nzeta = 1\n");
+    let s = scenario(64, 1, 0.3, &body, 0.01, 60.0);
+    let mut model = build(&s).unwrap();
+    let mut integrator = Integrator::new(&model, IntegratorParams::default()).unwrap();
+    let n = model.rod.polyline().vertices;
+    let seam_cos = |x: &[oddrod::Vec2]| {
+        let e = x[0] + x[n] - x[n - 1];
+        e.x / e.norm()
+    };
+    let (mut phase, mut last) = (0.0, mode(&model, 1));
+    let mut samples = Vec::new();
+    for step in 1..=6000 {
+        let before = seam_cos(&model.rod.positions);
+        integrator.step(&mut model, 0.01).unwrap();
+        let now = mode(&model, 1);
+        if step > 3000 {
+            phase += (now / last).arg();
+            let cos = 0.5 * (before + seam_cos(&model.rod.positions));
+            let tension = integrator.held_period_tension().unwrap();
+            samples.push((now.norm(), cos, tension));
+        }
+        last = now;
+    }
+    // ŷ₁ ∝ e^{−i c q t}, q = 2π/L = 1.
+    let c = -phase / (samples.len() as f64 * 0.01);
+    let (amplitude, tension) = samples.iter().fold(
+        ((f64::INFINITY, 0.0f64), (f64::INFINITY, f64::NEG_INFINITY)),
+        |((alo, ahi), (tlo, thi)), s| ((alo.min(s.0), ahi.max(s.0)), (tlo.min(s.2), thi.max(s.2))),
+    );
+    let off = samples
+        .iter()
+        .map(|(_, cos, t)| (t - c * c * cos - static_tension).abs())
+        .fold(0.0, f64::max);
+    println!(
+        "c = {c:.5} (ζ/η = 1); |ŷ₁| in [{:.7}, {:.7}], static {still:.7}; tension in \
+         [{:.4}, {:.4}], from Λ_s + ρc² cos θ = {static_tension:.5} + … by {off:.1e} at most",
+        amplitude.0, amplitude.1, tension.0, tension.1
+    );
+    assert!((c - 1.0).abs() < 3e-3, "speed {c}");
+    assert!((amplitude.0 / still - 1.0).abs() < 1e-4 && (amplitude.1 / still - 1.0).abs() < 1e-4);
+    assert!(
+        tension.1 - tension.0 > 0.5 * c * c,
+        "the tension should swing by ρc²(1 − cos θ_max)"
+    );
+    assert!(off < 1e-2 * c * c, "tension off Λ_s + ρc² cos θ by {off}");
 }

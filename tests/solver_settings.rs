@@ -97,10 +97,15 @@ fn every_reuse_and_predictor_setting_reaches_the_same_wave() {
 
 #[test]
 fn every_reuse_setting_takes_a_periodic_filament_to_the_same_state() {
-    // The periodic step-cost workload (128 vertices, ζ = 2, released with a large k = 2
+    // The periodic step-cost workloads (128 vertices, ζ = 2, released with a large k = 2
     // wave) for 500 steps of 0.01: the wave travels across the seam many times.
-    let text = oddrod::bench::periodic_step_cost_text(128, 500);
-    let (_, (lagged, shifted)) = every_setting_agrees(&text, 0.01, 500, 1e-9);
-    // The shift is used: it saves factorisations.
-    assert!(shifted < lagged, "{shifted} against {lagged} lagged");
+    // Free, then held at its start's period.
+    for text in [
+        oddrod::bench::periodic_step_cost_text(128, 500),
+        oddrod::bench::held_period_step_cost_text(128, 500),
+    ] {
+        let (_, (lagged, shifted)) = every_setting_agrees(&text, 0.01, 500, 1e-9);
+        // The shift is used: it saves factorisations.
+        assert!(shifted < lagged, "{shifted} against {lagged} lagged");
+    }
 }

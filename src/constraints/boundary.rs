@@ -79,6 +79,9 @@ pub struct Boundary {
     pub start: EndSupport,
     /// Support at `s = L`.
     pub end: EndSupport,
+    /// Whether a periodic filament's period is held (strain control) rather than free
+    /// under an applied tension (stress control).
+    pub held_period: bool,
 }
 
 /// How one vertex is held.
@@ -154,13 +157,21 @@ impl Boundary {
     /// [`end_tangents`], fix the directions of rollers and sliding clamps). Only the end
     /// vertices are held; a clamp holds the tangent through its end hinge
     /// ([`Polyline::held_tangents`]). A ring's vertices are free, and so are a periodic
-    /// filament's, whose period vector is held across x (its `y` stays 0).
+    /// filament's, whose period vector is held across x (its `y` stays 0), or held
+    /// altogether under strain control.
     pub fn supports(&self, polyline: Polyline, positions: &[Vec2]) -> Vec<Support> {
         let n = polyline.vertices;
         if let Some(w) = polyline.period_index() {
-            // The period vector `(P, 0)` moves along x only.
+            // The period vector `(P, 0)` moves along x only, if at all.
             let mut supports = vec![Support::Free; n + 1];
-            supports[w] = Support::Across { normal: Vec2::y() };
+            supports[w] = if self.held_period {
+                Support::Fixed {
+                    velocity: Vec2::zeros(),
+                    until: 0.0,
+                }
+            } else {
+                Support::Across { normal: Vec2::y() }
+            };
             return supports;
         }
         let mut supports = vec![Support::Free; n];

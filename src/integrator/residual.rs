@@ -189,6 +189,11 @@ impl Integrator {
                 add_vertex(r, i, -p * *mu);
             }
         }
+        if let Some((w, tension)) = &mut self.held_period {
+            // What the held period's row lacks its support supplies, over half a step:
+            // `(h/2) f`. Its x is the axial force.
+            *tension = 2.0 * self.ws.residual[2 * *w] / h;
+        }
         let support_power = self.hold();
         let r = &self.ws.residual;
         let force_norm = r[..2 * n].iter().fold(0.0, |acc: f64, x| acc.max(x.abs()));

@@ -73,7 +73,7 @@ use super::predictor::travelling::MovingPredictor;
 use super::predictor::{EXTRAPOLATION, HISTORY, best_order, extrapolate};
 use super::residual::Workspace;
 use super::reuse::lagged::{LaggedFactorization, ObservedRate};
-use super::reuse::shift::CyclicShift;
+use super::reuse::shift::{CyclicShift, PeriodEntry};
 use super::{IntegratorParams, Model, Predictor, Reuse, StepError, StepInfo};
 use crate::constraints::{EdgeLengths, ProjectionScratch, Support};
 use crate::forces::{Impact, JacobianBlocks, Powers};
@@ -167,6 +167,9 @@ pub struct Integrator {
     pub(super) guarded: bool,
     /// Whether any vertex is held in some direction.
     pub(super) any_held: bool,
+    /// A held period's entry (strain control), and the axial force its support exerts
+    /// at the last residual evaluation (NaN before the first).
+    pub(super) held_period: Option<(usize, f64)>,
     /// The level (ulps) at which the Newton corrections last stalled (see
     /// [`super::newton::NoiseLevel`]).
     pub(super) noise: super::newton::NoiseLevel,
@@ -294,12 +297,25 @@ impl Integrator {
             lagging: LaggedFactorization::default(),
             uniform_ring,
             follows_waves: false,
-            shift: shifted.then(|| CyclicShift::new(polyline.vertices, polyline.is_periodic())),
+            shift: shifted.then(|| {
+                let period = match polyline.period_index() {
+                    None => PeriodEntry::None,
+                    Some(w) if matches!(model.supports[w], Support::Fixed { .. }) => {
+                        PeriodEntry::Held
+                    }
+                    Some(_) => PeriodEntry::Free,
+                };
+                CyclicShift::new(polyline.vertices, period)
+            }),
             moving: travelling.then(|| MovingPredictor::new(n, m)),
             rate: None,
             spent: (0, 0),
             guarded: model.forces.iter().any(|f| f.guards_crossings()),
             any_held: model.supports.iter().any(|s| *s != Support::Free),
+            held_period: polyline
+                .period_index()
+                .filter(|&w| matches!(model.supports[w], Support::Fixed { .. }))
+                .map(|w| (w, f64::NAN)),
             noise: 0.0,
             impact: None,
         })
@@ -308,6 +324,14 @@ impl Integrator {
     /// The integrator's parameters.
     pub fn params(&self) -> IntegratorParams {
         self.params
+    }
+
+    /// The axial force `Λ` (force; > 0 pulling, < 0 compressing) that holds a periodic
+    /// filament's period where it is held (strain control, `filament.period`): the
+    /// support's force on the period vector over the last step, the tension a free
+    /// period would need to stay. `None` unless the period is held; NaN before a step.
+    pub fn held_period_tension(&self) -> Option<f64> {
+        self.held_period.map(|(_, tension)| tension)
     }
 
     /// Forgets the reused factorisation (call after changing a model parameter; the

@@ -213,6 +213,7 @@ pub fn series_row(sim: &Simulation) -> Vec<f64> {
     }
     if let Some(w) = polyline.period_index() {
         row.push(rod.positions[w].x);
+        row.push(sim.axial_tension().unwrap_or(f64::NAN));
         for c in periodic_modes(&rod.positions, polyline.vertices) {
             row.push(c.re);
             row.push(c.im);
@@ -260,6 +261,7 @@ pub fn series_columns(polyline: Polyline) -> Vec<String> {
     }
     if polyline.is_periodic() {
         c.push("period".into());
+        c.push("tension".into());
         for k in PERIODIC_MODES {
             c.push(format!("re_q{k}"));
             c.push(format!("im_q{k}"));

@@ -22,6 +22,7 @@ fn boundary(s: &Scenario) -> Boundary {
     Boundary {
         start: support(&s.boundary.start),
         end: support(&s.boundary.end),
+        held_period: s.filament.period.is_some(),
     }
 }
 
@@ -40,11 +41,21 @@ pub fn build(s: &Scenario) -> Result<Model, ScenarioError> {
             boundary.polyline(n),
             shapes::line(f.length.expect("validated"), n, &perturbations),
         ),
-        Shape::Periodic => (
-            Polyline::periodic(n),
-            shapes::periodic(f.length.expect("validated"), n, &perturbations)
-                .ok_or_else(|| ScenarioError(super::PERIODIC_WAVES_TOO_LARGE.into()))?,
-        ),
+        Shape::Periodic => {
+            let length = f.length.expect("validated");
+            let points = match f.period {
+                None => shapes::periodic(length, n, &perturbations)
+                    .ok_or_else(|| ScenarioError(super::PERIODIC_WAVES_TOO_LARGE.into()))?,
+                Some(period) => shapes::periodic_with_period(length, n, &perturbations, period)
+                    .ok_or_else(|| {
+                        ScenarioError(format!(
+                            "filament.period: the perturbation cannot be scaled to fit {n} \
+                             edges of {length} into a period of {period}"
+                        ))
+                    })?,
+            };
+            (Polyline::periodic(n), points)
+        }
         Shape::Points => (
             if f.is_closed() {
                 Polyline::ring(n)
@@ -82,7 +93,7 @@ pub fn build(s: &Scenario) -> Result<Model, ScenarioError> {
             target_area: p.target_area,
         }));
     }
-    if polyline.is_periodic() {
+    if polyline.is_periodic() && f.period.is_none() {
         forces.push(Box::new(AppliedTension {
             tension: e.tension.unwrap_or(0.0),
         }));

@@ -133,6 +133,11 @@ pub struct Filament {
     /// freedom (see [`crate::rod::Rod::period_mass`]); default the mass of one period.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub period_mass: Option<f64>,
+    /// A periodic filament's period, held (length): strain control, instead of a period
+    /// free under `environment.tension`. The perturbation's amplitudes are scaled so
+    /// that the filament's `length` fits that period.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub period: Option<f64>,
 }
 
 impl Filament {
@@ -758,6 +763,33 @@ impl Scenario {
             }
             positive("filament.period_mass", mass)?;
         }
+        if let Some(period) = f.period {
+            if !f.is_periodic() {
+                return Err(bad(
+                    "filament.period is for a periodic filament (shape = \"periodic\")",
+                ));
+            }
+            positive("filament.period", period)?;
+            let length = f.length.unwrap_or(f64::INFINITY);
+            let waves = f.perturbation.iter().any(|p| p.amplitude != 0.0);
+            if period > length || (period < length && !waves) || (period == length && waves) {
+                return Err(bad(format!(
+                    "filament.period = {period}: a filament of length {length} fits a shorter \
+                     period with a perturbation to scale, the full length without one"
+                )));
+            }
+            if e.tension.is_some() {
+                return Err(bad(
+                    "environment.tension: a held period (filament.period) takes whatever \
+                     tension holds it; give one or the other",
+                ));
+            }
+            if f.period_mass.is_some() {
+                return Err(bad(
+                    "filament.period_mass: a held period (filament.period) does not move",
+                ));
+            }
+        }
         match e.tension {
             Some(t) if f.is_periodic() => finite("environment.tension", t)?,
             Some(_) => {
@@ -985,7 +1017,9 @@ impl Scenario {
                     "chi" | "target_area" if e.pressure.is_none() => Some("environment.pressure"),
                     "field_x" | "field_y" if e.field.is_none() => Some("environment.field"),
                     "contact_stiffness" if e.contact.is_none() => Some("environment.contact"),
-                    "tension" if !f.is_periodic() => Some("a periodic filament"),
+                    "tension" if !f.is_periodic() || f.period.is_some() => {
+                        Some("a periodic filament whose period is free (no filament.period)")
+                    }
                     _ => None,
                 };
                 if let Some(table) = needs {

@@ -288,6 +288,17 @@ impl Simulation {
         }
     }
 
+    /// A periodic filament's axial tension `Λ` (force; < 0 compressing): the applied one
+    /// of a free period, or the force holding a held period over the last step (NaN
+    /// before the first; see [`Integrator::held_period_tension`]). `None` for rings and
+    /// lines.
+    pub fn axial_tension(&self) -> Option<f64> {
+        self.model.rod.polyline().period_index()?;
+        self.integrator
+            .held_period_tension()
+            .or_else(|| self.model.parameter("tension"))
+    }
+
     /// The stored energies and the powers at the current state: the powers averaged
     /// over the last step (its work over its length, the midpoint quadrature the energy
     /// budget integrates), or before the first step those of the current state.

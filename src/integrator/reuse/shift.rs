@@ -36,7 +36,7 @@ use crate::{Mat2, Vec2};
 /// period's velocity from the wrapped vertices'. (The map leaves the energies and the
 /// curvature rates alone but not the kinetic energy `½ Σ m v_i²` nor a substrate's drag
 /// `β v_i`, which see the velocities themselves: their share of the matrix is only
-/// nearly shifted.)
+/// nearly shifted.) A held period does not move: the map is then the permutation alone.
 #[derive(Clone, Debug)]
 pub(in crate::integrator) struct CyclicShift {
     /// Turning angles of the factorised configuration.
@@ -52,8 +52,19 @@ pub(in crate::integrator) struct CyclicShift {
     coefficient: Complex64,
     /// `Σ_i (φ_i − φ̄)²` of the factorised pattern.
     spread: f64,
-    /// Whether the filament is periodic (its period vector the entry after the vertices).
-    periodic: bool,
+    /// A periodic filament's period vector, the entry after the vertices.
+    period: PeriodEntry,
+}
+
+/// What follows the vertices in the velocity entries, and how a shift treats it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(in crate::integrator) enum PeriodEntry {
+    /// Nothing: a ring.
+    None,
+    /// A held period (strain control): two entries that the shift leaves alone.
+    Held,
+    /// A free period, which the wrapped vertices' velocities carry (`v_i = v_{i−k+N} − Ẇ`).
+    Free,
 }
 
 /// Shifts tried on either side of each candidate.
@@ -81,8 +92,8 @@ impl CyclicShift {
             && lengths.iter().all(|l| (l - first).abs() <= 1e-9 * first)
     }
 
-    /// A shift for `n` vertices, of a periodic filament or a ring.
-    pub fn new(n: usize, periodic: bool) -> Self {
+    /// A shift for `n` vertices, of a ring or a periodic filament with its `period`.
+    pub fn new(n: usize, period: PeriodEntry) -> Self {
         let unit = (0..n)
             .map(|i| Complex64::from_polar(1.0, -std::f64::consts::TAU * i as f64 / n as f64))
             .collect();
@@ -94,7 +105,7 @@ impl CyclicShift {
             mode: 1,
             coefficient: Complex64::ZERO,
             spread: 0.0,
-            periodic,
+            period,
         }
     }
 
@@ -182,12 +193,18 @@ impl CyclicShift {
     /// Solves with the factorised matrix shifted by the current offset: `r` (vertex-major
     /// velocities in the vertex `frames`, a periodic filament's period after them, then
     /// one multiplier per edge) is shifted back (`r_i` to `i − k`), solved, and shifted
-    /// forward; on a periodic filament through the map `T` of [`CyclicShift`].
+    /// forward; with a free period through the map `T` of [`CyclicShift`].
     pub fn solve(&self, kkt: &mut KktSolver, r: &mut [f64], frames: &[Mat2]) {
         let (k, n) = (self.offset, self.turning.len());
         let period = 2 * n;
-        let entries = period + if self.periodic { 2 } else { 0 };
-        if self.periodic {
+        let entries = period
+            + if self.period == PeriodEntry::None {
+                0
+            } else {
+                2
+            };
+        let free = self.period == PeriodEntry::Free;
+        if free {
             // The period's x (its frame is the lab's; its y is held).
             r[period] -= (0..k).map(|i| (frames[i] * local(r, i)).x).sum::<f64>();
         }
@@ -200,7 +217,7 @@ impl CyclicShift {
         let (velocities, multipliers) = r.split_at_mut(entries);
         velocities[..period].rotate_right(2 * k);
         multipliers.rotate_right(k);
-        if self.periodic {
+        if free {
             let rate = Vec2::new(velocities[period], 0.0);
             for (i, frame) in frames[..k].iter().enumerate() {
                 let v = local(velocities, i) - frame.transpose() * rate;
@@ -237,7 +254,7 @@ mod tests {
     #[test]
     fn the_shift_follows_a_travelling_pattern_near_and_far() {
         let n = 1024;
-        let mut shift = CyclicShift::new(n, false);
+        let mut shift = CyclicShift::new(n, PeriodEntry::None);
         shift.factorized(&pattern(n, 0));
         assert_eq!(shift.mode, 2);
         for k in [3, 9, 15, 15, 221, 227] {
@@ -283,7 +300,7 @@ mod tests {
             y[2 * n + back(i)] = r[2 * n + i];
         }
         let x = dense.lu().solve(&y).expect("nonsingular");
-        let mut shift = CyclicShift::new(n, false);
+        let mut shift = CyclicShift::new(n, PeriodEntry::None);
         shift.offset = k;
         let mut solved = r.clone();
         shift.solve(&mut kkt, &mut solved, &vec![Mat2::identity(); n]);
@@ -298,9 +315,16 @@ mod tests {
 
     /// On a periodic filament the shifted solve is `T K⁻¹ Tᵀ r`, `T` mapping the
     /// factorised velocities (in their frames), period and multipliers to the current
-    /// ones: vertex `i` is the factorised `i − k`, the `k` it wraps one period back.
+    /// ones: vertex `i` is the factorised `i − k`, the `k` it wraps one period back —
+    /// moving with a free period, and not with a held one.
     #[test]
     fn the_periodic_shifted_solve_maps_the_wrapped_vertices_through_the_period() {
+        for period in [PeriodEntry::Free, PeriodEntry::Held] {
+            periodic_shifted_solve(period);
+        }
+    }
+
+    fn periodic_shifted_solve(entry_kind: PeriodEntry) {
         let (n, k) = (6, 2);
         let (period, size) = (2 * n, 3 * n + 2);
         let entry = |r: usize, c: usize| match r.abs_diff(c) {
@@ -333,7 +357,7 @@ mod tests {
             for a in 0..2 {
                 t[(2 * i + a, 2 * j + a)] = 1.0;
             }
-            if i < k {
+            if i < k && entry_kind == PeriodEntry::Free {
                 let wrapped = frames[i].transpose() * Vec2::x();
                 t[(2 * i, period)] = -wrapped.x;
                 t[(2 * i + 1, period)] = -wrapped.y;
@@ -348,12 +372,15 @@ mod tests {
                 .lu()
                 .solve(&(t.transpose() * &r))
                 .expect("nonsingular");
-        let mut shift = CyclicShift::new(n, true);
+        let mut shift = CyclicShift::new(n, entry_kind);
         shift.offset = k;
         let mut solved: Vec<f64> = r.iter().copied().collect();
         shift.solve(&mut kkt, &mut solved, &frames);
         for (i, (e, g)) in expected.iter().zip(&solved).enumerate() {
-            assert!((e - g).abs() < 1e-12, "entry {i}: {e} vs {g}");
+            assert!(
+                (e - g).abs() < 1e-12,
+                "{entry_kind:?}: entry {i}: {e} vs {g}"
+            );
         }
     }
 }
