@@ -10,7 +10,7 @@ mkdir -p docs/gallery
 # scenario : the plots kept in the gallery
 for entry in fig5d_m2:snapshots fig5d_m3:snapshots fig5d_m4:snapshots \
     fig7ab_pressure_buckling:snapshots,kymograph fig7cd_friction_quench:modes,kymograph,energy \
-    flat_prestress_pulsation:snapshots,kymograph; do
+    flat_prestress_travelling:snapshots,kymograph; do
   name=${entry%%:*}
   start=$SECONDS
   $oddrod run "examples/$name.toml" --out "$out/$name" --force --quiet

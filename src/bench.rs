@@ -2,6 +2,7 @@
 //! defined once so that both measure the same thing.
 
 use crate::scenario::{Scenario, ScenarioError};
+use crate::shapes::Perturbation;
 
 /// Time step of the step-cost workload.
 pub const STEP_COST_DT: f64 = 0.01;
@@ -31,14 +32,7 @@ pub fn step_cost_scenario(vertices: usize, steps: usize) -> Result<Scenario, Sce
 /// [`STEP_COST_DT`] — the same transient along a line, to compare a periodic step's cost
 /// with a ring's.
 pub fn periodic_step_cost_text(vertices: usize, steps: usize) -> String {
-    format!(
-        "[filament]\nshape = \"periodic\"\nlength = {length}\nvertices = {vertices}\n\
-         perturbation = [{{ mode = 2, amplitude = 0.3 }}]\n[material]\nzeta = 2.0\n\
-         [time]\ndt = {STEP_COST_DT}\nduration = {duration}\noutput_interval = {duration}\n\
-         [output]\nframes = false\nplots = false\n",
-        length = std::f64::consts::TAU,
-        duration = steps as f64 * STEP_COST_DT,
-    )
+    periodic_workload(vertices, steps, "")
 }
 
 /// The periodic step-cost workload (see [`periodic_step_cost_text`]).
@@ -47,6 +41,45 @@ pub fn periodic_step_cost_scenario(
     steps: usize,
 ) -> Result<Scenario, ScenarioError> {
     Scenario::parse(&periodic_step_cost_text(vertices, steps), &[])
+}
+
+/// The periodic step-cost workload with its period held (strain control) at the one it
+/// starts with, as scenario text: the same start, without the free period's inertia.
+pub fn held_period_step_cost_text(vertices: usize, steps: usize) -> String {
+    let wave = Perturbation {
+        mode: PERIODIC_WAVE.0,
+        amplitude: PERIODIC_WAVE.1,
+        phase: 0.0,
+    };
+    let start = crate::shapes::periodic(std::f64::consts::TAU, vertices, &[wave]);
+    let period = start.map_or(f64::NAN, |x| x[vertices].x);
+    periodic_workload(vertices, steps, &format!("period = {period}\n"))
+}
+
+/// The held-period step-cost workload (see [`held_period_step_cost_text`]).
+pub fn held_period_step_cost_scenario(
+    vertices: usize,
+    steps: usize,
+) -> Result<Scenario, ScenarioError> {
+    Scenario::parse(&held_period_step_cost_text(vertices, steps), &[])
+}
+
+/// The periodic workloads' wave: mode and amplitude.
+const PERIODIC_WAVE: (u32, f64) = (2, 0.3);
+
+/// The periodic workload's text, with `held` (a `period = …` line, or nothing) in its
+/// filament table.
+fn periodic_workload(vertices: usize, steps: usize, held: &str) -> String {
+    format!(
+        "[filament]\nshape = \"periodic\"\nlength = {length}\nvertices = {vertices}\n{held}\
+         perturbation = [{{ mode = {mode}, amplitude = {amplitude} }}]\n[material]\nzeta = 2.0\n\
+         [time]\ndt = {STEP_COST_DT}\nduration = {duration}\noutput_interval = {duration}\n\
+         [output]\nframes = false\nplots = false\n",
+        length = std::f64::consts::TAU,
+        duration = steps as f64 * STEP_COST_DT,
+        mode = PERIODIC_WAVE.0,
+        amplitude = PERIODIC_WAVE.1,
+    )
 }
 
 /// Time step of the near-linear workload.

@@ -43,6 +43,12 @@ fn prints_the_step_cost_table_and_the_near_linear_rate() {
             .unwrap_or_else(|| panic!("no spread in {row}"));
         assert!(percent >= 0.0, "{row}");
     }
+    // The periodic tables, free and held, after the ring's.
+    line(&stdout, "Step cost: periodic filament");
+    line(
+        &stdout,
+        "Step cost: the same periodic filament with its period held",
+    );
     let rate = line(&stdout, "Near the linear regime");
     assert!(number_after(rate, ": ") > 0.0, "{rate}");
 }

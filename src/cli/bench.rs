@@ -5,8 +5,8 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use oddrod::bench::{
-    NEAR_LINEAR_DT, NEAR_LINEAR_VERTICES, STEP_COST_DT, near_linear_text,
-    periodic_step_cost_scenario, step_cost_scenario, step_cost_text,
+    NEAR_LINEAR_DT, NEAR_LINEAR_VERTICES, STEP_COST_DT, held_period_step_cost_scenario,
+    near_linear_text, periodic_step_cost_scenario, step_cost_scenario, step_cost_text,
 };
 use oddrod::output::run_files::read_summary;
 use oddrod::output::{LIMIT_CYCLE_FRACTION, Recorder, limit_cycle};
@@ -230,6 +230,16 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
     );
     let periodic = step_costs(&args.sizes, repeat, periodic_step_cost_scenario)?;
     for ((run, &n), (_, ring)) in periodic.iter().zip(&args.sizes).zip(&costs) {
+        println!("{n:>7} {} {:>8.2}", run.row(n), run.per_step() / ring);
+    }
+    println!();
+    println!("Step cost: the same periodic filament with its period held at its start's");
+    println!(
+        "{:>7} {:>7} {:>11} {:>13} {:>10} {:>14} {:>8} {:>8}",
+        "N", "steps", "µs/step", "ns/step/N", "Newton/it", "factor./step", "spread", "/ring"
+    );
+    let held = step_costs(&args.sizes, repeat, held_period_step_cost_scenario)?;
+    for ((run, &n), (_, ring)) in held.iter().zip(&args.sizes).zip(&costs) {
         println!("{n:>7} {} {:>8.2}", run.row(n), run.per_step() / ring);
     }
     let steps = 20_000;
