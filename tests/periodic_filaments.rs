@@ -1112,3 +1112,38 @@ fn the_inertial_filament_with_a_held_period_is_the_advected_elastica() {
     );
     assert!(off < 1e-2 * c * c, "tension off Λ_s + ρc² cos θ by {off}");
 }
+
+/// A run whose free period moves far while drag or inertia act on the vertices warns
+/// (how it moved depends on the seam); held, or barely moving, or overdamped without
+/// friction, it does not.
+#[test]
+fn a_free_period_moving_under_drag_is_warned_about() {
+    use oddrod::output::Recorder;
+    use oddrod::output::warnings::warnings;
+    use oddrod::scenario::{RunStatus, Simulation};
+    let warned = |filament: &str, material: &str, environment: &str, amplitude: f64| {
+        let text = format!(
+            "[filament]\nshape = \"periodic\"\nlength = {TAU}\nvertices = 32\n{filament}\
+             perturbation = [{{ mode = 1, amplitude = {amplitude} }}]\n\
+             [material]\ndensity = 0\n{material}[environment]\n{environment}\
+             [time]\ndt = 0.05\nduration = 20\noutput_interval = 1\n"
+        );
+        let mut sim = Simulation::new(Scenario::parse(&text, &[]).unwrap()).unwrap();
+        let mut recorder = Recorder::new(false);
+        assert_eq!(sim.run(&mut recorder, |_| {}), RunStatus::Completed);
+        warnings(&sim, &recorder.series, None)
+            .iter()
+            .any(|w| w.starts_with("the free period moved by"))
+    };
+    let friction = "friction = 1\ntension = -1.5\n";
+    assert!(
+        warned("", "", friction, 0.3),
+        "a buckling free period with friction"
+    );
+    assert!(!warned("period = 5\n", "", "friction = 1\n", 0.3), "held");
+    assert!(!warned("", "", friction, 1e-4), "small modes");
+    assert!(
+        !warned("", "zeta = 1\n", "tension = -1.5\n", 0.3),
+        "no drag, no inertia"
+    );
+}

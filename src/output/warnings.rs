@@ -17,6 +17,12 @@ pub const SATURATION_DRIFT: f64 = 1e-2;
 /// Amplitudes below this are rest (round-off), not a wave whose saturation could be judged.
 const REST_AMPLITUDE: f64 = 1e-10;
 
+/// A free period that moved by more than this fraction of the filament's length over a
+/// run in which drag or inertia act on the vertices is warned about: how it moved depends
+/// on where the seam is (equilibria and small modes, which move it at second order, do
+/// not).
+pub const PERIOD_MOTION_WARNING: f64 = 1e-2;
+
 /// The largest `|x|` of a series column (0 if absent).
 fn largest(series: &Series, name: &str) -> f64 {
     series
@@ -82,6 +88,14 @@ pub fn warnings(sim: &Simulation, series: &Series, cycle: Option<&LimitCycle>) -
             100.0 * projected / flow(sim, series)
         ));
     }
+    if let Some(moved) = free_period_motion(sim, series) {
+        out.push(format!(
+            "the free period moved by {:.1}% of the length while drag or inertia acted on \
+             the vertices: how it moved (not where it settles) depends on where the seam is \
+             (docs/periodic.md); filament.period holds it, a model without that dependence",
+            100.0 * moved
+        ));
+    }
     if let Some(c) = cycle {
         if c.amplitude > REST_AMPLITUDE && c.amplitude_drift.abs() > SATURATION_DRIFT {
             out.push(format!(
@@ -110,4 +124,24 @@ pub fn warnings(sim: &Simulation, series: &Series, cycle: Option<&LimitCycle>) -
         }
     }
     out
+}
+
+/// How far a periodic filament's free period moved over the run (its range in the series,
+/// over the length), if more than [`PERIOD_MOTION_WARNING`] while drag or inertia acted on
+/// the vertices.
+fn free_period_motion(sim: &Simulation, series: &Series) -> Option<f64> {
+    let s = &sim.scenario;
+    let (tangential, normal) = s.environment.friction.coefficients();
+    let dragged = s.material.density > 0.0 || tangential > 0.0 || normal > 0.0;
+    if !s.filament.is_periodic() || s.filament.period.is_some() || !dragged {
+        return None;
+    }
+    let period = series.column("period")?;
+    let (low, high) = period
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &p| {
+            (a.min(p), b.max(p))
+        });
+    let moved = (high - low) / sim.model.rod.rest.length();
+    (moved > PERIOD_MOTION_WARNING).then_some(moved)
 }
