@@ -34,6 +34,7 @@ pub const ALIASES: &[(&str, &str)] = &[
     ("beta", "environment.friction"),
     ("radius", "filament.radius"),
     ("length", "filament.length"),
+    ("period", "filament.period"),
     ("vertices", "filament.vertices"),
     ("dt", "time.dt"),
 ];

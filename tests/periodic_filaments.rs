@@ -707,7 +707,8 @@ fn a_stopped_periodic_run_resumes_bit_for_bit() {
 }
 
 /// `tension` sweeps on the command line, and each point's period follows it (further
-/// compression, a smaller period beyond Euler's load).
+/// compression, a smaller period beyond Euler's load); so does a held period, each
+/// point's tension following it.
 #[test]
 fn a_sweep_over_the_applied_tension_runs() {
     let base = std::env::temp_dir().join(format!("oddrod-tension-sweep-{}", std::process::id()));
@@ -725,45 +726,43 @@ fn a_sweep_over_the_applied_tension_runs() {
         ),
     )
     .unwrap();
-    let out = base.join("sweep");
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_oddrod"))
-        .args([
-            "sweep",
-            file.to_str().unwrap(),
-            "--param",
-            "tension=-1.5:-1.2:2",
-        ])
-        .args(["--out", out.to_str().unwrap(), "--quiet"])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let table = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
-    assert_eq!(table.lines().count(), 3, "{table}");
-    let periods: Vec<f64> = table
-        .lines()
-        .skip(1)
-        .map(|line| {
-            let index: usize = line.split(',').next().unwrap().parse().unwrap();
-            let dir = out.join(format!("point-{index:05}"));
-            let series = std::fs::read_to_string(dir.join("series.csv")).unwrap();
-            let header: Vec<&str> = series.lines().next().unwrap().split(',').collect();
-            let column = header.iter().position(|&c| c == "period").unwrap();
-            series
-                .lines()
-                .last()
-                .unwrap()
-                .split(',')
-                .nth(column)
-                .unwrap()
-                .parse()
-                .unwrap()
-        })
-        .collect();
-    println!("{table}periods {periods:?}");
+    // Sweeps `param` into `dir`; the last row's `column` at each point.
+    let sweep = |param: &str, dir: &str, column: &str| -> Vec<f64> {
+        let out = base.join(dir);
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_oddrod"))
+            .args(["sweep", file.to_str().unwrap(), "--param", param])
+            .args(["--out", out.to_str().unwrap(), "--quiet"])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let table = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+        assert_eq!(table.lines().count(), 3, "{table}");
+        table
+            .lines()
+            .skip(1)
+            .map(|line| {
+                let index: usize = line.split(',').next().unwrap().parse().unwrap();
+                let dir = out.join(format!("point-{index:05}"));
+                let text = std::fs::read_to_string(dir.join("series.csv")).unwrap();
+                let series = oddrod::output::Series::from_csv(&text).unwrap();
+                *series.column(column).unwrap().last().unwrap()
+            })
+            .collect()
+    };
+    let periods = sweep("tension=-1.5:-1.2:2", "free", "period");
+    println!("periods {periods:?}");
+    let (p15, p12) = (elastica_period(TAU, 1.5), elastica_period(TAU, 1.2));
     assert!(
-        (periods[0] - elastica_period(TAU, 1.5)).abs() < 0.05
-            && (periods[1] - elastica_period(TAU, 1.2)).abs() < 0.05,
+        (periods[0] - p15).abs() < 0.05 && (periods[1] - p12).abs() < 0.05,
         "{periods:?}"
+    );
+    // And the other way round: held at those periods, the filament takes those tensions
+    // (a force–displacement curve).
+    let tensions = sweep(&format!("period={p15}:{p12}:2"), "held", "tension");
+    println!("tensions {tensions:?}");
+    assert!(
+        (tensions[0] + 1.5).abs() < 0.02 && (tensions[1] + 1.2).abs() < 0.02,
+        "{tensions:?}"
     );
     let _ = std::fs::remove_dir_all(&base);
 }
