@@ -128,6 +128,28 @@ impl StepCost {
     }
 }
 
+/// Prints the step-cost table of `workload` under `title`, with each size's cost over the
+/// ring's (`ring`, per size).
+fn against_ring(
+    title: &str,
+    sizes: &[usize],
+    repeat: usize,
+    ring: &[f64],
+    workload: impl Fn(usize, usize) -> Result<Scenario, oddrod::scenario::ScenarioError>,
+) -> Result<(), Failure> {
+    println!();
+    println!("{title}");
+    println!(
+        "{:>7} {:>7} {:>11} {:>13} {:>10} {:>14} {:>8} {:>8}",
+        "N", "steps", "µs/step", "ns/step/N", "Newton/it", "factor./step", "spread", "/ring"
+    );
+    let runs = step_costs(sizes, repeat, workload)?;
+    for ((run, &n), ring) in runs.iter().zip(sizes).zip(ring) {
+        println!("{n:>7} {} {:>8.2}", run.row(n), run.per_step() / ring);
+    }
+    Ok(())
+}
+
 /// The fastest run of each size of a step-cost workload (`workload(N, steps)`), in
 /// rounds over all sizes: the sizes are compared with one another, so a busy spell of a
 /// shared machine should slow them alike, not only the sizes measured while it lasts.
@@ -219,29 +241,26 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
     if let (Some(a), Some(b)) = (cost(1024), cost(16384)) {
         println!("cost(16384)/cost(1024) = {:.1} (linear scaling: 16)", b / a);
     }
-    println!();
-    println!(
+    let ring: Vec<f64> = costs.iter().map(|c| c.1).collect();
+    let title = format!(
         "Step cost: periodic filament of the same length (2π), ζ = 2, β = Λ₀ = 0, dt = {STEP_COST_DT}, \
          large k = 2 wave (amplitude 0.3)"
     );
-    println!(
-        "{:>7} {:>7} {:>11} {:>13} {:>10} {:>14} {:>8} {:>8}",
-        "N", "steps", "µs/step", "ns/step/N", "Newton/it", "factor./step", "spread", "/ring"
-    );
-    let periodic = step_costs(&args.sizes, repeat, periodic_step_cost_scenario)?;
-    for ((run, &n), (_, ring)) in periodic.iter().zip(&args.sizes).zip(&costs) {
-        println!("{n:>7} {} {:>8.2}", run.row(n), run.per_step() / ring);
-    }
-    println!();
-    println!("Step cost: the same periodic filament with its period held at its start's");
-    println!(
-        "{:>7} {:>7} {:>11} {:>13} {:>10} {:>14} {:>8} {:>8}",
-        "N", "steps", "µs/step", "ns/step/N", "Newton/it", "factor./step", "spread", "/ring"
-    );
-    let held = step_costs(&args.sizes, repeat, held_period_step_cost_scenario)?;
-    for ((run, &n), (_, ring)) in held.iter().zip(&args.sizes).zip(&costs) {
-        println!("{n:>7} {} {:>8.2}", run.row(n), run.per_step() / ring);
-    }
+    against_ring(
+        &title,
+        &args.sizes,
+        repeat,
+        &ring,
+        periodic_step_cost_scenario,
+    )?;
+    let title = "Step cost: the same periodic filament with its period held at its start's";
+    against_ring(
+        title,
+        &args.sizes,
+        repeat,
+        &ring,
+        held_period_step_cost_scenario,
+    )?;
     let steps = 20_000;
     let (sim, wall) = fastest(repeat, || {
         run(Scenario::parse(&near_linear_text(steps), &[]).map_err(Failure::bad_input)?)

@@ -236,6 +236,25 @@ fn local(r: &[f64], i: usize) -> Vec2 {
 mod tests {
     use super::*;
 
+    /// The matrix of `size` with the given entries, factorised, and as a dense matrix.
+    fn factorized(
+        size: usize,
+        entry: impl Fn(usize, usize) -> f64,
+    ) -> (KktSolver, nalgebra::DMatrix<f64>) {
+        let mut kkt = KktSolver::default();
+        kkt.begin(size);
+        let dense = nalgebra::DMatrix::from_fn(size, size, entry);
+        for r in 0..size {
+            for c in 0..size {
+                if dense[(r, c)] != 0.0 {
+                    kkt.push(r, c, dense[(r, c)]);
+                }
+            }
+        }
+        kkt.factorize().expect("nonsingular");
+        (kkt, dense)
+    }
+
     /// A ring's turning-angle pattern (modes 2 and 3) moved by `k` vertices.
     fn pattern(n: usize, k: usize) -> Vec<f64> {
         (0..n)
@@ -278,18 +297,7 @@ mod tests {
             5 => -0.3,
             _ => 0.0,
         };
-        let mut kkt = KktSolver::default();
-        kkt.begin(size);
-        let mut dense = nalgebra::DMatrix::zeros(size, size);
-        for r in 0..size {
-            for c in 0..size {
-                if entry(r, c) != 0.0 {
-                    kkt.push(r, c, entry(r, c));
-                    dense[(r, c)] = entry(r, c);
-                }
-            }
-        }
-        kkt.factorize().expect("nonsingular");
+        let (mut kkt, dense) = factorized(size, entry);
         let r: Vec<f64> = (0..size).map(|i| (i as f64 * 0.37).sin()).collect();
         // y_{i − k} = r_i, vertex by vertex (two velocity entries, one multiplier).
         let back = |i: usize| (i + n - k) % n;
@@ -333,18 +341,7 @@ mod tests {
             7 => -0.2 + 0.05 * r as f64,
             _ => 0.0,
         };
-        let mut kkt = KktSolver::default();
-        kkt.begin(size);
-        let mut dense = nalgebra::DMatrix::zeros(size, size);
-        for r in 0..size {
-            for c in 0..size {
-                if entry(r, c) != 0.0 {
-                    kkt.push(r, c, entry(r, c));
-                    dense[(r, c)] = entry(r, c);
-                }
-            }
-        }
-        kkt.factorize().expect("nonsingular");
+        let (mut kkt, dense) = factorized(size, entry);
         let frames: Vec<Mat2> = (0..=n)
             .map(|i| {
                 let a = if i == n { 0.0 } else { 0.7 * i as f64 - 1.0 };
