@@ -170,6 +170,9 @@ pub struct Integrator {
     /// A held period's entry (strain control), and the axial force its support exerts
     /// at the last residual evaluation (NaN before the first).
     pub(super) held_period: Option<(usize, f64)>,
+    /// The length of the last step taken (NaN before the first), whose multipliers are
+    /// the constraint impulses over its half.
+    pub(super) last_dt: f64,
     /// The level (ulps) at which the Newton corrections last stalled (see
     /// [`super::newton::NoiseLevel`]).
     pub(super) noise: super::newton::NoiseLevel,
@@ -318,12 +321,27 @@ impl Integrator {
                 .map(|w| (w, f64::NAN)),
             noise: 0.0,
             impact: None,
+            last_dt: f64::NAN,
         })
     }
 
     /// The integrator's parameters.
     pub fn params(&self) -> IntegratorParams {
         self.params
+    }
+
+    /// The tension of every edge of `polyline` over the last step (force, > 0 pulling):
+    /// its length constraint's multiplier `λ_j`, an impulse over half the step on its
+    /// end vertices, as the force `T_j = −2 λ_j / h` along the edge. NaN before a step,
+    /// and on an edge whose two vertices are held (it has no constraint).
+    pub fn edge_tensions(&self, polyline: crate::ddg::Polyline) -> Vec<f64> {
+        let mut tensions = vec![f64::NAN; polyline.edge_count()];
+        for (j, lambda) in self.ws.lambda.iter().enumerate() {
+            // Edge k runs from vertex k to the next.
+            let (a, _) = self.constraints.vertices(j);
+            tensions[a] = -2.0 * lambda / self.last_dt;
+        }
+        tensions
     }
 
     /// The axial force `Λ` (force; > 0 pulling, < 0 compressing) that holds a periodic
@@ -499,6 +517,7 @@ impl Integrator {
         };
         let mut info = info;
         info.work.projected = self.finish_step(model, dt);
+        self.last_dt = dt;
         Ok(info)
     }
 }

@@ -16,8 +16,8 @@ pub use modes::{
     MODES, ModeBasis, PERIODIC_MODES, RingModes, periodic_mode, periodic_modes, ring_modes,
 };
 pub use record::{
-    Frame, Frames, Locomotion, Recorder, Series, Summary, csv_line, frame_of, series_columns,
-    series_row,
+    Frame, FrameLayout, Frames, Locomotion, Recorder, Series, Summary, csv_line, frame_of,
+    series_columns, series_row,
 };
 pub use run_files::{Checkpoint, OutputMark, RunFiles};
 

@@ -71,7 +71,7 @@ impl Series {
     }
 }
 
-/// Shapes and curvatures at output times.
+/// Shapes, velocities, curvatures and edge tensions at output times.
 #[derive(Clone, Debug, Default)]
 pub struct Frames {
     /// Output times.
@@ -82,23 +82,47 @@ pub struct Frames {
     pub y: Vec<Vec<f64>>,
     /// Vertex curvatures per frame.
     pub kappa: Vec<Vec<f64>>,
+    /// Vertex velocities, x, per frame.
+    pub vx: Vec<Vec<f64>>,
+    /// Vertex velocities, y, per frame.
+    pub vy: Vec<Vec<f64>>,
+    /// Edge tensions per frame (see [`Frame::tension`]).
+    pub tension: Vec<Vec<f64>>,
+    /// A periodic filament's period per frame (empty otherwise).
+    pub period: Vec<f64>,
 }
 
 impl Frames {
-    /// Writes `t` (F), `x`, `y`, `kappa` (F × N) as a numpy `.npz` archive.
+    /// Writes `t` (F), `x`, `y`, `kappa`, `vx`, `vy` (F × N), `tension` (F × edges),
+    /// `offsets` (`[0, N]`: where each filament's vertices start, and the end) and for a
+    /// periodic filament `period` (F) as a numpy `.npz` archive.
     pub fn write_npz(&self, path: &Path) -> std::io::Result<()> {
-        let n = self.x.first().map_or(0, Vec::len);
         let to2 = |rows: &[Vec<f64>]| {
-            Array2::from_shape_vec((rows.len(), n), rows.concat()).expect("rectangular frames")
+            let width = rows.first().map_or(0, Vec::len);
+            Array2::from_shape_vec((rows.len(), width), rows.concat()).expect("rectangular frames")
         };
+        let n = self.x.first().map_or(0, Vec::len);
         write_atomic_with(path, |tmp| {
             let mut npz = ndarray_npy::NpzWriter::new(std::fs::File::create(tmp)?);
             let io = |e: ndarray_npy::WriteNpzError| std::io::Error::other(e.to_string());
             npz.add_array("t", &Array1::from_vec(self.t.clone()))
                 .map_err(io)?;
-            npz.add_array("x", &to2(&self.x)).map_err(io)?;
-            npz.add_array("y", &to2(&self.y)).map_err(io)?;
-            npz.add_array("kappa", &to2(&self.kappa)).map_err(io)?;
+            for (name, rows) in [
+                ("x", &self.x),
+                ("y", &self.y),
+                ("kappa", &self.kappa),
+                ("vx", &self.vx),
+                ("vy", &self.vy),
+                ("tension", &self.tension),
+            ] {
+                npz.add_array(name, &to2(rows)).map_err(io)?;
+            }
+            npz.add_array("offsets", &Array1::from_vec(vec![0i64, n as i64]))
+                .map_err(io)?;
+            if !self.period.is_empty() {
+                npz.add_array("period", &Array1::from_vec(self.period.clone()))
+                    .map_err(io)?;
+            }
             npz.finish().map_err(io)?.flush()
         })
     }
@@ -138,7 +162,8 @@ impl Observer for Recorder {
     }
 }
 
-/// One output frame: time, vertex coordinates and curvatures.
+/// One output frame: time, vertex coordinates, velocities and curvatures, edge
+/// tensions, and a periodic filament's period.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Frame {
     /// Time.
@@ -149,6 +174,81 @@ pub struct Frame {
     pub y: Vec<f64>,
     /// Vertex curvatures.
     pub kappa: Vec<f64>,
+    /// Vertex velocities, x.
+    pub vx: Vec<f64>,
+    /// Vertex velocities, y.
+    pub vy: Vec<f64>,
+    /// The tension of each edge over the last step (force, > 0 pulling): its length
+    /// constraint's multiplier as a force ([`crate::integrator::Integrator::edge_tensions`];
+    /// NaN before a step and on an edge between two held vertices).
+    pub tension: Vec<f64>,
+    /// A periodic filament's period (length).
+    pub period: Option<f64>,
+}
+
+/// The sizes of a frame: what a frame's values (see [`Frame::values`]) hold.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FrameLayout {
+    /// Vertices.
+    pub vertices: usize,
+    /// Edges.
+    pub edges: usize,
+    /// Whether a period follows.
+    pub periodic: bool,
+}
+
+impl FrameLayout {
+    /// The layout of a filament's frames.
+    pub fn of(polyline: crate::ddg::Polyline) -> Self {
+        Self {
+            vertices: polyline.vertices,
+            edges: polyline.edge_count(),
+            periodic: polyline.is_periodic(),
+        }
+    }
+
+    /// The number of values of a frame.
+    pub fn values(&self) -> usize {
+        1 + 5 * self.vertices + self.edges + usize::from(self.periodic)
+    }
+}
+
+impl Frame {
+    /// The frame's values in order: `t`, `x`, `y`, `kappa`, `vx`, `vy`, `tension`, and the
+    /// period if any (the layout of `frames.partial.bin`).
+    pub fn values(&self) -> impl Iterator<Item = f64> + '_ {
+        std::iter::once(self.t)
+            .chain(
+                [
+                    &self.x,
+                    &self.y,
+                    &self.kappa,
+                    &self.vx,
+                    &self.vy,
+                    &self.tension,
+                ]
+                .into_iter()
+                .flatten()
+                .copied(),
+            )
+            .chain(self.period)
+    }
+
+    /// The frame whose [`values`](Self::values) are `values` (of length `layout.values()`).
+    pub fn from_values(layout: FrameLayout, values: &[f64]) -> Self {
+        let (n, e) = (layout.vertices, layout.edges);
+        let run = |start: usize, length: usize| values[start..start + length].to_vec();
+        Self {
+            t: values[0],
+            x: run(1, n),
+            y: run(1 + n, n),
+            kappa: run(1 + 2 * n, n),
+            vx: run(1 + 3 * n, n),
+            vy: run(1 + 4 * n, n),
+            tension: run(1 + 5 * n, e),
+            period: layout.periodic.then(|| values[1 + 5 * n + e]),
+        }
+    }
 }
 
 impl Frames {
@@ -158,19 +258,28 @@ impl Frames {
         self.x.push(f.x.clone());
         self.y.push(f.y.clone());
         self.kappa.push(f.kappa.clone());
+        self.vx.push(f.vx.clone());
+        self.vy.push(f.vy.clone());
+        self.tension.push(f.tension.clone());
+        self.period.extend(f.period);
     }
 }
 
-/// The frame of a simulation's current state (the vertices: a periodic filament's
-/// period is in the series).
+/// The frame of a simulation's current state.
 pub fn frame_of(sim: &Simulation) -> Frame {
     let rod = &sim.model.rod;
-    let vertices = &rod.positions[..rod.polyline().vertices];
+    let polyline = rod.polyline();
+    let vertices = polyline.vertices_of(&rod.positions);
+    let velocities = polyline.vertices_of(&rod.velocities);
     Frame {
         t: rod.time,
         x: vertices.iter().map(|p| p.x).collect(),
         y: vertices.iter().map(|p| p.y).collect(),
         kappa: rod.curvatures(),
+        vx: velocities.iter().map(|v| v.x).collect(),
+        vy: velocities.iter().map(|v| v.y).collect(),
+        tension: sim.edge_tensions(),
+        period: polyline.period_index().map(|w| rod.positions[w].x),
     }
 }
 

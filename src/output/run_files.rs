@@ -1,7 +1,8 @@
 //! The files of a run directory, written as the run goes, and resumable.
 //!
 //! While running, rows and frames are appended to `series.partial.csv` and
-//! `frames.partial.bin` (raw little-endian f64: per frame `t`, then `x`, `y`, `kappa`).
+//! `frames.partial.bin` (raw little-endian f64: per frame the values of
+//! [`Frame::values`]).
 //! At every checkpoint they are flushed to disk and `checkpoint.json` — the simulation
 //! state and the byte lengths of the partial files — is written atomically. A run killed
 //! at any moment, even mid-write, is resumed by truncating the partial files to those
@@ -19,8 +20,8 @@ use serde::{Deserialize, Serialize};
 #[cfg(feature = "plots")]
 use super::plots;
 use super::{
-    Frame, Frames, Recorder, Series, Summary, csv_line, frame_of, series_columns, series_row,
-    write_atomic,
+    Frame, FrameLayout, Frames, Recorder, Series, Summary, csv_line, frame_of, series_columns,
+    series_row, write_atomic,
 };
 use crate::scenario::{Observer, RunStatus, Simulation, SimulationState};
 
@@ -81,14 +82,33 @@ pub fn run_outputs(output: &crate::scenario::Output) -> Vec<String> {
     files.into_iter().map(String::from).collect()
 }
 
-/// How much of the partial files a checkpoint covers.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+/// How much of the partial files a checkpoint covers, and in which format they are.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct OutputMark {
     /// Bytes of `series.partial.csv`.
     pub series_bytes: u64,
     /// Bytes of `frames.partial.bin`.
     pub frames_bytes: u64,
+    /// The format of the partial files' rows and frames ([`OUTPUT_FORMAT`]; 0 in
+    /// checkpoints written before it was recorded).
+    #[serde(default)]
+    pub format: u32,
 }
+
+impl Default for OutputMark {
+    fn default() -> Self {
+        Self {
+            series_bytes: 0,
+            frames_bytes: 0,
+            format: OUTPUT_FORMAT,
+        }
+    }
+}
+
+/// The format of the partial outputs this build writes: the series' columns and the
+/// frames' values. A run is resumed only by a build that writes its format, so that no
+/// partial file ever holds rows or frames of two shapes.
+pub const OUTPUT_FORMAT: u32 = 2;
 
 /// `checkpoint.json`.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -143,7 +163,7 @@ impl RunFiles {
         };
         let mark = OutputMark {
             series_bytes: header.len() as u64,
-            frames_bytes: 0,
+            ..OutputMark::default()
         };
         let files = Self {
             dir: dir.to_path_buf(),
@@ -158,6 +178,14 @@ impl RunFiles {
     /// Reopens the files of an interrupted run at a checkpoint's mark, discarding
     /// anything written after it.
     pub fn reopen(dir: &Path, sim: &Simulation, mark: OutputMark) -> std::io::Result<Self> {
+        if mark.format != OUTPUT_FORMAT {
+            return Err(std::io::Error::other(format!(
+                "the run's partial outputs are in format {} and this oddrod writes format \
+                 {OUTPUT_FORMAT} (its series or frames hold more): resume it with the oddrod \
+                 that started it, or run it afresh in another directory",
+                mark.format
+            )));
+        }
         let open = |name: &str, length: u64| -> std::io::Result<BufWriter<File>> {
             let mut f = OpenOptions::new()
                 .write(true)
@@ -227,7 +255,7 @@ impl RunFiles {
         if self.frames.is_some() {
             recorder.frames = read_frames(
                 &self.dir.join(names::FRAMES_PARTIAL),
-                sim.model.rod.polyline().vertices,
+                FrameLayout::of(sim.model.rod.polyline()),
             )?;
             recorder.frames.write_npz(&self.dir.join(names::FRAMES))?;
         }
@@ -285,12 +313,8 @@ impl Observer for RunFiles {
         self.mark.series_bytes += line.len() as u64;
         if let Some(f) = &mut self.frames {
             let frame = frame_of(sim);
-            let values = std::iter::once(frame.t)
-                .chain(frame.x)
-                .chain(frame.y)
-                .chain(frame.kappa);
             let mut bytes = 0;
-            for v in values {
+            for v in frame.values() {
                 f.write_all(&v.to_le_bytes())?;
                 bytes += 8;
             }
@@ -311,27 +335,23 @@ impl Observer for RunFiles {
     }
 }
 
-/// Reads `frames.partial.bin` for `n` vertices.
-fn read_frames(path: &Path, n: usize) -> std::io::Result<Frames> {
+/// Reads `frames.partial.bin`, whose frames have `layout`.
+fn read_frames(path: &Path, layout: FrameLayout) -> std::io::Result<Frames> {
     let mut bytes = Vec::new();
     File::open(path)?.read_to_end(&mut bytes)?;
-    let per_frame = 8 * (1 + 3 * n);
+    let per_frame = 8 * layout.values();
     if bytes.len() % per_frame != 0 {
         return Err(std::io::Error::other(
             "frames.partial.bin ends inside a frame",
         ));
     }
-    let value = |k: usize| f64::from_le_bytes(bytes[8 * k..8 * k + 8].try_into().expect("8 bytes"));
+    let values: Vec<f64> = bytes
+        .chunks_exact(8)
+        .map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes")))
+        .collect();
     let mut frames = Frames::default();
-    for f in 0..bytes.len() / per_frame {
-        let base = f * (1 + 3 * n);
-        let column = |c: usize| (0..n).map(|i| value(base + 1 + c * n + i)).collect();
-        frames.push(&Frame {
-            t: value(base),
-            x: column(0),
-            y: column(1),
-            kappa: column(2),
-        });
+    for frame in values.chunks_exact(layout.values()) {
+        frames.push(&Frame::from_values(layout, frame));
     }
     Ok(frames)
 }

@@ -288,6 +288,11 @@ impl Simulation {
         }
     }
 
+    /// The tension of every edge over the last step (see [`Integrator::edge_tensions`]).
+    pub fn edge_tensions(&self) -> Vec<f64> {
+        self.integrator.edge_tensions(self.model.rod.polyline())
+    }
+
     /// A periodic filament's axial tension `Λ` (force; < 0 compressing): the applied one
     /// of a free period, or the force holding a held period over the last step (NaN
     /// before the first; see [`Integrator::held_period_tension`]). `None` for rings and
