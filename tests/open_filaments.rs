@@ -9,6 +9,8 @@
 //! * Friction: a ring's symmetric travelling wave does not move its centre of mass on an
 //!   isotropic substrate (nor, by symmetry, on an anisotropic one).
 //! * A free filament's travelling waves leave through its end rather than reflecting.
+//! * A hanging chain is the catenary of its length, and its edges carry the catenary's
+//!   tension, both to second order in Δs.
 
 use oddrod::output::Recorder;
 use oddrod::scenario::{RunStatus, Scenario, Simulation};
@@ -234,4 +236,82 @@ fn a_clamped_run_restored_from_its_state_continues_bit_for_bit() {
     );
     assert_eq!(second.model.rod.positions, whole.model.rod.positions);
     assert_eq!(second.model.rod.velocities, whole.model.rod.velocities);
+}
+
+/// A chain (no bending) hanging under gravity w between pins D apart settles into the
+/// catenary of its length L, `y = a cosh((x − D/2)/a) − a cosh(D/2a)` with
+/// `L = 2a sinh(D/2a)`, and carries the tension `T = w a cosh((x − D/2)/a)` — shape and
+/// edge tensions second order in Δs. Started from a parabola, overdamped on a substrate
+/// (and without bending viscosity, whose drag on the links' turning slows the settling: by
+/// 180 times for five vertices).
+#[test]
+fn a_hanging_chain_is_the_catenary_and_carries_its_tension() {
+    let span = 1.5;
+    let parabola: Vec<String> = (0..=400)
+        .map(|i| {
+            let x = span * f64::from(i) / 400.0;
+            format!("[{x}, {}]", x * (x - span))
+        })
+        .collect();
+    let errors: Vec<(f64, f64)> = [17, 33, 65]
+        .iter()
+        .map(|&n| {
+            let sim = run(
+                &format!(
+                    "[filament]\nshape = \"points\"\npoints = [{}]\nvertices = {n}\n\
+                     [material]\nbending = 0\ndensity = 0\nviscosity = 0\n\
+                     [environment]\nfield = [0.0, -1.0]\nfriction = 1\n\
+                     [boundary]\nstart = {{ condition = \"pinned\" }}\n\
+                     end = {{ condition = \"pinned\" }}\n\
+                     [time]\ndt = 0.05\nduration = 40\noutput_interval = 40\n\
+                     [output]\nframes = false\n",
+                    parabola.join(", ")
+                ),
+                &[],
+            );
+            let rod = &sim.model.rod;
+            let settled = rod.velocities.iter().map(|v| v.norm()).fold(0.0, f64::max);
+            assert!(settled < 1e-9, "still moving at {settled:e}");
+            // The catenary of the chain's own length, by bisection on a.
+            let length = rod.rest.length();
+            let (mut lo, mut hi) = (0.01f64, 100.0f64);
+            for _ in 0..200 {
+                let a = 0.5 * (lo + hi);
+                if 2.0 * a * (span / (2.0 * a)).sinh() > length {
+                    lo = a
+                } else {
+                    hi = a
+                }
+            }
+            let a = 0.5 * (lo + hi);
+            let height = |x: f64| a * ((x - span / 2.0) / a).cosh();
+            let x = &rod.positions;
+            let shape = x
+                .iter()
+                .map(|p| (p.y - height(p.x) + height(0.0)).abs())
+                .fold(0.0, f64::max);
+            let tensions = sim.edge_tensions();
+            let tension = (0..n - 1)
+                .map(|k| {
+                    let expected = height(0.5 * (x[k].x + x[k + 1].x));
+                    (tensions[k] / expected - 1.0).abs()
+                })
+                .fold(0.0, f64::max);
+            println!(
+                "N = {n}: a = {a:.8}, shape off by {shape:.3e}, tensions by {tension:.3e} \
+                 (lowest {:.8})",
+                tensions[n / 2]
+            );
+            (shape, tension)
+        })
+        .collect();
+    for pair in errors.windows(2) {
+        let orders = (
+            (pair[0].0 / pair[1].0).log2(),
+            (pair[0].1 / pair[1].1).log2(),
+        );
+        println!("orders: shape {:.2}, tension {:.2}", orders.0, orders.1);
+        assert!((1.8..2.3).contains(&orders.0) && (1.8..2.3).contains(&orders.1));
+    }
+    assert!(errors[2].0 < 1e-4 && errors[2].1 < 1e-4, "{errors:?}");
 }
