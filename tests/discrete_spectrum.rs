@@ -13,7 +13,7 @@ mod common;
 use common::*;
 use faer::Mat;
 use num_complex::Complex64;
-use oddrod::forces::{JacobianBlocks, JacobianScale, RodState};
+use oddrod::forces::{JacobianBlocks, JacobianScale};
 use oddrod::integrator::Model;
 use oddrod::linear::{Parameters, ring_roots, ring_spectrum};
 
@@ -29,13 +29,8 @@ fn dense_rates(model: &Model) -> Vec<Complex64> {
     let rod = &model.rod;
     let n = rod.positions.len();
     let geometry = model.geometry();
-    let state = RodState {
-        rest: &rod.rest,
-        positions: &rod.positions,
-        velocities: &rod.velocities,
-        geometry: &geometry,
-        time: 0.0,
-    };
+    // (At rest, at t = 0: the model is fresh.)
+    let state = model.state(&geometry);
     let dense = |scale: JacobianScale| {
         let mut m = Mat::<f64>::zeros(2 * n, 2 * n);
         for f in &model.forces {

@@ -59,13 +59,7 @@ fn a_ring_dropped_on_a_wall_comes_to_rest_on_it() {
         stiffness: 1.0 / 0.05f64.powi(3),
     };
     let geometry = sim.model.geometry();
-    let state = RodState {
-        rest: &rod.rest,
-        positions: &rod.positions,
-        velocities: &rod.velocities,
-        geometry: &geometry,
-        time: rod.time,
-    };
+    let state = sim.model.state(&geometry);
     let mut force = vec![Vec2::zeros(); rod.positions.len()];
     walls.add_force(&state, &mut force);
     let carried: Vec2 = force.iter().sum();

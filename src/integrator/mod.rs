@@ -95,17 +95,23 @@ impl Model {
         }
     }
 
+    /// The rod's current state for evaluating forces, with `geometry` (that of its
+    /// positions, [`geometry`](Self::geometry)).
+    pub fn state<'a>(&'a self, geometry: &'a CurveGeometry) -> RodState<'a> {
+        RodState {
+            rest: &self.rod.rest,
+            positions: &self.rod.positions,
+            velocities: &self.rod.velocities,
+            geometry,
+            time: self.rod.time,
+        }
+    }
+
     /// The sum of the conservative forces' energies (bending, pressure, contact, fields,
     /// loads) at the current configuration.
     pub fn potential_energy(&self) -> f64 {
         let geometry = self.geometry();
-        let state = RodState {
-            rest: &self.rod.rest,
-            positions: &self.rod.positions,
-            velocities: &self.rod.velocities,
-            geometry: &geometry,
-            time: self.rod.time,
-        };
+        let state = self.state(&geometry);
         self.forces
             .iter()
             .filter(|f| f.kind() == ForceKind::Conservative)

@@ -280,6 +280,15 @@ impl Integrator {
         let shifted = uniform_ring && params.reuse == Reuse::Shifted;
         let travelling =
             uniform_ring && !polyline.is_periodic() && params.predictor == Predictor::Travelling;
+        // A periodic filament's period entry, if its support holds it (strain control).
+        let held_period = polyline
+            .period_index()
+            .filter(|&w| matches!(model.supports[w], Support::Fixed { .. }));
+        let period = match (polyline.period_index(), held_period) {
+            (None, _) => PeriodEntry::None,
+            (Some(_), Some(_)) => PeriodEntry::Held,
+            (Some(_), None) => PeriodEntry::Free,
+        };
         Ok(Self {
             params,
             scheme,
@@ -300,25 +309,13 @@ impl Integrator {
             lagging: LaggedFactorization::default(),
             uniform_ring,
             follows_waves: false,
-            shift: shifted.then(|| {
-                let period = match polyline.period_index() {
-                    None => PeriodEntry::None,
-                    Some(w) if matches!(model.supports[w], Support::Fixed { .. }) => {
-                        PeriodEntry::Held
-                    }
-                    Some(_) => PeriodEntry::Free,
-                };
-                CyclicShift::new(polyline.vertices, period)
-            }),
+            shift: shifted.then(|| CyclicShift::new(polyline.vertices, period)),
             moving: travelling.then(|| MovingPredictor::new(n, m)),
             rate: None,
             spent: (0, 0),
             guarded: model.forces.iter().any(|f| f.guards_crossings()),
             any_held: model.supports.iter().any(|s| *s != Support::Free),
-            held_period: polyline
-                .period_index()
-                .filter(|&w| matches!(model.supports[w], Support::Fixed { .. }))
-                .map(|w| (w, f64::NAN)),
+            held_period: held_period.map(|w| (w, f64::NAN)),
             noise: 0.0,
             impact: None,
             last_dt: f64::NAN,

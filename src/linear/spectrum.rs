@@ -23,7 +23,7 @@ use num_complex::Complex64;
 use super::Roots;
 use super::dispersion::quadratic_roots;
 use crate::constraints::EdgeLengths;
-use crate::forces::{JacobianBlocks, JacobianScale, RodState};
+use crate::forces::{JacobianBlocks, JacobianScale};
 use crate::integrator::Model;
 use crate::{Mat2, Vec2};
 
@@ -191,13 +191,7 @@ impl VertexRows {
         let polyline = rod.polyline();
         let (n, entries) = (polyline.vertices, polyline.entries());
         let geometry = model.geometry();
-        let state = RodState {
-            rest: &rod.rest,
-            positions: &rod.positions,
-            velocities: &rod.velocities,
-            geometry: &geometry,
-            time: rod.time,
-        };
+        let state = model.state(&geometry);
         let mut rows = Self {
             stiffness: vec![Mat2::zeros(); n],
             damping: vec![Mat2::zeros(); n],
