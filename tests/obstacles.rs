@@ -19,7 +19,9 @@ mod common;
 use common::*;
 use oddrod::Vec2;
 use oddrod::ddg::Polyline;
-use oddrod::forces::{Force, JacobianScale, RodState, Wall, WallFriction, Walls};
+use oddrod::forces::{
+    Disc, Force, JacobianScale, Obstacle, ObstacleFriction, Obstacles, RodState, Wall,
+};
 use oddrod::output::Recorder;
 use oddrod::scenario::{RunStatus, Scenario, Simulation};
 
@@ -53,8 +55,11 @@ fn a_ring_dropped_on_a_wall_comes_to_rest_on_it() {
     let resting = rod.positions.iter().fold(f64::INFINITY, |m, p| m.min(p.y)) + 1.0;
     let kinetic = rod.kinetic_energy();
     // At rest the wall carries the weight ρ L g.
-    let walls = Walls {
-        walls: vec![Wall::new(Vec2::new(0.0, -1.0), Vec2::new(0.0, 1.0))],
+    let walls = Obstacles {
+        obstacles: vec![Obstacle::Wall(Wall::new(
+            Vec2::new(0.0, -1.0),
+            Vec2::new(0.0, 1.0),
+        ))],
         thickness: 0.05,
         stiffness: 1.0 / 0.05f64.powi(3),
     };
@@ -118,35 +123,70 @@ fn wall_jacobians_match_finite_differences() {
         .map(|i| Vec2::new(0.1 * i as f64, 0.01 * (1.7 * i as f64).sin()))
         .collect();
     let wall = Wall::new(Vec2::new(0.0, -0.02), Vec2::new(0.02, 1.0));
-    check_wall_jacobians(wall, Polyline::open(9), wavy.clone());
+    check_obstacle_jacobians(Obstacle::Wall(wall), Polyline::open(9), wavy.clone());
     // The same wave one period of a periodic filament, above a wall along it that the
     // period vector (P, 0), no point of the plane, lies beyond: it touches the vertices.
     let mut periodic: Vec<Vec2> = wavy.iter().map(|p| p + Vec2::new(0.0, 0.03)).collect();
     periodic.push(Vec2::new(0.9, 0.0));
     let wall = Wall::new(Vec2::new(0.0, 0.01), Vec2::new(0.0, 1.0));
-    check_wall_jacobians(wall, Polyline::periodic(9), periodic);
+    check_obstacle_jacobians(Obstacle::Wall(wall), Polyline::periodic(9), periodic);
 }
 
-/// The walls' and their friction's Jacobians at `x` against finite differences of their
-/// forces, and the walls' force against differences of their energy.
-fn check_wall_jacobians(wall: Wall, polyline: Polyline, x: Vec<Vec2>) {
+#[test]
+fn disc_jacobians_match_finite_differences() {
+    let disc = Obstacle::Disc(Disc {
+        center: Vec2::new(0.1, -0.2),
+        radius: 0.5,
+    });
+    let around = |angle: f64, radius: f64| {
+        Vec2::new(0.1, -0.2) + Vec2::new(angle.cos(), angle.sin()) * radius
+    };
+    // A wavy arc over the disc, its segments nearest the disc inside them, then a last
+    // segment pointing away, nearest at its first end.
+    let mut arc: Vec<Vec2> = (0..8)
+        .map(|i| around(0.4 + 0.25 * i as f64, 0.52 + 0.008 * (1.7 * i as f64).sin()))
+        .collect();
+    arc.push(around(0.4 + 0.25 * 7.0 + 0.01, 0.545));
+    check_obstacle_jacobians(disc, Polyline::open(9), arc);
+    // A ring around it.
+    let ring: Vec<Vec2> = (0..16)
+        .map(|i| {
+            around(
+                std::f64::consts::TAU * i as f64 / 16.0,
+                0.525 + 0.01 * (2.3 * i as f64).cos(),
+            )
+        })
+        .collect();
+    check_obstacle_jacobians(disc, Polyline::ring(16), ring);
+}
+
+/// An obstacle's and its friction's Jacobians at `x` (every vertex within the thickness
+/// 0.05 of it) against finite differences of their forces, and the obstacle's force
+/// against differences of its energy.
+fn check_obstacle_jacobians(obstacle: Obstacle, polyline: Polyline, x: Vec<Vec2>) {
     let name = if polyline.is_periodic() {
         "periodic"
+    } else if polyline.is_closed() {
+        "ring"
     } else {
         "open"
     };
     let v = vec![Vec2::zeros(); x.len()];
     let rest = oddrod::rod::RestShape::from_points(polyline, &x);
-    let walls = Walls {
-        walls: vec![wall],
+    let walls = Obstacles {
+        obstacles: vec![obstacle],
         thickness: 0.05,
         stiffness: 3.0,
+    };
+    let gap = |p: Vec2| match obstacle {
+        Obstacle::Wall(w) => w.distance(p),
+        Obstacle::Disc(d) => (p - d.center).norm() - d.radius,
     };
     assert!(
         polyline
             .vertices_of(&x)
             .iter()
-            .all(|&p| wall.distance(p) > 0.0 && wall.distance(p) < 0.05)
+            .all(|&p| gap(p) > 0.0 && gap(p) < 0.05)
     );
     let scale = JacobianScale {
         position: 1.0,
@@ -158,8 +198,8 @@ fn check_wall_jacobians(wall: Wall, polyline: Polyline, x: Vec<Vec2>) {
     println!("{name}: ∂F/∂x differs by {error:.1e}");
     assert!(error < 1e-6);
     // Friction, with vertices sliding slower and faster than the slip velocity.
-    let friction = WallFriction {
-        walls: vec![(wall, 0.4)],
+    let friction = ObstacleFriction {
+        obstacles: vec![(obstacle, 0.4)],
         thickness: 0.05,
         stiffness: 3.0,
         slip_velocity: 0.05,
@@ -241,7 +281,11 @@ fn bad_walls_are_refused_by_key() {
         ),
         (
             good.replace("normal = [0, 1]", "normal = [0, 1]\nradius = 2.0"),
-            "unknown field `radius`",
+            "obstacle[0].radius: a wall has none",
+        ),
+        (
+            good.replace("normal = [0, 1]\n", ""),
+            "obstacle[0].normal: a wall needs it",
         ),
     ];
     for (text, mentions) in cases {

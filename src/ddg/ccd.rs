@@ -57,8 +57,15 @@ impl PointSegmentMotion {
     /// its value at `τ = 0` — a lower bound: on `[0, τ]` the distance stays above that —
     /// or `None` if it stays above over the whole motion. `keep` is in `(0, 1)`.
     pub fn time_of_impact(&self, keep: f64) -> Option<f64> {
-        let d0 = self.distance(0.0);
-        let gap = keep * d0;
+        self.time_of_approach(keep, 0.0)
+    }
+
+    /// [`Self::time_of_impact`] for a point of radius `radius` (a disc about it): the
+    /// earliest `τ` by which the gap `d − radius` may have fallen to `keep` times its
+    /// value at `τ = 0` (which must be positive), the gap changing no faster than `d`.
+    pub fn time_of_approach(&self, keep: f64, radius: f64) -> Option<f64> {
+        let g0 = self.distance(0.0) - radius;
+        let gap = keep * g0;
         let rate = (self.end[0] - self.start[0]).norm()
             + (self.end[1] - self.start[1])
                 .norm()
@@ -66,9 +73,9 @@ impl PointSegmentMotion {
         if rate == 0.0 {
             return None;
         }
-        let (mut tau, mut d) = (0.0, d0);
+        let (mut tau, mut g) = (0.0, g0);
         for _ in 0..MAX_STEPS {
-            let advance = (d - gap) / rate;
+            let advance = (g - gap) / rate;
             if advance < TIME_RESOLUTION {
                 return Some(tau);
             }
@@ -76,7 +83,7 @@ impl PointSegmentMotion {
             if tau >= 1.0 {
                 return None;
             }
-            d = self.distance(tau);
+            g = self.distance(tau) - radius;
         }
         Some(tau)
     }
@@ -157,6 +164,28 @@ mod tests {
                 let s = until * k as f64 / 2000.0;
                 prop_assert!(motion.distance(s) >= keep * d0 * (1.0 - 1e-9),
                     "distance {} at {s} below {} (bound {tau:?})", motion.distance(s), keep * d0);
+            }
+        }
+
+        /// The same for a disc of `radius` about the point: its gap to the segment stays
+        /// above `keep` of the starting gap up to the bound.
+        #[test]
+        fn the_time_of_approach_of_a_disc_is_conservative(
+            start in proptest::array::uniform3(vec2()),
+            end in proptest::array::uniform3(vec2()),
+            keep in 0.05f64..0.5,
+            fraction in 0.0f64..0.9,
+        ) {
+            let motion = PointSegmentMotion { start, end };
+            let radius = fraction * motion.distance(0.0);
+            let g0 = motion.distance(0.0) - radius;
+            prop_assume!(g0 > 1e-6);
+            let tau = motion.time_of_approach(keep, radius);
+            let until = tau.unwrap_or(1.0);
+            for k in 0..=2000 {
+                let s = until * k as f64 / 2000.0;
+                prop_assert!(motion.distance(s) - radius >= keep * g0 * (1.0 - 1e-9),
+                    "gap {} at {s} below {} (bound {tau:?})", motion.distance(s) - radius, keep * g0);
             }
         }
     }

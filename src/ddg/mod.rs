@@ -15,6 +15,7 @@ mod area;
 mod ccd;
 mod geometry;
 mod intersection;
+mod nearest;
 mod polyline;
 mod turning;
 
@@ -22,6 +23,7 @@ pub use area::{area, area_gradient, area_hessian_block, centroid};
 pub use ccd::{PointSegmentMotion, point_segment_distance};
 pub use geometry::CurveGeometry;
 pub use intersection::{segments_intersect, self_intersects};
+pub use nearest::Nearest;
 pub use polyline::{Closure, Polyline};
 pub use turning::{
     angle_gradient, angle_hessian, turning_angle, turning_angle_gradient, turning_angle_hessian,

@@ -36,7 +36,7 @@ pub use friction::SubstrateFriction;
 pub use load::EndLoad;
 pub use moment::HingeMoment;
 pub use nonreciprocal::NonreciprocalMoment;
-pub use obstacle::{Wall, WallFriction, Walls};
+pub use obstacle::{Disc, Obstacle, ObstacleFriction, Obstacles, Wall};
 pub use parameters::{Parameter, Range};
 pub use pressure::Pressure;
 pub use tension::AppliedTension;
@@ -206,7 +206,7 @@ pub struct Impact {
 pub enum ContactTarget {
     /// A segment (edge index) of the filament.
     Segment(usize),
-    /// An obstacle (its index among the model's walls).
+    /// An obstacle (its index among the model's obstacles).
     Obstacle(usize),
 }
 

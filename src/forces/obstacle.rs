@@ -1,20 +1,28 @@
-//! Rigid, fixed obstacles: half-plane walls that the filament cannot enter.
+//! Rigid, fixed obstacles the filament cannot enter: half-plane walls and discs.
 //!
-//! A vertex `i` at signed distance `d = (x_i − p) · n` from a wall (a point `p` on it, `n`
-//! its unit normal, pointing to the side the filament is on) carries the self-contact
+//! An element of the filament at distance `d` from an obstacle (a vertex `i` from a wall,
+//! a segment `j` from a disc: its nearest point's distance) carries the self-contact
 //! barrier
 //!
-//! `U_i = k ℓ̄_i b(d/h)`, `b(r) = −(r − 1)² ln r` for `r < 1`, 0 beyond,
+//! `U = k ℓ̄ b(d/h)`, `b(r) = −(r − 1)² ln r` for `r < 1`, 0 beyond,
 //!
-//! with the filament's thickness `h` and contact stiffness `k`: the force `−U'(d) n` on
-//! the vertex, infinite as it reaches the wall. A segment comes nearest a half-plane at
-//! one of its ends, so barriers on the vertices keep every segment out. The wall is an
-//! external body: it exerts a net force (and torque) on the filament, and no energy
-//! flows into it (it does not move).
+//! with the filament's thickness `h`, contact stiffness `k` and the element's rest length
+//! `ℓ̄` (a vertex's Voronoi length, a segment's length). With `d`'s gradient `w_y n` at the
+//! element's ends `y` (the normal `n` from the obstacle, the weights `w = [1]` of a vertex
+//! or `[1 − t, t]` of the nearest point `(1 − t) x_a + t x_b` of a segment), the force is
+//! `−U'(d) w_y n`, infinite as the filament reaches the obstacle.
 //!
-//! Like self-contact, walls guard every motion the integrator tries: the signed distance
-//! of a vertex moving linearly is linear in time, so the first time it could close to
-//! [`IMPACT_KEEP`] of its distance is exact and cheap.
+//! * A segment comes nearest a half-plane at one of its ends, so barriers on the vertices
+//!   keep every segment out of a wall. A plane has no curvature: `∂n/∂x = 0`.
+//! * A segment can cut into a disc between its vertices, so a disc's barrier is on the
+//!   segments, through the exact derivatives of their distance ([`crate::ddg::Nearest`]).
+//!
+//! An obstacle is an external body: it exerts a net force (and torque) on the filament,
+//! and no energy flows into it (it does not move). Like self-contact, obstacles guard
+//! every motion the integrator tries: a vertex's signed distance from a wall is linear
+//! along a linear motion, so its first time within [`IMPACT_KEEP`] of its distance is
+//! exact; a segment's gap to a disc changes no faster than its ends move, which bounds
+//! that time from below ([`crate::ddg::PointSegmentMotion::time_of_approach`]).
 
 use super::barrier::barrier;
 use super::contact::{IMPACT_KEEP, STIFFNESS, set_stiffness};
@@ -22,8 +30,9 @@ use super::parameters::Parameter;
 use super::{
     ContactTarget, Force, ForceKind, Impact, JacobianBlocks, JacobianScale, RodState, SelfContact,
 };
-use crate::Vec2;
+use crate::ddg::{Nearest, PointSegmentMotion, Polyline};
 use crate::rod::RestShape;
+use crate::{Mat2, Vec2};
 
 /// A half-plane wall: the points `x` with `(x − point) · normal < 0` are inside it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -48,63 +57,146 @@ impl Wall {
     pub fn distance(&self, x: Vec2) -> f64 {
         (x - self.point).dot(&self.normal)
     }
-
-    /// `(vertex, distance)` of the vertices of `x` closer to the wall than `thickness`.
-    fn within<'a>(
-        &'a self,
-        x: &'a [Vec2],
-        thickness: f64,
-    ) -> impl Iterator<Item = (usize, f64)> + 'a {
-        x.iter()
-            .enumerate()
-            .map(|(i, &p)| (i, self.distance(p)))
-            .filter(move |&(_, d)| d < thickness)
-    }
 }
 
-/// Contact of a filament's vertices with fixed walls. (A periodic filament's walls run
-/// along it, so that every period meets them alike: they touch its vertices, and nothing
-/// of them reaches the period.)
-#[derive(Clone, Debug, PartialEq)]
-pub struct Walls {
-    /// The walls.
-    pub walls: Vec<Wall>,
-    /// Filament thickness `h` (length): vertices closer than this to a wall are pushed.
-    pub thickness: f64,
-    /// Barrier stiffness `k` (energy/length²), the self-contact one.
-    pub stiffness: f64,
+/// A disc: the points within `radius` of `center` are inside it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Disc {
+    /// Its center (length).
+    pub center: Vec2,
+    /// Its radius (length), positive.
+    pub radius: f64,
 }
 
-impl Walls {
-    /// Every `(vertex, wall, distance)` within the thickness.
-    fn contacts<'a>(
-        &'a self,
-        state: &'a RodState<'_>,
-    ) -> impl Iterator<Item = (usize, &'a Wall, f64)> + 'a {
-        let x = state.rest.polyline.vertices_of(state.positions);
-        self.walls
-            .iter()
-            .flat_map(move |w| w.within(x, self.thickness).map(move |(i, d)| (i, w, d)))
+/// A rigid obstacle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Obstacle {
+    /// A half-plane.
+    Wall(Wall),
+    /// A disc.
+    Disc(Disc),
+}
+
+/// One element of the filament near an obstacle: a vertex (`ends = [i, i]`, one weight)
+/// or a segment (its two ends), with the derivatives of its distance.
+#[derive(Clone, Copy, Debug)]
+struct Touch {
+    /// The obstacle's index.
+    obstacle: usize,
+    /// The vertices the distance depends on (`count` of them).
+    ends: [usize; 2],
+    count: usize,
+    /// The distance and its derivatives in `ends`.
+    nearest: Nearest,
+    /// The element's rest length `ℓ̄` (Voronoi length of a vertex, length of a segment).
+    rest_length: f64,
+}
+
+impl Obstacle {
+    /// The elements of the filament an obstacle acts on: vertices for a wall, segments for
+    /// a disc.
+    fn element_count(&self, polyline: Polyline) -> usize {
+        match self {
+            Self::Wall(_) => polyline.vertices,
+            Self::Disc(_) => {
+                assert!(
+                    !polyline.is_periodic(),
+                    "a disc obstacle needs a ring or a line, not a periodic filament"
+                );
+                polyline.edge_count()
+            }
+        }
     }
 
-    /// The first vertex that the linear motion `from → to` brings within [`IMPACT_KEEP`]
-    /// of its distance to a wall, and when. (`from` and `to` hold vertices only.)
-    pub fn first_impact(&self, from: &[Vec2], to: &[Vec2]) -> Option<Impact> {
+    /// The gap between element `e` of `x` and the obstacle (negative inside it), with
+    /// the derivatives of the element's nearest point (NaN for a segment through a disc's
+    /// center, where the normal is undefined: a state the barrier refuses).
+    fn gap(&self, polyline: Polyline, x: &[Vec2], e: usize) -> ([usize; 2], Nearest) {
+        match self {
+            Self::Wall(w) => (
+                [e, e],
+                Nearest {
+                    t: 0.0,
+                    distance: w.distance(x[e]),
+                    normal: w.normal,
+                    dt: [Vec2::zeros(); 2],
+                    dn: [Mat2::zeros(); 2],
+                },
+            ),
+            Self::Disc(d) => {
+                let (a, b) = polyline.edge_vertices(e);
+                let mut nearest = Nearest::new(d.center, x[a], x[b]).unwrap_or(Nearest {
+                    t: f64::NAN,
+                    distance: 0.0,
+                    normal: Vec2::repeat(f64::NAN),
+                    dt: [Vec2::repeat(f64::NAN); 2],
+                    dn: [Mat2::repeat(f64::NAN); 2],
+                });
+                nearest.distance -= d.radius;
+                ([a, b], nearest)
+            }
+        }
+    }
+
+    /// The deepest element of `x` (vertices only) inside or on the obstacle, as
+    /// `("vertex i" | "segment j", depth)`: a start the barrier cannot take.
+    pub fn penetration(&self, polyline: Polyline, x: &[Vec2]) -> Option<(String, f64)> {
+        let element = match self {
+            Self::Wall(_) => "vertex",
+            Self::Disc(_) => "segment",
+        };
+        (0..self.element_count(polyline))
+            .map(|e| (e, -self.gap(polyline, x, e).1.distance))
+            .filter(|&(_, depth)| depth >= 0.0)
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(e, depth)| (format!("{element} {e}"), depth))
+    }
+
+    /// The first vertex the linear motion `from → to` (vertices only) brings within
+    /// [`IMPACT_KEEP`] of its gap to the obstacle, and when (obstacle index `k`).
+    fn first_impact(
+        &self,
+        k: usize,
+        polyline: Polyline,
+        from: &[Vec2],
+        to: &[Vec2],
+    ) -> Option<Impact> {
         let mut first: Option<Impact> = None;
-        for (k, wall) in self.walls.iter().enumerate() {
-            for (i, (&a, &b)) in from.iter().zip(to).enumerate() {
-                let (start, end) = (wall.distance(a), wall.distance(b));
-                let keep = IMPACT_KEEP * start.max(0.0);
-                if end >= keep {
-                    continue;
+        let mut keep_first = |time: f64, vertex: usize| {
+            if first.is_none_or(|f| time < f.time) {
+                first = Some(Impact {
+                    time,
+                    vertex,
+                    target: ContactTarget::Obstacle(k),
+                });
+            }
+        };
+        match self {
+            Self::Wall(wall) => {
+                for (i, (&a, &b)) in from.iter().zip(to).enumerate() {
+                    let (start, end) = (wall.distance(a), wall.distance(b));
+                    let keep = IMPACT_KEEP * start.max(0.0);
+                    if end < keep {
+                        keep_first(((start - keep) / (start - end)).clamp(0.0, 1.0), i);
+                    }
                 }
-                let time = ((start - keep) / (start - end)).clamp(0.0, 1.0);
-                if first.is_none_or(|f| time < f.time) {
-                    first = Some(Impact {
-                        time,
-                        vertex: i,
-                        target: ContactTarget::Obstacle(k),
-                    });
+            }
+            Self::Disc(disc) => {
+                for j in 0..polyline.edge_count() {
+                    let (a, b) = polyline.edge_vertices(j);
+                    let motion = PointSegmentMotion {
+                        start: [disc.center, from[a], from[b]],
+                        end: [disc.center, to[a], to[b]],
+                    };
+                    if let Some(time) = motion.time_of_approach(IMPACT_KEEP, disc.radius) {
+                        let nearer =
+                            if (from[a] - disc.center).norm() <= (from[b] - disc.center).norm() {
+                                a
+                            } else {
+                                b
+                            };
+                        keep_first(time, nearer);
+                    }
                 }
             }
         }
@@ -112,51 +204,119 @@ impl Walls {
     }
 }
 
-impl Force for Walls {
+/// Every element of the state's filament within `thickness` of one of `obstacles`
+/// (`(index, obstacle)` pairs).
+fn touches<'a>(
+    obstacles: impl Iterator<Item = (usize, &'a Obstacle)> + 'a,
+    state: &'a RodState<'_>,
+    thickness: f64,
+) -> impl Iterator<Item = Touch> + 'a {
+    let polyline = state.rest.polyline;
+    let x = polyline.vertices_of(state.positions);
+    obstacles.flat_map(move |(k, o)| {
+        (0..o.element_count(polyline)).filter_map(move |e| {
+            let (ends, nearest) = o.gap(polyline, x, e);
+            // NaN distances pass, so that the barrier refuses them.
+            (!(nearest.distance >= thickness)).then(|| {
+                let (count, rest_length) = match o {
+                    Obstacle::Wall(_) => (1, state.rest.voronoi[e]),
+                    Obstacle::Disc(_) => (2, state.rest.edge_lengths[e]),
+                };
+                Touch {
+                    obstacle: k,
+                    ends,
+                    count,
+                    nearest,
+                    rest_length,
+                }
+            })
+        })
+    })
+}
+
+/// Contact of a filament with fixed obstacles. (A periodic filament's walls run along it,
+/// so that every period meets them alike: they touch its vertices, and nothing of them
+/// reaches the period; a disc would meet one period only, and is refused.)
+#[derive(Clone, Debug, PartialEq)]
+pub struct Obstacles {
+    /// The obstacles.
+    pub obstacles: Vec<Obstacle>,
+    /// Filament thickness `h` (length): elements closer than this to an obstacle are
+    /// pushed.
+    pub thickness: f64,
+    /// Barrier stiffness `k` (energy/length²), the self-contact one.
+    pub stiffness: f64,
+}
+
+impl Obstacles {
+    fn touches<'a>(&'a self, state: &'a RodState<'_>) -> impl Iterator<Item = Touch> + 'a {
+        touches(self.obstacles.iter().enumerate(), state, self.thickness)
+    }
+
+    /// `(U, U′, U″)` of a touch: the barrier and its derivatives in the distance.
+    fn barrier(&self, touch: &Touch) -> (f64, f64, f64) {
+        let h = self.thickness;
+        let (b, db, ddb) = barrier(touch.nearest.distance / h);
+        let k = self.stiffness * touch.rest_length;
+        (k * b, k * db / h, k * ddb / (h * h))
+    }
+
+    /// The first vertex that the linear motion `from → to` brings within [`IMPACT_KEEP`]
+    /// of its gap to an obstacle, and when. (`from` and `to` hold vertices only.)
+    pub fn first_impact(&self, polyline: Polyline, from: &[Vec2], to: &[Vec2]) -> Option<Impact> {
+        self.obstacles
+            .iter()
+            .enumerate()
+            .filter_map(|(k, o)| o.first_impact(k, polyline, from, to))
+            .min_by(|a, b| a.time.total_cmp(&b.time))
+    }
+}
+
+impl Force for Obstacles {
     fn name(&self) -> &'static str {
-        "walls"
+        "obstacles"
     }
 
     fn kind(&self) -> ForceKind {
         ForceKind::Conservative
     }
 
-    /// `F_i = −U'(d) n = −k ℓ̄_i b′(d/h)/h · n`.
+    /// `F_y = −U'(d) w_y n`.
     fn add_force(&self, state: &RodState<'_>, out: &mut [Vec2]) {
-        let h = self.thickness;
-        for (i, wall, d) in self.contacts(state) {
-            let (_, db, _) = barrier(d / h);
-            out[i] -= wall.normal * (self.stiffness * state.rest.voronoi[i] * db / h);
+        for t in self.touches(state) {
+            let (_, u1, _) = self.barrier(&t);
+            let w = t.nearest.weights();
+            for y in 0..t.count {
+                out[t.ends[y]] -= t.nearest.normal * (u1 * w[y]);
+            }
         }
     }
 
-    /// `∂F_i/∂x_i = −U''(d) n nᵀ` (a plane's distance has no curvature).
+    /// `∂F_y/∂x_z = −U″ (w_y n)(w_z n)ᵀ − U′ ∂²d/∂x_y∂x_z`.
     fn add_jacobian(&self, state: &RodState<'_>, scale: JacobianScale, jac: &mut JacobianBlocks) {
-        let h = self.thickness;
-        for (i, wall, d) in self.contacts(state) {
-            let (_, _, ddb) = barrier(d / h);
-            let u2 = self.stiffness * state.rest.voronoi[i] * ddb / (h * h);
-            jac.add(
-                i,
-                i,
-                wall.normal * wall.normal.transpose() * (-scale.position * u2),
-            );
+        for t in self.touches(state) {
+            let (_, u1, u2) = self.barrier(&t);
+            let (n, w) = (t.nearest.normal, t.nearest.weights());
+            let hessian = t.nearest.distance_hessian();
+            for y in 0..t.count {
+                for z in 0..t.count {
+                    let block = n * n.transpose() * (u2 * w[y] * w[z]) + hessian[y][z] * u1;
+                    jac.add(t.ends[y], t.ends[z], block * -scale.position);
+                }
+            }
         }
     }
 
     fn energy(&self, state: &RodState<'_>) -> Option<f64> {
-        let h = self.thickness;
-        Some(
-            self.contacts(state)
-                .map(|(i, _, d)| self.stiffness * state.rest.voronoi[i] * barrier(d / h).0)
-                .sum(),
-        )
+        Some(self.touches(state).map(|t| self.barrier(&t).0).sum())
     }
 
     fn time_of_impact(&self, rest: &RestShape, from: &[Vec2], to: &[Vec2]) -> Option<Impact> {
+        let polyline = rest.polyline;
         self.first_impact(
-            rest.polyline.vertices_of(from),
-            rest.polyline.vertices_of(to),
+            polyline,
+            polyline.vertices_of(from),
+            polyline.vertices_of(to),
         )
     }
 
@@ -165,7 +325,7 @@ impl Force for Walls {
     }
 
     fn exerts_net_load(&self) -> bool {
-        !self.walls.is_empty()
+        !self.obstacles.is_empty()
     }
 
     fn parameters(&self) -> &'static [Parameter] {
@@ -181,76 +341,83 @@ impl Force for Walls {
     }
 }
 
-/// Coulomb friction between the filament and walls, smoothed for an implicit step
+/// Coulomb friction between the filament and obstacles, smoothed for an implicit step
 /// (incremental-potential contact's friction).
 ///
-/// A vertex `i` pressed on a wall with the barrier's normal force
-/// `N_i = −U_i′(d) = −k ℓ̄_i b′(d/h)/h ≥ 0` and sliding along it at `u = |v_t|`,
-/// `v_t = (I − n nᵀ) v_i`, feels
+/// An element pressed on an obstacle with the barrier's normal force `N = −U′(d) ≥ 0`,
+/// whose nearest point `q` slides along it at `u = |v_t|`, `v_t = (I − n nᵀ) v_q`,
+/// `v_q = Σ_y w_y v_y`, feels at `q` the force
 ///
-/// `F_i = −μ N_i f(u) v_t / u`, `f(u) = 2 (u/ε) − (u/ε)²` for `u < ε`, 1 beyond,
+/// `F = −μ N f(u) v_t / u`, `f(u) = 2 (u/ε) − (u/ε)²` for `u < ε`, 1 beyond,
 ///
-/// the Coulomb force `μ N` opposing the slip once it is faster than the slip velocity
-/// `ε`, and below it a force growing smoothly from zero (C¹ at `u = ε`). Static friction
-/// is the limit `ε → 0`: a load `F_t < μ N` holds a vertex at the creep speed
-/// `u = ε (1 − √(1 − F_t/(μ N)))`, which vanishes with `ε`. The normal force is the
-/// barrier's at the state's own positions (not lagged from the step's start): the step
-/// stays one implicit midpoint step, its Jacobian the exact one.
+/// shared by its ends as `F_y = w_y F`: the Coulomb force `μ N` opposing the slip once it
+/// is faster than the slip velocity `ε`, and below it a force growing smoothly from zero
+/// (C¹ at `u = ε`). Static friction is the limit `ε → 0`: a load `F_t < μ N` holds a
+/// vertex at the creep speed `u = ε (1 − √(1 − F_t/(μ N)))`, which vanishes with `ε`.
+/// The normal force, the normal and the weights are the state's own (not lagged from the
+/// step's start): the step stays one implicit midpoint step, its Jacobian the exact one.
 #[derive(Clone, Debug, PartialEq)]
-pub struct WallFriction {
-    /// The walls, each with its friction coefficient `μ` (dimensionless).
-    pub walls: Vec<(Wall, f64)>,
-    /// Filament thickness `h` (length), as in [`Walls`].
+pub struct ObstacleFriction {
+    /// The obstacles, each with its friction coefficient `μ` (dimensionless).
+    pub obstacles: Vec<(Obstacle, f64)>,
+    /// Filament thickness `h` (length), as in [`Obstacles`].
     pub thickness: f64,
-    /// Barrier stiffness `k` (energy/length²), as in [`Walls`].
+    /// Barrier stiffness `k` (energy/length²), as in [`Obstacles`].
     pub stiffness: f64,
     /// Slip velocity `ε` (length/time) below which the force is smoothed.
     pub slip_velocity: f64,
 }
 
-impl WallFriction {
-    /// `(vertex, wall, μ, N_i, ∂N_i/∂d)` of every vertex pressed on a wall with friction.
+impl ObstacleFriction {
+    /// `(touch, μ, N, ∂N/∂d)` of every element pressed on an obstacle with friction.
     fn pressed<'a>(
         &'a self,
         state: &'a RodState<'_>,
-    ) -> impl Iterator<Item = (usize, &'a Wall, f64, f64, f64)> + 'a {
+    ) -> impl Iterator<Item = (Touch, f64, f64, f64)> + 'a {
         let h = self.thickness;
-        self.walls
+        let with_friction = self
+            .obstacles
             .iter()
-            .filter(|(_, mu)| *mu > 0.0)
-            .flat_map(move |(w, mu)| {
-                w.within(state.rest.polyline.vertices_of(state.positions), h)
-                    .map(move |(i, d)| {
-                        let (_, db, ddb) = barrier(d / h);
-                        let k = self.stiffness * state.rest.voronoi[i];
-                        (i, w, *mu, -k * db / h, -k * ddb / (h * h))
-                    })
-            })
+            .enumerate()
+            .filter(|(_, (_, mu))| *mu > 0.0)
+            .map(|(k, (o, _))| (k, o));
+        touches(with_friction, state, h).map(move |t| {
+            let (_, db, ddb) = barrier(t.nearest.distance / h);
+            let k = self.stiffness * t.rest_length;
+            let mu = self.obstacles[t.obstacle].1;
+            (t, mu, -k * db / h, -k * ddb / (h * h))
+        })
+    }
+
+    /// The velocity `v_q = Σ_y w_y v_y` of a touch's nearest point.
+    fn contact_velocity(t: &Touch, v: &[Vec2]) -> Vec2 {
+        let w = t.nearest.weights();
+        (0..t.count).map(|y| v[t.ends[y]] * w[y]).sum()
     }
 
     /// The smoothed direction `g(v_t) = f(u) v_t / u` and its derivative `∂g/∂v_t`.
-    fn direction(&self, vt: Vec2) -> (Vec2, crate::Mat2) {
+    fn direction(&self, vt: Vec2) -> (Vec2, Mat2) {
         let eps = self.slip_velocity;
         let u = vt.norm();
         if u >= eps {
             let t = vt / u;
-            (t, (crate::Mat2::identity() - t * t.transpose()) / u)
+            (t, (Mat2::identity() - t * t.transpose()) / u)
         } else {
             // f(u)/u = (2 − u/ε)/ε.
             let scale = (2.0 - u / eps) / eps;
             let outer = if u > 0.0 {
                 vt * vt.transpose() / (u * eps * eps)
             } else {
-                crate::Mat2::zeros()
+                Mat2::zeros()
             };
-            (vt * scale, crate::Mat2::identity() * scale - outer)
+            (vt * scale, Mat2::identity() * scale - outer)
         }
     }
 }
 
-impl Force for WallFriction {
+impl Force for ObstacleFriction {
     fn name(&self) -> &'static str {
-        "wall friction"
+        "obstacle friction"
     }
 
     fn kind(&self) -> ForceKind {
@@ -258,32 +425,52 @@ impl Force for WallFriction {
     }
 
     fn add_force(&self, state: &RodState<'_>, out: &mut [Vec2]) {
-        for (i, wall, mu, normal_force, _) in self.pressed(state) {
-            let n = wall.normal;
-            let v = state.velocities[i];
-            let (g, _) = self.direction(v - n * n.dot(&v));
-            out[i] -= g * (mu * normal_force);
+        for (t, mu, normal_force, _) in self.pressed(state) {
+            let n = t.nearest.normal;
+            let vq = Self::contact_velocity(&t, state.velocities);
+            let (g, _) = self.direction(vq - n * n.dot(&vq));
+            let w = t.nearest.weights();
+            for y in 0..t.count {
+                out[t.ends[y]] -= g * (mu * normal_force * w[y]);
+            }
         }
     }
 
-    /// `∂F_i/∂v_i = −μ N_i (∂g/∂v_t) P`, `∂F_i/∂x_i = −μ g (∂N_i/∂d) nᵀ`, `P = I − n nᵀ`.
+    /// With `P = I − n nᵀ`, `∂F_y/∂v_z = −μ N w_y w_z (∂g/∂v_t) P` and
+    /// `∂F_y/∂x_z = −μ [N g (∂w_y/∂x_z)ᵀ + w_y g (∂N/∂x_z)ᵀ
+    /// + w_y N (∂g/∂v_t) (P (v_b − v_a)(∂t/∂x_z)ᵀ − ((n·v_q) I + n v_qᵀ) ∂n/∂x_z)]`,
+    /// `∂N/∂x_z = (∂N/∂d) w_z n`.
     fn add_jacobian(&self, state: &RodState<'_>, scale: JacobianScale, jac: &mut JacobianBlocks) {
-        for (i, wall, mu, normal_force, dn) in self.pressed(state) {
-            let n = wall.normal;
-            let projector = crate::Mat2::identity() - n * n.transpose();
-            let v = state.velocities[i];
-            let (g, dg) = self.direction(projector * v);
-            let by_velocity = dg * projector * (-mu * normal_force);
-            let by_position = g * n.transpose() * (-mu * dn);
-            jac.add(
-                i,
-                i,
-                by_velocity * scale.velocity + by_position * scale.position,
-            );
+        for (t, mu, normal_force, dn_dd) in self.pressed(state) {
+            let nearest = &t.nearest;
+            let n = nearest.normal;
+            let projector = Mat2::identity() - n * n.transpose();
+            let v = state.velocities;
+            let vq = Self::contact_velocity(&t, v);
+            let (g, dg) = self.direction(projector * vq);
+            let (w, dw) = (nearest.weights(), nearest.weight_gradients());
+            let along = v[t.ends[1]] - v[t.ends[0]];
+            let turning = Mat2::identity() * n.dot(&vq) + n * vq.transpose();
+            for z in 0..t.count {
+                let slip =
+                    dg * (projector * along * nearest.dt[z].transpose() - turning * nearest.dn[z]);
+                for y in 0..t.count {
+                    let by_velocity = dg * projector * (-mu * normal_force * w[y] * w[z]);
+                    let by_position = (g * dw[y][z].transpose() * normal_force
+                        + g * n.transpose() * (w[y] * dn_dd * w[z])
+                        + slip * (w[y] * normal_force))
+                        * -mu;
+                    jac.add(
+                        t.ends[y],
+                        t.ends[z],
+                        by_velocity * scale.velocity + by_position * scale.position,
+                    );
+                }
+            }
         }
     }
 
     fn dissipates(&self) -> bool {
-        self.walls.iter().any(|(_, mu)| *mu > 0.0)
+        self.obstacles.iter().any(|(_, mu)| *mu > 0.0)
     }
 }

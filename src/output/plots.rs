@@ -10,7 +10,7 @@ use plotters::prelude::*;
 
 use super::{Frames, MODES, Recorder, write_atomic_with};
 use crate::Vec2;
-use crate::forces::Wall;
+use crate::forces::Obstacle;
 
 /// The plots of a run, as [`write_run_plots`] names them.
 pub const RUN_PLOTS: [&str; 4] = [SNAPSHOTS_PNG, KYMOGRAPH_PNG, ENERGY_PNG, MODES_PNG];
@@ -19,7 +19,7 @@ const KYMOGRAPH_PNG: &str = "kymograph.png";
 const ENERGY_PNG: &str = "energy.png";
 const MODES_PNG: &str = "modes.png";
 
-/// Writes `snapshots.png` (with the `walls`), `kymograph.png`, `energy.png` and (rings)
+/// Writes `snapshots.png` (with the `obstacles`), `kymograph.png`, `energy.png` and (rings)
 /// `modes.png` into `dir`.
 ///
 /// The kymograph covers `kymograph_window` (simulation times), or the whole run.
@@ -28,12 +28,12 @@ pub fn write_run_plots(
     recorder: &Recorder,
     closed: bool,
     kymograph_window: Option<[f64; 2]>,
-    walls: &[Wall],
+    obstacles: &[Obstacle],
 ) -> std::io::Result<()> {
     register_font();
     if !recorder.frames.t.is_empty() {
         write_atomic_with(&dir.join(SNAPSHOTS_PNG), |p| {
-            snapshots(p, recorder, walls).map_err(other)
+            snapshots(p, recorder, obstacles).map_err(other)
         })?;
         write_atomic_with(&dir.join(KYMOGRAPH_PNG), |p| {
             kymograph(p, recorder, closed, kymograph_window).map_err(other)
@@ -87,33 +87,59 @@ fn square_window(f: &Frames, picks: &[usize]) -> (std::ops::Range<f64>, std::ops
     (c.0 - half..c.0 + half, c.1 - half..c.1 + half)
 }
 
-/// The part of the rectangle `xs × ys` inside `wall`, as a polygon (clipping the
-/// rectangle by the wall's half-plane).
-fn wall_in(wall: &Wall, xs: &std::ops::Range<f64>, ys: &std::ops::Range<f64>) -> Vec<(f64, f64)> {
-    let corners = [
+/// Sides of the polygon drawn for a disc.
+const DISC_SIDES: usize = 96;
+
+/// The part of `polygon` where `outside(p) ≤ 0` (Sutherland–Hodgman clipping by one
+/// half-plane, `outside` affine: a signed distance).
+fn clip(polygon: &[Vec2], outside: impl Fn(Vec2) -> f64) -> Vec<Vec2> {
+    let mut kept = Vec::new();
+    for (k, &p) in polygon.iter().enumerate() {
+        let q = polygon[(k + 1) % polygon.len()];
+        let (dp, dq) = (outside(p), outside(q));
+        if dp <= 0.0 {
+            kept.push(p);
+        }
+        if (dp < 0.0) != (dq < 0.0) && dp != dq {
+            kept.push(p + (q - p) * (dp / (dp - dq)));
+        }
+    }
+    kept
+}
+
+/// The part of the window `xs × ys` inside `obstacle`, as a polygon.
+fn obstacle_in(
+    obstacle: &Obstacle,
+    xs: &std::ops::Range<f64>,
+    ys: &std::ops::Range<f64>,
+) -> Vec<(f64, f64)> {
+    let window = [
         Vec2::new(xs.start, ys.start),
         Vec2::new(xs.end, ys.start),
         Vec2::new(xs.end, ys.end),
         Vec2::new(xs.start, ys.end),
     ];
-    let mut inside = Vec::new();
-    for (k, &p) in corners.iter().enumerate() {
-        let q = corners[(k + 1) % 4];
-        let (dp, dq) = (wall.distance(p), wall.distance(q));
-        if dp <= 0.0 {
-            inside.push((p.x, p.y));
+    let region = match obstacle {
+        Obstacle::Wall(wall) => clip(&window, |p| wall.distance(p)),
+        Obstacle::Disc(disc) => {
+            let rim: Vec<Vec2> = (0..DISC_SIDES)
+                .map(|k| {
+                    let a = std::f64::consts::TAU * k as f64 / DISC_SIDES as f64;
+                    disc.center + Vec2::new(a.cos(), a.sin()) * disc.radius
+                })
+                .collect();
+            let rim = clip(&rim, |p| xs.start - p.x);
+            let rim = clip(&rim, |p| p.x - xs.end);
+            let rim = clip(&rim, |p| ys.start - p.y);
+            clip(&rim, |p| p.y - ys.end)
         }
-        if (dp < 0.0) != (dq < 0.0) && dp != dq {
-            let c = p + (q - p) * (dp / (dp - dq));
-            inside.push((c.x, c.y));
-        }
-    }
-    inside
+    };
+    region.iter().map(|p| (p.x, p.y)).collect()
 }
 
 /// Shapes at eight times, earlier ones fainter; vertex 0 (a material point) marked; the
-/// walls in grey.
-fn snapshots(path: &Path, r: &Recorder, walls: &[Wall]) -> Result<()> {
+/// obstacles in grey.
+fn snapshots(path: &Path, r: &Recorder, obstacles: &[Obstacle]) -> Result<()> {
     let f = &r.frames;
     let picks = spread(f.t.len(), 8);
     let (xs, ys) = square_window(f, &picks);
@@ -133,7 +159,7 @@ fn snapshots(path: &Path, r: &Recorder, walls: &[Wall]) -> Result<()> {
         .y_label_area_size(55)
         .build_cartesian_2d(xs.clone(), ys.clone())?;
     chart.configure_mesh().x_desc("x").y_desc("y").draw()?;
-    draw_walls(&mut chart, walls, &xs, &ys)?;
+    draw_obstacles(&mut chart, obstacles, &xs, &ys)?;
     let closed = r.series.columns.iter().any(|c| c == "amp_rms");
     let period_column = r.series.columns.iter().position(|c| c == "period");
     for (j, &k) in picks.iter().enumerate() {
@@ -349,28 +375,30 @@ pub fn write_animation(
     path: &Path,
     frames: &Frames,
     closed: bool,
-    walls: &[Wall],
+    obstacles: &[Obstacle],
 ) -> std::io::Result<()> {
     register_font();
-    write_atomic_with(path, |p| animation(p, frames, closed, walls).map_err(other))
+    write_atomic_with(path, |p| {
+        animation(p, frames, closed, obstacles).map_err(other)
+    })
 }
 
-/// Draws the parts of the window `xs × ys` inside `walls`, in grey.
-fn draw_walls<DB: DrawingBackend>(
+/// Draws the parts of the window `xs × ys` inside `obstacles`, in grey.
+fn draw_obstacles<DB: DrawingBackend>(
     chart: &mut ChartContext<
         '_,
         DB,
         Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
     >,
-    walls: &[Wall],
+    obstacles: &[Obstacle],
     xs: &std::ops::Range<f64>,
     ys: &std::ops::Range<f64>,
 ) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
-    for wall in walls {
-        let region = wall_in(wall, xs, ys);
+    for obstacle in obstacles {
+        let region = obstacle_in(obstacle, xs, ys);
         if region.len() >= 3 {
             chart.draw_series(std::iter::once(Polygon::new(
                 region,
@@ -381,7 +409,7 @@ where
     Ok(())
 }
 
-fn animation(path: &Path, f: &Frames, closed: bool, walls: &[Wall]) -> Result<()> {
+fn animation(path: &Path, f: &Frames, closed: bool, obstacles: &[Obstacle]) -> Result<()> {
     let picks = spread(f.t.len(), 300);
     let (xs, ys) = square_window(f, &picks);
     let root = BitMapBackend::gif(path, (500, 500), 50)?.into_drawing_area();
@@ -391,7 +419,7 @@ fn animation(path: &Path, f: &Frames, closed: bool, walls: &[Wall]) -> Result<()
             .caption(format!("t = {:.3}", f.t[k]), ("sans-serif", 18))
             .margin(10)
             .build_cartesian_2d(xs.clone(), ys.clone())?;
-        draw_walls(&mut chart, walls, &xs, &ys)?;
+        draw_obstacles(&mut chart, obstacles, &xs, &ys)?;
         let mut pts: Vec<(f64, f64)> = f.x[k].iter().copied().zip(f.y[k].iter().copied()).collect();
         if closed {
             pts.push(pts[0]);

@@ -280,7 +280,7 @@ impl RunFiles {
                 recorder,
                 closed,
                 output.kymograph_window,
-                &sim.scenario.walls(),
+                &sim.scenario.obstacles(),
             )?;
         }
         if output.animation && !recorder.frames.t.is_empty() {
@@ -288,7 +288,7 @@ impl RunFiles {
                 &self.dir.join(names::ANIMATION),
                 &recorder.frames,
                 closed,
-                &sim.scenario.walls(),
+                &sim.scenario.obstacles(),
             )?;
         }
         Ok(())

@@ -6,7 +6,7 @@ use crate::constraints::{Boundary, EndSupport};
 use crate::ddg::Polyline;
 use crate::forces::{
     AppliedTension, BendingViscosity, ElasticBending, EndLoad, ExternalField, Force,
-    NonreciprocalMoment, Pressure, SelfContact, SubstrateFriction, WallFriction, Walls,
+    NonreciprocalMoment, ObstacleFriction, Obstacles, Pressure, SelfContact, SubstrateFriction,
 };
 use crate::integrator::Model;
 use crate::rod::Rod;
@@ -107,35 +107,28 @@ pub fn build(s: &Scenario) -> Result<Model, ScenarioError> {
         let stiffness = c.stiffness.unwrap_or(m.bending / c.thickness.powi(3));
         forces.push(Box::new(SelfContact::new(c.thickness, stiffness)));
         if !s.obstacle.is_empty() {
-            let walls = s.walls();
-            for (k, wall) in walls.iter().enumerate() {
-                if let Some((i, d)) = polyline
-                    .vertices_of(&rod.positions)
-                    .iter()
-                    .map(|&p| wall.distance(p))
-                    .enumerate()
-                    .find(|&(_, d)| d <= 0.0)
-                {
+            let obstacles = s.obstacles();
+            for (k, o) in obstacles.iter().enumerate() {
+                if let Some((element, depth)) = o.penetration(polyline, &rod.positions) {
                     return Err(ScenarioError(format!(
-                        "obstacle[{k}]: the filament starts inside it (vertex {i}, {:.3e} deep)",
-                        -d
+                        "obstacle[{k}]: the filament starts inside it ({element}, {depth:.3e} deep)"
                     )));
                 }
             }
             if s.obstacle.iter().any(|o| o.friction > 0.0) {
-                forces.push(Box::new(WallFriction {
-                    walls: walls
+                forces.push(Box::new(ObstacleFriction {
+                    obstacles: obstacles
                         .iter()
                         .zip(&s.obstacle)
-                        .map(|(w, o)| (*w, o.friction))
+                        .map(|(o, spec)| (*o, spec.friction))
                         .collect(),
                     thickness: c.thickness,
                     stiffness,
                     slip_velocity: c.slip_velocity.unwrap_or(DEFAULT_SLIP_VELOCITY),
                 }));
             }
-            forces.push(Box::new(Walls {
-                walls,
+            forces.push(Box::new(Obstacles {
+                obstacles,
                 thickness: c.thickness,
                 stiffness,
             }));

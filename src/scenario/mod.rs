@@ -55,6 +55,8 @@ pub struct Scenario {
 pub enum ObstacleShape {
     /// A half-plane: `point` on its edge, `normal` out of it.
     Wall,
+    /// A disc: `center` and `radius`.
+    Disc,
 }
 
 /// `[[obstacle]]`: a rigid, fixed obstacle, kept out by the contact barrier
@@ -62,18 +64,54 @@ pub enum ObstacleShape {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObstacleSpec {
-    /// `"wall"`.
+    /// `"wall"` or `"disc"`.
     pub shape: ObstacleShape,
-    /// A point on the wall's edge `[x, y]`.
-    #[serde(deserialize_with = "pair::exact")]
-    pub point: [f64; 2],
-    /// The wall's normal `[nx, ny]`, pointing out of it to the filament's side (any
+    /// A wall's point on its edge `[x, y]`.
+    #[serde(
+        default,
+        deserialize_with = "pair::optional",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub point: Option<[f64; 2]>,
+    /// A wall's normal `[nx, ny]`, pointing out of it to the filament's side (any
     /// length but zero).
-    #[serde(deserialize_with = "pair::exact")]
-    pub normal: [f64; 2],
+    #[serde(
+        default,
+        deserialize_with = "pair::optional",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub normal: Option<[f64; 2]>,
+    /// A disc's center `[x, y]`.
+    #[serde(
+        default,
+        deserialize_with = "pair::optional",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub center: Option<[f64; 2]>,
+    /// A disc's radius (positive).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
     /// Coulomb friction coefficient `μ` with the filament (default 0).
     #[serde(default)]
     pub friction: f64,
+}
+
+impl ObstacleSpec {
+    /// The obstacle (of a validated spec).
+    pub fn obstacle(&self) -> crate::forces::Obstacle {
+        use crate::forces::{Disc, Obstacle, Wall};
+        let vec = |p: Option<[f64; 2]>| {
+            let [x, y] = p.unwrap_or([f64::NAN; 2]);
+            crate::Vec2::new(x, y)
+        };
+        match self.shape {
+            ObstacleShape::Wall => Obstacle::Wall(Wall::new(vec(self.point), vec(self.normal))),
+            ObstacleShape::Disc => Obstacle::Disc(Disc {
+                center: vec(self.center),
+                radius: self.radius.unwrap_or(f64::NAN),
+            }),
+        }
+    }
 }
 
 /// Shape of the filament.
@@ -317,7 +355,7 @@ pub struct ContactSpec {
     /// Barrier stiffness `k` (energy/length²); default `A / h³`.
     pub stiffness: Option<f64>,
     /// Slip velocity `ε` (length/time) of friction with obstacles: below it the Coulomb
-    /// force is smoothed to zero (see [`crate::forces::WallFriction`]); default
+    /// force is smoothed to zero (see [`crate::forces::ObstacleFriction`]); default
     /// [`DEFAULT_SLIP_VELOCITY`].
     pub slip_velocity: Option<f64>,
 }
@@ -503,17 +541,9 @@ impl Scenario {
         Self::parse_in(text, overrides, Path::new(""))
     }
 
-    /// The scenario's walls (`[[obstacle]]`).
-    pub fn walls(&self) -> Vec<crate::forces::Wall> {
-        self.obstacle
-            .iter()
-            .map(|o| {
-                crate::forces::Wall::new(
-                    crate::Vec2::new(o.point[0], o.point[1]),
-                    crate::Vec2::new(o.normal[0], o.normal[1]),
-                )
-            })
-            .collect()
+    /// The scenario's obstacles (`[[obstacle]]`).
+    pub fn obstacles(&self) -> Vec<crate::forces::Obstacle> {
+        self.obstacle.iter().map(ObstacleSpec::obstacle).collect()
     }
 
     /// Scenario text whose relative `filament.file` is made an absolute path beside
@@ -890,23 +920,56 @@ impl Scenario {
         }
         for (k, o) in self.obstacle.iter().enumerate() {
             let key = |field: &str| format!("obstacle[{k}].{field}");
-            finite(&key("point[0]"), o.point[0])?;
-            finite(&key("point[1]"), o.point[1])?;
-            finite(&key("normal[0]"), o.normal[0])?;
-            finite(&key("normal[1]"), o.normal[1])?;
+            let wall = [("point", o.point.is_some()), ("normal", o.normal.is_some())];
+            let disc = [
+                ("center", o.center.is_some()),
+                ("radius", o.radius.is_some()),
+            ];
+            let (shape, needs, refuses) = match o.shape {
+                ObstacleShape::Wall => ("wall", wall, disc),
+                ObstacleShape::Disc => ("disc", disc, wall),
+            };
+            if let Some((field, _)) = needs.iter().find(|(_, given)| !given) {
+                return Err(bad(format!("{}: a {shape} needs it", key(field))));
+            }
+            if let Some((field, _)) = refuses.iter().find(|(_, given)| *given) {
+                return Err(bad(format!("{}: a {shape} has none", key(field))));
+            }
+            for (field, pair) in [
+                ("point", o.point),
+                ("normal", o.normal),
+                ("center", o.center),
+            ] {
+                if let Some([x, y]) = pair {
+                    finite(&key(&format!("{field}[0]")), x)?;
+                    finite(&key(&format!("{field}[1]")), y)?;
+                }
+            }
             non_negative(&key("friction"), o.friction)?;
-            if o.normal == [0.0, 0.0] {
+            if let Some(r) = o.radius {
+                positive(&key("radius"), r)?;
+            }
+            if o.normal == Some([0.0, 0.0]) {
                 return Err(bad(format!(
                     "{}: a wall's normal cannot be zero",
                     key("normal")
                 )));
             }
-            if f.is_periodic() && o.normal[0] != 0.0 {
-                return Err(bad(format!(
-                    "{}: a wall beside a periodic filament runs along it, normal = [0, ±1] \
-                     (one across it would cut every period)",
-                    key("normal")
-                )));
+            if f.is_periodic() {
+                if o.shape == ObstacleShape::Disc {
+                    return Err(bad(format!(
+                        "{}: a disc would meet one period of a periodic filament only; \
+                         obstacles beside one are walls along it",
+                        key("shape")
+                    )));
+                }
+                if o.normal.is_some_and(|n| n[0] != 0.0) {
+                    return Err(bad(format!(
+                        "{}: a wall beside a periodic filament runs along it, normal = [0, ±1] \
+                         (one across it would cut every period)",
+                        key("normal")
+                    )));
+                }
             }
             if e.contact.is_none() {
                 return Err(bad(format!(
