@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Runs the examples of the paper (Figs. 2–4 by simulation, 5d, 6, 7a–b, 7c–d) into figs/
-# and copies their plots into docs/gallery/ (the images of docs/gallery.md).
+# Runs the examples of the paper (Figs. 2–4 by simulation, 5d, 6, 7a–b, 7c–d) and the
+# scenes with contact and obstacles into figs/, and copies their plots into docs/gallery/
+# (the images of docs/gallery.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-figs}
@@ -10,7 +11,9 @@ mkdir -p docs/gallery
 # scenario : the plots kept in the gallery
 for entry in fig5d_m2:snapshots fig5d_m3:snapshots fig5d_m4:snapshots \
     fig7ab_pressure_buckling:snapshots,kymograph fig7cd_friction_quench:modes,kymograph,energy \
-    flat_prestress_travelling:snapshots,kymograph; do
+    flat_prestress_travelling:snapshots,kymograph ring_collapse_contact:snapshots \
+    ring_on_a_wall:snapshots rope_over_a_disc:snapshots \
+    ring_in_a_cradle:snapshots; do
   name=${entry%%:*}
   start=$SECONDS
   $oddrod run "examples/$name.toml" --out "$out/$name" --force --quiet

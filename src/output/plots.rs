@@ -71,7 +71,11 @@ fn spread(frames: usize, count: usize) -> Vec<usize> {
 }
 
 /// A square window (equal aspect ratio) around the shapes of the picked frames.
-fn square_window(f: &Frames, picks: &[usize]) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
+fn square_window(
+    f: &Frames,
+    picks: &[usize],
+    obstacles: &[Obstacle],
+) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
     let (mut lo, mut hi) = (
         (f64::INFINITY, f64::INFINITY),
         (f64::NEG_INFINITY, f64::NEG_INFINITY),
@@ -80,6 +84,14 @@ fn square_window(f: &Frames, picks: &[usize]) -> (std::ops::Range<f64>, std::ops
         for (x, y) in f.x[k].iter().zip(&f.y[k]) {
             lo = (lo.0.min(*x), lo.1.min(*y));
             hi = (hi.0.max(*x), hi.1.max(*y));
+        }
+    }
+    // Discs are shown whole (walls are unbounded: they show where the shapes are).
+    for o in obstacles {
+        if let Obstacle::Disc(d) = o {
+            let (c, r) = (d.center, d.radius);
+            lo = (lo.0.min(c.x - r), lo.1.min(c.y - r));
+            hi = (hi.0.max(c.x + r), hi.1.max(c.y + r));
         }
     }
     let half = 0.55 * (hi.0 - lo.0).max(hi.1 - lo.1).max(1e-12);
@@ -142,7 +154,7 @@ fn obstacle_in(
 fn snapshots(path: &Path, r: &Recorder, obstacles: &[Obstacle]) -> Result<()> {
     let f = &r.frames;
     let picks = spread(f.t.len(), 8);
-    let (xs, ys) = square_window(f, &picks);
+    let (xs, ys) = square_window(f, &picks, obstacles);
     let root = BitMapBackend::new(path, (700, 700)).into_drawing_area();
     root.fill(&WHITE)?;
     let mut chart = ChartBuilder::on(&root)
@@ -411,7 +423,7 @@ where
 
 fn animation(path: &Path, f: &Frames, closed: bool, obstacles: &[Obstacle]) -> Result<()> {
     let picks = spread(f.t.len(), 300);
-    let (xs, ys) = square_window(f, &picks);
+    let (xs, ys) = square_window(f, &picks, obstacles);
     let root = BitMapBackend::gif(path, (500, 500), 50)?.into_drawing_area();
     for &k in &picks {
         root.fill(&WHITE)?;
