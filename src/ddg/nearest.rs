@@ -154,12 +154,12 @@ mod tests {
                     prop_assert!((gradient - w[y] * nearest.normal[i]).abs() < 1e-7);
                     let plus = Nearest::new(c, shifted(step)[0], shifted(step)[1]).unwrap();
                     let minus = Nearest::new(c, shifted(-step)[0], shifted(-step)[1]).unwrap();
-                    for z in 0..2 {
+                    for (z, row) in hessian.iter().enumerate() {
                         // Column i of ∂(∇_z d)/∂x_y, from the gradients either side.
                         let column = (plus.normal * plus.weights()[z]
                             - minus.normal * minus.weights()[z])
                             / (2.0 * step);
-                        let exact = hessian[z][y].column(i);
+                        let exact = row[y].column(i);
                         prop_assert!((column - exact).norm() < 1e-5 * (1.0 + exact.norm()),
                             "∂²d/∂x_{z}∂x_{y}[{i}]: {column:?} against {exact:?}");
                     }

@@ -217,7 +217,8 @@ fn touches<'a>(
         (0..o.element_count(polyline)).filter_map(move |e| {
             let (ends, nearest) = o.gap(polyline, x, e);
             // NaN distances pass, so that the barrier refuses them.
-            (!(nearest.distance >= thickness)).then(|| {
+            let far = nearest.distance >= thickness;
+            (!far).then(|| {
                 let (count, rest_length) = match o {
                     Obstacle::Wall(_) => (1, state.rest.voronoi[e]),
                     Obstacle::Disc(_) => (2, state.rest.edge_lengths[e]),
