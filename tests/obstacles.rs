@@ -18,9 +18,9 @@ mod common;
 
 use common::*;
 use oddrod::Vec2;
-use oddrod::ddg::Polyline;
+use oddrod::ddg::{Polyline, point_segment_distance};
 use oddrod::forces::{
-    Disc, Force, JacobianScale, Obstacle, ObstacleFriction, Obstacles, RodState, Wall,
+    Disc, Force, JacobianScale, Obstacle, ObstacleFriction, Obstacles, Polygon, RodState, Wall,
 };
 use oddrod::output::Recorder;
 use oddrod::scenario::{RunStatus, Scenario, Simulation};
@@ -147,7 +147,7 @@ fn disc_jacobians_match_finite_differences() {
         .map(|i| around(0.4 + 0.25 * i as f64, 0.52 + 0.008 * (1.7 * i as f64).sin()))
         .collect();
     arc.push(around(0.4 + 0.25 * 7.0 + 0.01, 0.545));
-    check_obstacle_jacobians(disc, Polyline::open(9), arc);
+    check_obstacle_jacobians(disc.clone(), Polyline::open(9), arc);
     // A ring around it.
     let ring: Vec<Vec2> = (0..16)
         .map(|i| {
@@ -158,6 +158,35 @@ fn disc_jacobians_match_finite_differences() {
         })
         .collect();
     check_obstacle_jacobians(disc, Polyline::ring(16), ring);
+}
+
+#[test]
+fn polygon_jacobians_match_finite_differences() {
+    let square = Obstacle::Polygon(Polygon {
+        corners: vec![
+            Vec2::new(-0.5, -0.5),
+            Vec2::new(0.5, -0.5),
+            Vec2::new(0.5, 0.5),
+            Vec2::new(-0.5, 0.5),
+        ],
+    });
+    // A wavy line along the top side and round the corner (0.5, 0.5): its vertices near
+    // the side's inside and beyond its end, the corner near a segment's middle.
+    let around: Vec<Vec2> = [
+        (-0.3, 0.53),
+        (-0.1, 0.52),
+        (0.1, 0.535),
+        (0.3, 0.525),
+        (0.45, 0.53),
+        (0.535, 0.515),
+        (0.54, 0.43),
+        (0.525, 0.3),
+        (0.53, 0.15),
+    ]
+    .iter()
+    .map(|&(x, y)| Vec2::new(x, y))
+    .collect();
+    check_obstacle_jacobians(square, Polyline::open(9), around);
 }
 
 /// An obstacle's and its friction's Jacobians at `x` (every vertex within the thickness
@@ -174,13 +203,23 @@ fn check_obstacle_jacobians(obstacle: Obstacle, polyline: Polyline, x: Vec<Vec2>
     let v = vec![Vec2::zeros(); x.len()];
     let rest = oddrod::rod::RestShape::from_points(polyline, &x);
     let walls = Obstacles {
-        obstacles: vec![obstacle],
+        obstacles: vec![obstacle.clone()],
         thickness: 0.05,
         stiffness: 3.0,
     };
-    let gap = |p: Vec2| match obstacle {
+    let gap = |p: Vec2| match &obstacle {
         Obstacle::Wall(w) => w.distance(p),
         Obstacle::Disc(d) => (p - d.center).norm() - d.radius,
+        Obstacle::Polygon(polygon) => {
+            let m = polygon.corners.len();
+            let outside = !polygon.contains(p);
+            let to_sides = (0..m)
+                .map(|k| {
+                    point_segment_distance(p, polygon.corners[k], polygon.corners[(k + 1) % m])
+                })
+                .fold(f64::INFINITY, f64::min);
+            if outside { to_sides } else { -to_sides }
+        }
     };
     assert!(
         polyline
@@ -199,7 +238,7 @@ fn check_obstacle_jacobians(obstacle: Obstacle, polyline: Polyline, x: Vec<Vec2>
     assert!(error < 1e-6);
     // Friction, with vertices sliding slower and faster than the slip velocity.
     let friction = ObstacleFriction {
-        obstacles: vec![(obstacle, 0.4)],
+        obstacles: vec![(obstacle.clone(), 0.4)],
         thickness: 0.05,
         stiffness: 3.0,
         slip_velocity: 0.05,

@@ -36,7 +36,7 @@ pub use friction::SubstrateFriction;
 pub use load::EndLoad;
 pub use moment::HingeMoment;
 pub use nonreciprocal::NonreciprocalMoment;
-pub use obstacle::{Disc, Obstacle, ObstacleFriction, Obstacles, Wall};
+pub use obstacle::{Disc, Obstacle, ObstacleFriction, Obstacles, Polygon, Wall};
 pub use parameters::{Parameter, Range};
 pub use pressure::Pressure;
 pub use tension::AppliedTension;

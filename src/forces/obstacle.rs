@@ -1,8 +1,8 @@
-//! Rigid, fixed obstacles the filament cannot enter: half-plane walls and discs.
+//! Rigid, fixed obstacles the filament cannot enter: half-plane walls, discs and polygons.
 //!
-//! An element of the filament at distance `d` from an obstacle (a vertex `i` from a wall,
-//! a segment `j` from a disc: its nearest point's distance) carries the self-contact
-//! barrier
+//! An element of the filament at distance `d` from an obstacle (a vertex `i` from a wall
+//! or a polygon's side, a segment `j` from a disc or a polygon's corner: its nearest
+//! point's distance) carries the self-contact barrier
 //!
 //! `U = k ℓ̄ b(d/h)`, `b(r) = −(r − 1)² ln r` for `r < 1`, 0 beyond,
 //!
@@ -16,13 +16,18 @@
 //!   keep every segment out of a wall. A plane has no curvature: `∂n/∂x = 0`.
 //! * A segment can cut into a disc between its vertices, so a disc's barrier is on the
 //!   segments, through the exact derivatives of their distance ([`crate::ddg::Nearest`]).
+//! * Two segments in the plane first touch at an end of one of them, so a polygon keeps
+//!   the filament out by two sets of pairs: each filament vertex against each side (a
+//!   fixed segment: the distance is flat along it, `∂n/∂x = 0`, and turns about the side's
+//!   end beyond it) and each corner against each filament segment (a disc of radius 0).
 //!
 //! An obstacle is an external body: it exerts a net force (and torque) on the filament,
 //! and no energy flows into it (it does not move). Like self-contact, obstacles guard
 //! every motion the integrator tries: a vertex's signed distance from a wall is linear
 //! along a linear motion, so its first time within [`IMPACT_KEEP`] of its distance is
-//! exact; a segment's gap to a disc changes no faster than its ends move, which bounds
-//! that time from below ([`crate::ddg::PointSegmentMotion::time_of_approach`]).
+//! exact; a segment's gap to a disc or a corner, and a vertex's to a side, change no faster
+//! than they move, which bounds that time from below
+//! ([`crate::ddg::PointSegmentMotion::time_of_approach`]).
 
 use super::barrier::barrier;
 use super::contact::{IMPACT_KEEP, STIFFNESS, set_stiffness};
@@ -68,13 +73,82 @@ pub struct Disc {
     pub radius: f64,
 }
 
+/// A simple polygon: the points inside its closed boundary are inside it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Polygon {
+    /// Its corners in order (either way round), at least three; side `k` runs from
+    /// corner `k` to corner `k + 1` (modulo their number).
+    pub corners: Vec<Vec2>,
+}
+
+impl Polygon {
+    /// Side `k`'s ends.
+    fn side(&self, k: usize) -> (Vec2, Vec2) {
+        let m = self.corners.len();
+        (self.corners[k], self.corners[(k + 1) % m])
+    }
+
+    /// Whether `x` is inside (the even–odd rule).
+    pub fn contains(&self, x: Vec2) -> bool {
+        let mut inside = false;
+        for k in 0..self.corners.len() {
+            let (a, b) = self.side(k);
+            if (a.y > x.y) != (b.y > x.y) && x.x < a.x + (x.y - a.y) / (b.y - a.y) * (b.x - a.x) {
+                inside = !inside;
+            }
+        }
+        inside
+    }
+
+    /// The nearest point of side `k` to a vertex at `x`: its distance, the unit normal
+    /// `n` from the side to `x`, and `∂n/∂x` (zero along the side, `(I − n nᵀ)/d` about
+    /// its ends).
+    fn nearest_side(&self, k: usize, x: Vec2) -> Nearest {
+        let (a, b) = self.side(k);
+        // The side's nearest point seen from x: its normal points from x to the side.
+        match Nearest::new(x, a, b) {
+            Some(toward) => {
+                let n = -toward.normal;
+                let at_end = toward.t == 0.0 || toward.t == 1.0;
+                let about = if at_end {
+                    (Mat2::identity() - n * n.transpose()) / toward.distance
+                } else {
+                    Mat2::zeros()
+                };
+                Nearest {
+                    t: 0.0,
+                    distance: toward.distance,
+                    normal: n,
+                    dt: [Vec2::zeros(); 2],
+                    dn: [about, Mat2::zeros()],
+                }
+            }
+            None => undefined_nearest(),
+        }
+    }
+}
+
+/// The nearest point of a segment through a point, where the normal is undefined: NaN,
+/// a state the barrier refuses.
+fn undefined_nearest() -> Nearest {
+    Nearest {
+        t: f64::NAN,
+        distance: 0.0,
+        normal: Vec2::repeat(f64::NAN),
+        dt: [Vec2::repeat(f64::NAN); 2],
+        dn: [Mat2::repeat(f64::NAN); 2],
+    }
+}
+
 /// A rigid obstacle.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Obstacle {
     /// A half-plane.
     Wall(Wall),
     /// A disc.
     Disc(Disc),
+    /// A polygon.
+    Polygon(Polygon),
 }
 
 /// One element of the filament near an obstacle: a vertex (`ends = [i, i]`, one weight)
@@ -94,27 +168,41 @@ struct Touch {
 
 impl Obstacle {
     /// The elements of the filament an obstacle acts on: vertices for a wall, segments for
-    /// a disc.
+    /// a disc, and for a polygon every (vertex, side) and then every (segment, corner).
     fn element_count(&self, polyline: Polyline) -> usize {
+        let one_period = |what: &str| {
+            assert!(
+                !polyline.is_periodic(),
+                "a {what} obstacle needs a ring or a line, not a periodic filament"
+            )
+        };
         match self {
             Self::Wall(_) => polyline.vertices,
             Self::Disc(_) => {
-                assert!(
-                    !polyline.is_periodic(),
-                    "a disc obstacle needs a ring or a line, not a periodic filament"
-                );
+                one_period("disc");
                 polyline.edge_count()
+            }
+            Self::Polygon(p) => {
+                one_period("polygon");
+                (polyline.vertices + polyline.edge_count()) * p.corners.len()
             }
         }
     }
 
-    /// The gap between element `e` of `x` and the obstacle (negative inside it), with
-    /// the derivatives of the element's nearest point (NaN for a segment through a disc's
-    /// center, where the normal is undefined: a state the barrier refuses).
-    fn gap(&self, polyline: Polyline, x: &[Vec2], e: usize) -> ([usize; 2], Nearest) {
+    /// Element `e` of `x`: the vertices its gap depends on (a vertex twice), how many,
+    /// and the gap with the derivatives of its nearest point (negative inside a wall;
+    /// NaN where the normal is undefined, a state the barrier refuses).
+    fn gap(&self, polyline: Polyline, x: &[Vec2], e: usize) -> ([usize; 2], usize, Nearest) {
+        let segment_from = |c: Vec2, radius: f64, j: usize| {
+            let (a, b) = polyline.edge_vertices(j);
+            let mut nearest = Nearest::new(c, x[a], x[b]).unwrap_or_else(undefined_nearest);
+            nearest.distance -= radius;
+            ([a, b], 2, nearest)
+        };
         match self {
             Self::Wall(w) => (
                 [e, e],
+                1,
                 Nearest {
                     t: 0.0,
                     distance: w.distance(x[e]),
@@ -123,30 +211,65 @@ impl Obstacle {
                     dn: [Mat2::zeros(); 2],
                 },
             ),
-            Self::Disc(d) => {
-                let (a, b) = polyline.edge_vertices(e);
-                let mut nearest = Nearest::new(d.center, x[a], x[b]).unwrap_or(Nearest {
-                    t: f64::NAN,
-                    distance: 0.0,
-                    normal: Vec2::repeat(f64::NAN),
-                    dt: [Vec2::repeat(f64::NAN); 2],
-                    dn: [Mat2::repeat(f64::NAN); 2],
-                });
-                nearest.distance -= d.radius;
-                ([a, b], nearest)
+            Self::Disc(d) => segment_from(d.center, d.radius, e),
+            Self::Polygon(p) => {
+                let m = p.corners.len();
+                let vertex_pairs = polyline.vertices * m;
+                if e < vertex_pairs {
+                    let (i, k) = (e / m, e % m);
+                    ([i, i], 1, p.nearest_side(k, x[i]))
+                } else {
+                    let (j, k) = ((e - vertex_pairs) / m, (e - vertex_pairs) % m);
+                    segment_from(p.corners[k], 0.0, j)
+                }
             }
         }
     }
 
-    /// The deepest element of `x` (vertices only) inside or on the obstacle, as
-    /// `("vertex i" | "segment j", depth)`: a start the barrier cannot take.
+    /// The rest length `ℓ̄` weighting element `e`'s barrier: a vertex's Voronoi length, a
+    /// segment's length.
+    fn rest_length(&self, rest: &RestShape, e: usize) -> f64 {
+        match self {
+            Self::Wall(_) => rest.voronoi[e],
+            Self::Disc(_) => rest.edge_lengths[e],
+            Self::Polygon(p) => {
+                let m = p.corners.len();
+                let vertex_pairs = rest.polyline.vertices * m;
+                if e < vertex_pairs {
+                    rest.voronoi[e / m]
+                } else {
+                    rest.edge_lengths[(e - vertex_pairs) / m]
+                }
+            }
+        }
+    }
+
+    /// Where `x` (vertices only) starts inside or on the obstacle, as `(what, depth)`
+    /// with `what` "vertex i" or "segment j": a start the barrier cannot take.
     pub fn penetration(&self, polyline: Polyline, x: &[Vec2]) -> Option<(String, f64)> {
+        if let Self::Polygon(p) = self {
+            // A vertex inside, or a segment through a side (cutting a corner).
+            if let Some(i) = (0..polyline.vertices).find(|&i| p.contains(x[i])) {
+                return Some((format!("vertex {i}"), 0.0));
+            }
+            for j in 0..polyline.edge_count() {
+                let (a, b) = polyline.edge_vertices(j);
+                let crosses = (0..p.corners.len()).any(|k| {
+                    let (c, d) = p.side(k);
+                    crate::ddg::segments_intersect(x[a], x[b], c, d)
+                });
+                if crosses {
+                    return Some((format!("segment {j}"), 0.0));
+                }
+            }
+            return None;
+        }
         let element = match self {
             Self::Wall(_) => "vertex",
-            Self::Disc(_) => "segment",
+            _ => "segment",
         };
         (0..self.element_count(polyline))
-            .map(|e| (e, -self.gap(polyline, x, e).1.distance))
+            .map(|e| (e, -self.gap(polyline, x, e).2.distance))
             .filter(|&(_, depth)| depth >= 0.0)
             .max_by(|a, b| a.1.total_cmp(&b.1))
             .map(|(e, depth)| (format!("{element} {e}"), depth))
@@ -182,25 +305,56 @@ impl Obstacle {
                 }
             }
             Self::Disc(disc) => {
-                for j in 0..polyline.edge_count() {
-                    let (a, b) = polyline.edge_vertices(j);
-                    let motion = PointSegmentMotion {
-                        start: [disc.center, from[a], from[b]],
-                        end: [disc.center, to[a], to[b]],
-                    };
-                    if let Some(time) = motion.time_of_approach(IMPACT_KEEP, disc.radius) {
-                        let nearer =
-                            if (from[a] - disc.center).norm() <= (from[b] - disc.center).norm() {
-                                a
-                            } else {
-                                b
-                            };
-                        keep_first(time, nearer);
+                segments_toward(
+                    polyline,
+                    from,
+                    to,
+                    disc.center,
+                    disc.radius,
+                    &mut keep_first,
+                );
+            }
+            Self::Polygon(p) => {
+                for k in 0..p.corners.len() {
+                    let (a, b) = p.side(k);
+                    for (i, (&x0, &x1)) in from.iter().zip(to).enumerate() {
+                        let motion = PointSegmentMotion {
+                            start: [x0, a, b],
+                            end: [x1, a, b],
+                        };
+                        if let Some(time) = motion.time_of_impact(IMPACT_KEEP) {
+                            keep_first(time, i);
+                        }
                     }
+                    segments_toward(polyline, from, to, p.corners[k], 0.0, &mut keep_first);
                 }
             }
         }
         first
+    }
+}
+
+/// Reports to `keep` the first time each segment's motion `from → to` may close to
+/// [`IMPACT_KEEP`] of its gap to a fixed disc (`center`, `radius`), with the segment's end
+/// nearer the center.
+fn segments_toward(
+    polyline: Polyline,
+    from: &[Vec2],
+    to: &[Vec2],
+    center: Vec2,
+    radius: f64,
+    keep: &mut impl FnMut(f64, usize),
+) {
+    for j in 0..polyline.edge_count() {
+        let (a, b) = polyline.edge_vertices(j);
+        let motion = PointSegmentMotion {
+            start: [center, from[a], from[b]],
+            end: [center, to[a], to[b]],
+        };
+        if let Some(time) = motion.time_of_approach(IMPACT_KEEP, radius) {
+            let nearer_a = (from[a] - center).norm() <= (from[b] - center).norm();
+            keep(time, if nearer_a { a } else { b });
+        }
     }
 }
 
@@ -215,21 +369,15 @@ fn touches<'a>(
     let x = polyline.vertices_of(state.positions);
     obstacles.flat_map(move |(k, o)| {
         (0..o.element_count(polyline)).filter_map(move |e| {
-            let (ends, nearest) = o.gap(polyline, x, e);
+            let (ends, count, nearest) = o.gap(polyline, x, e);
             // NaN distances pass, so that the barrier refuses them.
             let far = nearest.distance >= thickness;
-            (!far).then(|| {
-                let (count, rest_length) = match o {
-                    Obstacle::Wall(_) => (1, state.rest.voronoi[e]),
-                    Obstacle::Disc(_) => (2, state.rest.edge_lengths[e]),
-                };
-                Touch {
-                    obstacle: k,
-                    ends,
-                    count,
-                    nearest,
-                    rest_length,
-                }
+            (!far).then(|| Touch {
+                obstacle: k,
+                ends,
+                count,
+                nearest,
+                rest_length: o.rest_length(state.rest, e),
             })
         })
     })

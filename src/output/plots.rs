@@ -86,12 +86,24 @@ fn square_window(
             hi = (hi.0.max(*x), hi.1.max(*y));
         }
     }
-    // Discs are shown whole (walls are unbounded: they show where the shapes are).
+    // Discs and polygons are shown whole (walls are unbounded: they show where the
+    // shapes are).
+    let mut include = |lower: Vec2, upper: Vec2| {
+        lo = (lo.0.min(lower.x), lo.1.min(lower.y));
+        hi = (hi.0.max(upper.x), hi.1.max(upper.y));
+    };
     for o in obstacles {
-        if let Obstacle::Disc(d) = o {
-            let (c, r) = (d.center, d.radius);
-            lo = (lo.0.min(c.x - r), lo.1.min(c.y - r));
-            hi = (hi.0.max(c.x + r), hi.1.max(c.y + r));
+        match o {
+            Obstacle::Wall(_) => {}
+            Obstacle::Disc(d) => include(
+                d.center - Vec2::repeat(d.radius),
+                d.center + Vec2::repeat(d.radius),
+            ),
+            Obstacle::Polygon(p) => {
+                for &c in &p.corners {
+                    include(c, c);
+                }
+            }
         }
     }
     let half = 0.55 * (hi.0 - lo.0).max(hi.1 - lo.1).max(1e-12);
@@ -119,6 +131,14 @@ fn clip(polygon: &[Vec2], outside: impl Fn(Vec2) -> f64) -> Vec<Vec2> {
     kept
 }
 
+/// The part of `polygon` inside the window `xs × ys` (a convex clip of any polygon).
+fn within(polygon: &[Vec2], xs: &std::ops::Range<f64>, ys: &std::ops::Range<f64>) -> Vec<Vec2> {
+    let part = clip(polygon, |p| xs.start - p.x);
+    let part = clip(&part, |p| p.x - xs.end);
+    let part = clip(&part, |p| ys.start - p.y);
+    clip(&part, |p| p.y - ys.end)
+}
+
 /// The part of the window `xs × ys` inside `obstacle`, as a polygon.
 fn obstacle_in(
     obstacle: &Obstacle,
@@ -140,11 +160,9 @@ fn obstacle_in(
                     disc.center + Vec2::new(a.cos(), a.sin()) * disc.radius
                 })
                 .collect();
-            let rim = clip(&rim, |p| xs.start - p.x);
-            let rim = clip(&rim, |p| p.x - xs.end);
-            let rim = clip(&rim, |p| ys.start - p.y);
-            clip(&rim, |p| p.y - ys.end)
+            within(&rim, xs, ys)
         }
+        Obstacle::Polygon(polygon) => within(&polygon.corners, xs, ys),
     };
     region.iter().map(|p| (p.x, p.y)).collect()
 }

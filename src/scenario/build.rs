@@ -120,7 +120,7 @@ pub fn build(s: &Scenario) -> Result<Model, ScenarioError> {
                     obstacles: obstacles
                         .iter()
                         .zip(&s.obstacle)
-                        .map(|(o, spec)| (*o, spec.friction))
+                        .map(|(o, spec)| (o.clone(), spec.friction))
                         .collect(),
                     thickness: c.thickness,
                     stiffness,

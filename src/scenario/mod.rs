@@ -5,11 +5,13 @@
 //! See the README for the full reference.
 
 mod build;
+mod obstacles;
 mod points_file;
 mod protocol;
 mod run;
 
 pub use build::build;
+pub use obstacles::{ObstacleShape, ObstacleSpec};
 pub use protocol::Protocol;
 pub use run::{Invariants, Observer, RunStats, RunStatus, Simulation, SimulationState};
 
@@ -47,71 +49,6 @@ pub struct Scenario {
     /// Rigid obstacles (`[[obstacle]]`).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub obstacle: Vec<ObstacleSpec>,
-}
-
-/// Kinds of obstacle.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum ObstacleShape {
-    /// A half-plane: `point` on its edge, `normal` out of it.
-    Wall,
-    /// A disc: `center` and `radius`.
-    Disc,
-}
-
-/// `[[obstacle]]`: a rigid, fixed obstacle, kept out by the contact barrier
-/// (`environment.contact`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ObstacleSpec {
-    /// `"wall"` or `"disc"`.
-    pub shape: ObstacleShape,
-    /// A wall's point on its edge `[x, y]`.
-    #[serde(
-        default,
-        deserialize_with = "pair::optional",
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub point: Option<[f64; 2]>,
-    /// A wall's normal `[nx, ny]`, pointing out of it to the filament's side (any
-    /// length but zero).
-    #[serde(
-        default,
-        deserialize_with = "pair::optional",
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub normal: Option<[f64; 2]>,
-    /// A disc's center `[x, y]`.
-    #[serde(
-        default,
-        deserialize_with = "pair::optional",
-        skip_serializing_if = "Option::is_none"
-    )]
-    pub center: Option<[f64; 2]>,
-    /// A disc's radius (positive).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub radius: Option<f64>,
-    /// Coulomb friction coefficient `μ` with the filament (default 0).
-    #[serde(default)]
-    pub friction: f64,
-}
-
-impl ObstacleSpec {
-    /// The obstacle (of a validated spec).
-    pub fn obstacle(&self) -> crate::forces::Obstacle {
-        use crate::forces::{Disc, Obstacle, Wall};
-        let vec = |p: Option<[f64; 2]>| {
-            let [x, y] = p.unwrap_or([f64::NAN; 2]);
-            crate::Vec2::new(x, y)
-        };
-        match self.shape {
-            ObstacleShape::Wall => Obstacle::Wall(Wall::new(vec(self.point), vec(self.normal))),
-            ObstacleShape::Disc => Obstacle::Disc(Disc {
-                center: vec(self.center),
-                radius: self.radius.unwrap_or(f64::NAN),
-            }),
-        }
-    }
 }
 
 /// Shape of the filament.
@@ -261,7 +198,7 @@ impl Default for Material {
 
 /// Pairs `[x, y]` read as exactly two numbers (serde reads an array of a fixed length
 /// from the front of a longer one and ignores the rest).
-mod pair {
+pub(crate) mod pair {
     use serde::de::{Deserialize, Deserializer, Error};
 
     /// Exactly two numbers.
@@ -520,7 +457,7 @@ pub struct ProtocolStep {
 #[error("{0}")]
 pub struct ScenarioError(pub String);
 
-fn bad(msg: impl Into<String>) -> ScenarioError {
+pub(crate) fn bad(msg: impl Into<String>) -> ScenarioError {
     ScenarioError(msg.into())
 }
 
@@ -919,58 +856,7 @@ impl Scenario {
             }
         }
         for (k, o) in self.obstacle.iter().enumerate() {
-            let key = |field: &str| format!("obstacle[{k}].{field}");
-            let wall = [("point", o.point.is_some()), ("normal", o.normal.is_some())];
-            let disc = [
-                ("center", o.center.is_some()),
-                ("radius", o.radius.is_some()),
-            ];
-            let (shape, needs, refuses) = match o.shape {
-                ObstacleShape::Wall => ("wall", wall, disc),
-                ObstacleShape::Disc => ("disc", disc, wall),
-            };
-            if let Some((field, _)) = needs.iter().find(|(_, given)| !given) {
-                return Err(bad(format!("{}: a {shape} needs it", key(field))));
-            }
-            if let Some((field, _)) = refuses.iter().find(|(_, given)| *given) {
-                return Err(bad(format!("{}: a {shape} has none", key(field))));
-            }
-            for (field, pair) in [
-                ("point", o.point),
-                ("normal", o.normal),
-                ("center", o.center),
-            ] {
-                if let Some([x, y]) = pair {
-                    finite(&key(&format!("{field}[0]")), x)?;
-                    finite(&key(&format!("{field}[1]")), y)?;
-                }
-            }
-            non_negative(&key("friction"), o.friction)?;
-            if let Some(r) = o.radius {
-                positive(&key("radius"), r)?;
-            }
-            if o.normal == Some([0.0, 0.0]) {
-                return Err(bad(format!(
-                    "{}: a wall's normal cannot be zero",
-                    key("normal")
-                )));
-            }
-            if f.is_periodic() {
-                if o.shape == ObstacleShape::Disc {
-                    return Err(bad(format!(
-                        "{}: a disc would meet one period of a periodic filament only; \
-                         obstacles beside one are walls along it",
-                        key("shape")
-                    )));
-                }
-                if o.normal.is_some_and(|n| n[0] != 0.0) {
-                    return Err(bad(format!(
-                        "{}: a wall beside a periodic filament runs along it, normal = [0, ±1] \
-                         (one across it would cut every period)",
-                        key("normal")
-                    )));
-                }
-            }
+            o.validate(k, f.is_periodic())?;
             if e.contact.is_none() {
                 return Err(bad(format!(
                     "obstacle[{k}] needs environment.contact = {{ thickness = … }}: the \
@@ -1104,7 +990,7 @@ impl Scenario {
     }
 }
 
-fn finite(key: &str, v: f64) -> Result<(), ScenarioError> {
+pub(crate) fn finite(key: &str, v: f64) -> Result<(), ScenarioError> {
     if v.is_finite() {
         Ok(())
     } else {
@@ -1112,7 +998,7 @@ fn finite(key: &str, v: f64) -> Result<(), ScenarioError> {
     }
 }
 
-fn positive(key: &str, v: f64) -> Result<(), ScenarioError> {
+pub(crate) fn positive(key: &str, v: f64) -> Result<(), ScenarioError> {
     finite(key, v)?;
     if v > 0.0 {
         Ok(())
@@ -1121,7 +1007,7 @@ fn positive(key: &str, v: f64) -> Result<(), ScenarioError> {
     }
 }
 
-fn non_negative(key: &str, v: f64) -> Result<(), ScenarioError> {
+pub(crate) fn non_negative(key: &str, v: f64) -> Result<(), ScenarioError> {
     finite(key, v)?;
     if v >= 0.0 {
         Ok(())
