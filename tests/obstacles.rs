@@ -12,7 +12,8 @@
 //!   forces, and the walls' force with differences of their energy, on a line and on a
 //!   periodic filament (whose period vector they leave alone).
 //! * Walls without contact, zero normals, a filament starting inside a wall and unknown
-//!   shapes are refused by key.
+//!   shapes are refused by key, and wall friction on an overdamped filament with its
+//!   reason.
 
 mod common;
 
@@ -326,11 +327,16 @@ fn bad_walls_are_refused_by_key() {
             good.replace("normal = [0, 1]\n", ""),
             "obstacle[0].normal: a wall needs it",
         ),
+        (
+            good.replace("normal = [0, 1]\n", "normal = [0, 1]\nfriction = 0.3\n")
+                .replace("[environment]", "[material]\ndensity = 0.0\n[environment]"),
+            "obstacle friction needs a density (material.density > 0)",
+        ),
     ];
     for (text, mentions) in cases {
         let error = match Scenario::parse(&text, &[]) {
             Err(e) => e.0,
-            Ok(s) => match oddrod::scenario::build(&s) {
+            Ok(s) => match Simulation::new(s) {
                 Ok(_) => panic!("accepted: {mentions}"),
                 Err(e) => e.0,
             },

@@ -276,6 +276,15 @@ pub trait Force: std::fmt::Debug + Send + Sync {
         false
     }
 
+    /// Whether this force needs the rod's inertia to be stepped. Coulomb friction does:
+    /// beyond its slip velocity its force no longer grows with the slip, so an overdamped
+    /// step, which balances the forces at once, is left with the drag alone to fix the
+    /// velocity, and Newton's iteration overshoots (it fails, or completes with its
+    /// energy budget off by tens of percent: measured on a tilted wall).
+    fn needs_inertia(&self) -> bool {
+        false
+    }
+
     /// Whether this force resists rigid translations and rotations (friction with a
     /// substrate does; internal forces never do). Decides whether the overdamped stepper
     /// must fix the rigid-motion gauge.

@@ -622,4 +622,8 @@ impl Force for ObstacleFriction {
     fn dissipates(&self) -> bool {
         self.obstacles.iter().any(|(_, mu)| *mu > 0.0)
     }
+
+    fn needs_inertia(&self) -> bool {
+        self.dissipates()
+    }
 }

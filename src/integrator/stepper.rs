@@ -230,6 +230,15 @@ impl Integrator {
                 rod.density
             )));
         }
+        if scheme == Scheme::Overdamped
+            && let Some(force) = model.forces.iter().find(|f| f.needs_inertia())
+        {
+            return Err(StepError::IllPosed(format!(
+                "{} needs a density (material.density > 0): Coulomb friction stops growing \
+                 with the slip beyond its slip velocity, which an overdamped step cannot follow",
+                force.name()
+            )));
+        }
         let inverse_mass = (0..n).map(|i| {
             if scheme == Scheme::Overdamped {
                 Mat2::zeros()
