@@ -153,6 +153,7 @@ fn a_ring_dropped_into_a_cradle_of_two_discs_comes_to_rest_in_it() {
                 Obstacle::Disc(Disc {
                     center: Vec2::new(x, y),
                     radius,
+                    velocity: Vec2::zeros(),
                 })
             })
             .collect(),

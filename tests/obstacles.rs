@@ -138,6 +138,7 @@ fn disc_jacobians_match_finite_differences() {
     let disc = Obstacle::Disc(Disc {
         center: Vec2::new(0.1, -0.2),
         radius: 0.5,
+        velocity: Vec2::zeros(),
     });
     let around = |angle: f64, radius: f64| {
         Vec2::new(0.1, -0.2) + Vec2::new(angle.cos(), angle.sin()) * radius
@@ -170,6 +171,7 @@ fn polygon_jacobians_match_finite_differences() {
             Vec2::new(0.5, 0.5),
             Vec2::new(-0.5, 0.5),
         ],
+        velocity: Vec2::zeros(),
     });
     // A wavy line along the top side and round the corner (0.5, 0.5): its vertices near
     // the side's inside and beyond its end, the corner near a segment's middle.
@@ -237,38 +239,50 @@ fn check_obstacle_jacobians(obstacle: Obstacle, polyline: Polyline, x: Vec<Vec2>
     let error = relative_difference(&analytic, &numeric);
     println!("{name}: ∂F/∂x differs by {error:.1e}");
     assert!(error < 1e-6);
-    // Friction, with vertices sliding slower and faster than the slip velocity.
-    let friction = ObstacleFriction {
-        obstacles: vec![(obstacle.clone(), 0.4)],
-        thickness: 0.05,
-        stiffness: 3.0,
-        slip_velocity: 0.05,
-    };
-    let mut moving: Vec<Vec2> = (0..x.len())
-        .map(|i| Vec2::new(0.03 * (i as f64 - 4.0), 0.01 * i as f64))
-        .collect();
-    if let Some(w) = polyline.period_index() {
-        moving[w].y = 0.0;
+    // Friction, with vertices sliding slower and faster than the slip velocity, on the
+    // obstacle at rest and moving (the slip is relative to it).
+    let mut moving_obstacle = obstacle.clone();
+    match &mut moving_obstacle {
+        Obstacle::Wall(w) => w.velocity = Vec2::new(0.02, 0.0),
+        Obstacle::Disc(d) => d.velocity = Vec2::new(0.04, -0.02),
+        Obstacle::Polygon(p) => p.velocity = Vec2::new(-0.03, 0.01),
     }
-    for (derivative, scale) in [
-        ("∂F/∂x", scale),
-        (
-            "∂F/∂v",
-            JacobianScale {
-                position: 0.0,
-                velocity: 1.0,
-            },
-        ),
-    ] {
-        let analytic = dense_jacobian(&friction, &rest, &x, &moving, scale);
-        let numeric = if scale.position == 1.0 {
-            fd_jacobian(&x, 1e-8, |xx| force_at(&friction, &rest, xx, &moving))
-        } else {
-            fd_jacobian(&moving, 1e-9, |vv| force_at(&friction, &rest, &x, vv))
+    for (motion, obstacle) in [("at rest", &obstacle), ("moving", &moving_obstacle)] {
+        let friction = ObstacleFriction {
+            obstacles: vec![(obstacle.clone(), 0.4)],
+            thickness: 0.05,
+            stiffness: 3.0,
+            slip_velocity: 0.05,
         };
-        let error = relative_difference(&analytic, &numeric);
-        println!("{name}: friction {derivative} differs by {error:.1e}");
-        assert!(error < 1e-5, "{name}: friction {derivative}: {error:e}");
+        let mut moving: Vec<Vec2> = (0..x.len())
+            .map(|i| Vec2::new(0.03 * (i as f64 - 4.0), 0.01 * i as f64))
+            .collect();
+        if let Some(w) = polyline.period_index() {
+            moving[w].y = 0.0;
+        }
+        for (derivative, scale) in [
+            ("∂F/∂x", scale),
+            (
+                "∂F/∂v",
+                JacobianScale {
+                    position: 0.0,
+                    velocity: 1.0,
+                },
+            ),
+        ] {
+            let analytic = dense_jacobian(&friction, &rest, &x, &moving, scale);
+            let numeric = if scale.position == 1.0 {
+                fd_jacobian(&x, 1e-8, |xx| force_at(&friction, &rest, xx, &moving))
+            } else {
+                fd_jacobian(&moving, 1e-9, |vv| force_at(&friction, &rest, &x, vv))
+            };
+            let error = relative_difference(&analytic, &numeric);
+            println!("{name}: friction ({motion}) {derivative} differs by {error:.1e}");
+            assert!(
+                error < 1e-5,
+                "{name}: friction ({motion}) {derivative}: {error:e}"
+            );
+        }
     }
     // The force is minus the energy's gradient.
     let energy = |xx: &[Vec2]| {

@@ -112,6 +112,7 @@ fn a_ring_dropped_into_a_groove_comes_to_rest_in_it() {
     let obstacles = Obstacles {
         obstacles: vec![Obstacle::Polygon(Polygon {
             corners: block.clone(),
+            velocity: Vec2::zeros(),
         })],
         thickness: THICKNESS,
         stiffness: 1.0 / THICKNESS.powi(3),

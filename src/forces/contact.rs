@@ -380,7 +380,13 @@ impl Force for SelfContact {
         )
     }
 
-    fn time_of_impact(&self, rest: &RestShape, from: &[Vec2], to: &[Vec2]) -> Option<Impact> {
+    fn time_of_impact(
+        &self,
+        rest: &RestShape,
+        from: &[Vec2],
+        to: &[Vec2],
+        _times: [f64; 2],
+    ) -> Option<Impact> {
         self.first_impact(rest.polyline, from, to)
     }
 

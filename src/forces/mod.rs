@@ -240,11 +240,18 @@ pub trait Force: std::fmt::Debug + Send + Sync {
     }
 
     /// For a force that keeps filaments from passing through themselves: the first
-    /// vertex the linear motion from `from` to `to` would bring near a segment, with the
-    /// fraction of the motion up to which it is safe. The integrator cuts every Newton
-    /// update (and the step's predicted start) of a model with such a force short there,
-    /// so that no iterate crosses. `None`: no impact, or a force that does not guard.
-    fn time_of_impact(&self, _rest: &RestShape, _from: &[Vec2], _to: &[Vec2]) -> Option<Impact> {
+    /// vertex the linear motion from `from` to `to` (positions at `times`, which a moving
+    /// obstacle needs) would bring near a segment, with the fraction of the motion up to
+    /// which it is safe. The integrator cuts every Newton update (and the step's
+    /// predicted start) of a model with such a force short there, so that no iterate
+    /// crosses. `None`: no impact, or a force that does not guard.
+    fn time_of_impact(
+        &self,
+        _rest: &RestShape,
+        _from: &[Vec2],
+        _to: &[Vec2],
+        _times: [f64; 2],
+    ) -> Option<Impact> {
         None
     }
 

@@ -42,18 +42,21 @@ use crate::{Mat2, Vec2};
 /// A half-plane wall: the points `x` with `(x − point) · normal < 0` are inside it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Wall {
-    /// A point on the wall (length).
+    /// A point on the wall at time 0 (length).
     pub point: Vec2,
     /// Its unit normal, out of the wall.
     pub normal: Vec2,
+    /// The velocity it moves at (length/time; along itself, a conveyor's belt).
+    pub velocity: Vec2,
 }
 
 impl Wall {
-    /// The wall through `point` with normal `normal` (normalised).
+    /// The fixed wall through `point` with normal `normal` (normalised).
     pub fn new(point: Vec2, normal: Vec2) -> Self {
         Self {
             point,
             normal: normal.normalize(),
+            velocity: Vec2::zeros(),
         }
     }
 
@@ -67,18 +70,22 @@ impl Wall {
 /// A disc: the points within `radius` of `center` are inside it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Disc {
-    /// Its center (length).
+    /// Its center at time 0 (length).
     pub center: Vec2,
     /// Its radius (length), positive.
     pub radius: f64,
+    /// The velocity it moves at (length/time).
+    pub velocity: Vec2,
 }
 
 /// A simple polygon: the points inside its closed boundary are inside it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Polygon {
-    /// Its corners in order (either way round), at least three; side `k` runs from
-    /// corner `k` to corner `k + 1` (modulo their number).
+    /// Its corners at time 0 in order (either way round), at least three; side `k` runs
+    /// from corner `k` to corner `k + 1` (modulo their number).
     pub corners: Vec<Vec2>,
+    /// The velocity it moves at (length/time).
+    pub velocity: Vec2,
 }
 
 impl Polygon {
@@ -167,6 +174,33 @@ struct Touch {
 }
 
 impl Obstacle {
+    /// The velocity it moves at: every obstacle translates rigidly, its coordinates
+    /// those of time 0.
+    pub fn velocity(&self) -> Vec2 {
+        match self {
+            Self::Wall(w) => w.velocity,
+            Self::Disc(d) => d.velocity,
+            Self::Polygon(p) => p.velocity,
+        }
+    }
+
+    /// The obstacle where it is at time `t`, fixed there.
+    pub fn at(&self, t: f64) -> Self {
+        let by = self.velocity() * t;
+        match self {
+            Self::Wall(w) => Self::Wall(Wall::new(w.point + by, w.normal)),
+            Self::Disc(d) => Self::Disc(Disc {
+                center: d.center + by,
+                radius: d.radius,
+                velocity: Vec2::zeros(),
+            }),
+            Self::Polygon(p) => Self::Polygon(Polygon {
+                corners: p.corners.iter().map(|&c| c + by).collect(),
+                velocity: Vec2::zeros(),
+            }),
+        }
+    }
+
     /// The elements of the filament an obstacle acts on: vertices for a wall, segments for
     /// a disc, and for a polygon every (vertex, side) and then every (segment, corner).
     fn element_count(&self, polyline: Polyline) -> usize {
@@ -189,13 +223,20 @@ impl Obstacle {
         }
     }
 
-    /// Element `e` of `x`: the vertices its gap depends on (a vertex twice), how many,
-    /// and the gap with the derivatives of its nearest point (negative inside a wall;
-    /// NaN where the normal is undefined, a state the barrier refuses).
-    fn gap(&self, polyline: Polyline, x: &[Vec2], e: usize) -> ([usize; 2], usize, Nearest) {
+    /// Element `e` of `x`, with the obstacle moved by `by`: the vertices its gap depends
+    /// on (a vertex twice), how many, and the gap with the derivatives of its nearest
+    /// point (negative inside a wall; NaN where the normal is undefined, a state the
+    /// barrier refuses).
+    fn gap(
+        &self,
+        polyline: Polyline,
+        x: &[Vec2],
+        e: usize,
+        by: Vec2,
+    ) -> ([usize; 2], usize, Nearest) {
         let segment_from = |c: Vec2, radius: f64, j: usize| {
             let (a, b) = polyline.edge_vertices(j);
-            let mut nearest = Nearest::new(c, x[a], x[b]).unwrap_or_else(undefined_nearest);
+            let mut nearest = Nearest::new(c + by, x[a], x[b]).unwrap_or_else(undefined_nearest);
             nearest.distance -= radius;
             ([a, b], 2, nearest)
         };
@@ -205,7 +246,7 @@ impl Obstacle {
                 1,
                 Nearest {
                     t: 0.0,
-                    distance: w.distance(x[e]),
+                    distance: w.distance(x[e] - by),
                     normal: w.normal,
                     dt: [Vec2::zeros(); 2],
                     dn: [Mat2::zeros(); 2],
@@ -217,7 +258,7 @@ impl Obstacle {
                 let vertex_pairs = polyline.vertices * m;
                 if e < vertex_pairs {
                     let (i, k) = (e / m, e % m);
-                    ([i, i], 1, p.nearest_side(k, x[i]))
+                    ([i, i], 1, p.nearest_side(k, x[i] - by))
                 } else {
                     let (j, k) = ((e - vertex_pairs) / m, (e - vertex_pairs) % m);
                     segment_from(p.corners[k], 0.0, j)
@@ -244,8 +285,9 @@ impl Obstacle {
         }
     }
 
-    /// Where `x` (vertices only) starts inside or on the obstacle, as `(what, depth)`
-    /// with `what` "vertex i" or "segment j": a start the barrier cannot take.
+    /// Where `x` (vertices only) starts inside or on the obstacle (at time 0), as
+    /// `(what, depth)` with `what` "vertex i" or "segment j": a start the barrier cannot
+    /// take.
     pub fn penetration(&self, polyline: Polyline, x: &[Vec2]) -> Option<(String, f64)> {
         if let Self::Polygon(p) = self {
             // A vertex inside, or a segment through a side (cutting a corner).
@@ -269,21 +311,25 @@ impl Obstacle {
             _ => "segment",
         };
         (0..self.element_count(polyline))
-            .map(|e| (e, -self.gap(polyline, x, e).2.distance))
+            .map(|e| (e, -self.gap(polyline, x, e, Vec2::zeros()).2.distance))
             .filter(|&(_, depth)| depth >= 0.0)
             .max_by(|a, b| a.1.total_cmp(&b.1))
             .map(|(e, depth)| (format!("{element} {e}"), depth))
     }
 
-    /// The first vertex the linear motion `from → to` (vertices only) brings within
-    /// [`IMPACT_KEEP`] of its gap to the obstacle, and when (obstacle index `k`).
+    /// The first vertex the linear motion `from → to` (vertices only, at `times`) brings
+    /// within [`IMPACT_KEEP`] of its gap to the obstacle, and when (obstacle index `k`).
+    /// A moving obstacle is fixed in its own frame, where the motion is linear too.
     fn first_impact(
         &self,
         k: usize,
         polyline: Polyline,
         from: &[Vec2],
         to: &[Vec2],
+        times: [f64; 2],
     ) -> Option<Impact> {
+        let v = self.velocity();
+        let (o0, o1) = (v * times[0], v * times[1]);
         let mut first: Option<Impact> = None;
         let mut keep_first = |time: f64, vertex: usize| {
             if first.is_none_or(|f| time < f.time) {
@@ -297,7 +343,7 @@ impl Obstacle {
         match self {
             Self::Wall(wall) => {
                 for (i, (&a, &b)) in from.iter().zip(to).enumerate() {
-                    let (start, end) = (wall.distance(a), wall.distance(b));
+                    let (start, end) = (wall.distance(a - o0), wall.distance(b - o1));
                     let keep = IMPACT_KEEP * start.max(0.0);
                     if end < keep {
                         keep_first(((start - keep) / (start - end)).clamp(0.0, 1.0), i);
@@ -305,10 +351,11 @@ impl Obstacle {
                 }
             }
             Self::Disc(disc) => {
+                let ends = [o0, o1];
                 segments_toward(
                     polyline,
-                    from,
-                    to,
+                    [from, to],
+                    ends,
                     disc.center,
                     disc.radius,
                     &mut keep_first,
@@ -319,14 +366,22 @@ impl Obstacle {
                     let (a, b) = p.side(k);
                     for (i, (&x0, &x1)) in from.iter().zip(to).enumerate() {
                         let motion = PointSegmentMotion {
-                            start: [x0, a, b],
-                            end: [x1, a, b],
+                            start: [x0 - o0, a, b],
+                            end: [x1 - o1, a, b],
                         };
                         if let Some(time) = motion.time_of_impact(IMPACT_KEEP) {
                             keep_first(time, i);
                         }
                     }
-                    segments_toward(polyline, from, to, p.corners[k], 0.0, &mut keep_first);
+                    let ends = [o0, o1];
+                    segments_toward(
+                        polyline,
+                        [from, to],
+                        ends,
+                        p.corners[k],
+                        0.0,
+                        &mut keep_first,
+                    );
                 }
             }
         }
@@ -335,24 +390,25 @@ impl Obstacle {
 }
 
 /// Reports to `keep` the first time each segment's motion `from → to` may close to
-/// [`IMPACT_KEEP`] of its gap to a fixed disc (`center`, `radius`), with the segment's end
-/// nearer the center.
+/// [`IMPACT_KEEP`] of its gap to a disc (`center`, `radius`) moved by `moved` at the two
+/// ends of the motion, with the segment's end nearer the center.
 fn segments_toward(
     polyline: Polyline,
-    from: &[Vec2],
-    to: &[Vec2],
+    [from, to]: [&[Vec2]; 2],
+    moved: [Vec2; 2],
     center: Vec2,
     radius: f64,
     keep: &mut impl FnMut(f64, usize),
 ) {
+    let [o0, o1] = moved;
     for j in 0..polyline.edge_count() {
         let (a, b) = polyline.edge_vertices(j);
         let motion = PointSegmentMotion {
-            start: [center, from[a], from[b]],
-            end: [center, to[a], to[b]],
+            start: [center, from[a] - o0, from[b] - o0],
+            end: [center, to[a] - o1, to[b] - o1],
         };
         if let Some(time) = motion.time_of_approach(IMPACT_KEEP, radius) {
-            let nearer_a = (from[a] - center).norm() <= (from[b] - center).norm();
+            let nearer_a = (from[a] - o0 - center).norm() <= (from[b] - o0 - center).norm();
             keep(time, if nearer_a { a } else { b });
         }
     }
@@ -368,8 +424,9 @@ fn touches<'a>(
     let polyline = state.rest.polyline;
     let x = polyline.vertices_of(state.positions);
     obstacles.flat_map(move |(k, o)| {
+        let by = o.velocity() * state.time;
         (0..o.element_count(polyline)).filter_map(move |e| {
-            let (ends, count, nearest) = o.gap(polyline, x, e);
+            let (ends, count, nearest) = o.gap(polyline, x, e, by);
             // NaN distances pass, so that the barrier refuses them.
             let far = nearest.distance >= thickness;
             (!far).then(|| Touch {
@@ -410,14 +467,27 @@ impl Obstacles {
         (k * b, k * db / h, k * ddb / (h * h))
     }
 
-    /// The first vertex that the linear motion `from → to` brings within [`IMPACT_KEEP`]
-    /// of its gap to an obstacle, and when. (`from` and `to` hold vertices only.)
-    pub fn first_impact(&self, polyline: Polyline, from: &[Vec2], to: &[Vec2]) -> Option<Impact> {
+    /// The first vertex that the linear motion `from → to` (at `times`) brings within
+    /// [`IMPACT_KEEP`] of its gap to an obstacle, and when. (`from` and `to` hold
+    /// vertices only.)
+    pub fn first_impact(
+        &self,
+        polyline: Polyline,
+        from: &[Vec2],
+        to: &[Vec2],
+        times: [f64; 2],
+    ) -> Option<Impact> {
         self.obstacles
             .iter()
             .enumerate()
-            .filter_map(|(k, o)| o.first_impact(k, polyline, from, to))
+            .filter_map(|(k, o)| o.first_impact(k, polyline, from, to, times))
             .min_by(|a, b| a.time.total_cmp(&b.time))
+    }
+
+    /// Whether an obstacle moves: then it does work on the filament, an active force
+    /// whose power `F · v` the energy budget counts (it stores no energy of its own).
+    fn moving(&self) -> bool {
+        self.obstacles.iter().any(|o| o.velocity() != Vec2::zeros())
     }
 }
 
@@ -427,7 +497,11 @@ impl Force for Obstacles {
     }
 
     fn kind(&self) -> ForceKind {
-        ForceKind::Conservative
+        if self.moving() {
+            ForceKind::Active
+        } else {
+            ForceKind::Conservative
+        }
     }
 
     /// `F_y = −U'(d) w_y n`.
@@ -457,15 +531,22 @@ impl Force for Obstacles {
     }
 
     fn energy(&self, state: &RodState<'_>) -> Option<f64> {
-        Some(self.touches(state).map(|t| self.barrier(&t).0).sum())
+        (!self.moving()).then(|| self.touches(state).map(|t| self.barrier(&t).0).sum())
     }
 
-    fn time_of_impact(&self, rest: &RestShape, from: &[Vec2], to: &[Vec2]) -> Option<Impact> {
+    fn time_of_impact(
+        &self,
+        rest: &RestShape,
+        from: &[Vec2],
+        to: &[Vec2],
+        times: [f64; 2],
+    ) -> Option<Impact> {
         let polyline = rest.polyline;
         self.first_impact(
             polyline,
             polyline.vertices_of(from),
             polyline.vertices_of(to),
+            times,
         )
     }
 
@@ -494,8 +575,9 @@ impl Force for Obstacles {
 /// (incremental-potential contact's friction).
 ///
 /// An element pressed on an obstacle with the barrier's normal force `N = −U′(d) ≥ 0`,
-/// whose nearest point `q` slides along it at `u = |v_t|`, `v_t = (I − n nᵀ) v_q`,
-/// `v_q = Σ_y w_y v_y`, feels at `q` the force
+/// whose nearest point `q` slides along it at `u = |v_t|`, `v_t = (I − n nᵀ) v_q`, with
+/// `v_q = Σ_y w_y v_y − v_o` its velocity relative to the obstacle's `v_o`, feels at `q`
+/// the force
 ///
 /// `F = −μ N f(u) v_t / u`, `f(u) = 2 (u/ε) − (u/ε)²` for `u < ε`, 1 beyond,
 ///
@@ -538,10 +620,12 @@ impl ObstacleFriction {
         })
     }
 
-    /// The velocity `v_q = Σ_y w_y v_y` of a touch's nearest point.
-    fn contact_velocity(t: &Touch, v: &[Vec2]) -> Vec2 {
+    /// The velocity `v_q = Σ_y w_y v_y − v_o` of a touch's nearest point relative to its
+    /// obstacle.
+    fn contact_velocity(&self, t: &Touch, v: &[Vec2]) -> Vec2 {
         let w = t.nearest.weights();
-        (0..t.count).map(|y| v[t.ends[y]] * w[y]).sum()
+        let own: Vec2 = (0..t.count).map(|y| v[t.ends[y]] * w[y]).sum();
+        own - self.obstacles[t.obstacle].0.velocity()
     }
 
     /// The smoothed direction `g(v_t) = f(u) v_t / u` and its derivative `∂g/∂v_t`.
@@ -569,14 +653,24 @@ impl Force for ObstacleFriction {
         "obstacle friction"
     }
 
+    /// Dissipative against fixed obstacles; a moving one's friction also does work on the
+    /// filament, so its power `F · v` is counted as active.
     fn kind(&self) -> ForceKind {
-        ForceKind::Dissipative
+        if self
+            .obstacles
+            .iter()
+            .any(|(o, _)| o.velocity() != Vec2::zeros())
+        {
+            ForceKind::Active
+        } else {
+            ForceKind::Dissipative
+        }
     }
 
     fn add_force(&self, state: &RodState<'_>, out: &mut [Vec2]) {
         for (t, mu, normal_force, _) in self.pressed(state) {
             let n = t.nearest.normal;
-            let vq = Self::contact_velocity(&t, state.velocities);
+            let vq = self.contact_velocity(&t, state.velocities);
             let (g, _) = self.direction(vq - n * n.dot(&vq));
             let w = t.nearest.weights();
             for y in 0..t.count {
@@ -595,7 +689,7 @@ impl Force for ObstacleFriction {
             let n = nearest.normal;
             let projector = Mat2::identity() - n * n.transpose();
             let v = state.velocities;
-            let vq = Self::contact_velocity(&t, v);
+            let vq = self.contact_velocity(&t, v);
             let (g, dg) = self.direction(projector * vq);
             let (w, dw) = (nearest.weights(), nearest.weight_gradients());
             let along = v[t.ends[1]] - v[t.ends[0]];

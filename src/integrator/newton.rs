@@ -253,11 +253,13 @@ impl Integrator {
             } else {
                 (&ws.x_end, h)
             };
+            // A correction changes the positions at one time: the midpoint's or the end's.
+            let at = model.rod.time + scale;
             for (i, trial) in ws.trial.iter_mut().enumerate() {
                 let d = self.free[i] * Vec2::new(ws.residual[2 * i], ws.residual[2 * i + 1]);
                 *trial = from[i] + d * scale;
             }
-            if let Some(impact) = first_impact(model, from, &ws.trial)
+            if let Some(impact) = first_impact(model, from, &ws.trial, [at, at])
                 && impact.time < fraction
             {
                 fraction = impact.time;

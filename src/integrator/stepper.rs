@@ -85,11 +85,16 @@ const GUARD_TRIES: usize = 4;
 
 /// The first impact of the motion `from → to` among the forces that guard against
 /// crossings (see [`crate::forces::Force::time_of_impact`]).
-pub(super) fn first_impact(model: &Model, from: &[Vec2], to: &[Vec2]) -> Option<Impact> {
+pub(super) fn first_impact(
+    model: &Model,
+    from: &[Vec2],
+    to: &[Vec2],
+    times: [f64; 2],
+) -> Option<Impact> {
     model
         .forces
         .iter()
-        .filter_map(|f| f.time_of_impact(&model.rod.rest, from, to))
+        .filter_map(|f| f.time_of_impact(&model.rod.rest, from, to, times))
         .min_by(|a, b| a.time.total_cmp(&b.time))
 }
 
@@ -594,7 +599,8 @@ impl Integrator {
             for ((end, x), v) in ws.x_end.iter_mut().zip(&ws.x0).zip(&ws.big_v) {
                 *end = x + v * h;
             }
-            let Some(impact) = first_impact(model, &ws.x0, &ws.x_end) else {
+            let times = [model.rod.time, model.rod.time + h];
+            let Some(impact) = first_impact(model, &ws.x0, &ws.x_end, times) else {
                 return Ok(());
             };
             let held_only = impact.time == 0.0;

@@ -172,6 +172,10 @@ fn obstacle_in(
 fn snapshots(path: &Path, r: &Recorder, obstacles: &[Obstacle]) -> Result<()> {
     let f = &r.frames;
     let picks = spread(f.t.len(), 8);
+    // Moving obstacles are drawn where they are at the last (darkest) shape.
+    let last = f.t[*picks.last().expect("frames")];
+    let obstacles: Vec<Obstacle> = obstacles.iter().map(|o| o.at(last)).collect();
+    let obstacles = obstacles.as_slice();
     let (xs, ys) = square_window(f, &picks, obstacles);
     let root = BitMapBackend::new(path, (700, 700)).into_drawing_area();
     root.fill(&WHITE)?;
@@ -449,7 +453,8 @@ fn animation(path: &Path, f: &Frames, closed: bool, obstacles: &[Obstacle]) -> R
             .caption(format!("t = {:.3}", f.t[k]), ("sans-serif", 18))
             .margin(10)
             .build_cartesian_2d(xs.clone(), ys.clone())?;
-        draw_obstacles(&mut chart, obstacles, &xs, &ys)?;
+        let here: Vec<Obstacle> = obstacles.iter().map(|o| o.at(f.t[k])).collect();
+        draw_obstacles(&mut chart, &here, &xs, &ys)?;
         let mut pts: Vec<(f64, f64)> = f.x[k].iter().copied().zip(f.y[k].iter().copied()).collect();
         if closed {
             pts.push(pts[0]);

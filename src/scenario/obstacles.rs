@@ -78,6 +78,14 @@ pub struct ObstacleSpec {
         skip_serializing_if = "Option::is_none"
     )]
     pub points: Option<Vec<[f64; 2]>>,
+    /// The velocity `[vx, vy]` the obstacle moves at, rigidly (default at rest; its other
+    /// coordinates are those of time 0). A wall moving along itself is a conveyor's belt.
+    #[serde(
+        default,
+        deserialize_with = "pair::optional",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub velocity: Option<[f64; 2]>,
     /// Coulomb friction coefficient `μ` with the filament (default 0).
     #[serde(default)]
     pub friction: f64,
@@ -91,14 +99,20 @@ impl ObstacleSpec {
     /// The obstacle (of a validated spec).
     pub fn obstacle(&self) -> Obstacle {
         let at = |p: Option<[f64; 2]>| vec(p.unwrap_or([f64::NAN; 2]));
+        let velocity = vec(self.velocity.unwrap_or([0.0; 2]));
         match self.shape {
-            ObstacleShape::Wall => Obstacle::Wall(Wall::new(at(self.point), at(self.normal))),
+            ObstacleShape::Wall => Obstacle::Wall(Wall {
+                velocity,
+                ..Wall::new(at(self.point), at(self.normal))
+            }),
             ObstacleShape::Disc => Obstacle::Disc(Disc {
                 center: at(self.center),
                 radius: self.radius.unwrap_or(f64::NAN),
+                velocity,
             }),
             ObstacleShape::Polygon => Obstacle::Polygon(Polygon {
                 corners: self.points.iter().flatten().copied().map(vec).collect(),
+                velocity,
             }),
         }
     }
@@ -127,6 +141,7 @@ impl ObstacleSpec {
             ("point".to_string(), self.point),
             ("normal".to_string(), self.normal),
             ("center".to_string(), self.center),
+            ("velocity".to_string(), self.velocity),
         ]
         .into_iter()
         .chain(
