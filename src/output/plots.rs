@@ -172,11 +172,16 @@ fn obstacle_in(
 fn snapshots(path: &Path, r: &Recorder, obstacles: &[Obstacle]) -> Result<()> {
     let f = &r.frames;
     let picks = spread(f.t.len(), 8);
-    // Moving obstacles are drawn where they are at the last (darkest) shape.
-    let last = f.t[*picks.last().expect("frames")];
-    let obstacles: Vec<Obstacle> = obstacles.iter().map(|o| o.at(last)).collect();
-    let obstacles = obstacles.as_slice();
-    let (xs, ys) = square_window(f, &picks, obstacles);
+    // Moving obstacles are drawn where they are at each shape's time, fixed ones once.
+    let (moving, fixed): (Vec<Obstacle>, Vec<Obstacle>) = obstacles
+        .iter()
+        .cloned()
+        .partition(|o| o.velocity() != Vec2::zeros());
+    let shown: Vec<Obstacle> = picks
+        .iter()
+        .flat_map(|&k| obstacles.iter().map(move |o| o.at(f.t[k])))
+        .collect();
+    let (xs, ys) = square_window(f, &picks, &shown);
     let root = BitMapBackend::new(path, (700, 700)).into_drawing_area();
     root.fill(&WHITE)?;
     let mut chart = ChartBuilder::on(&root)
@@ -193,7 +198,12 @@ fn snapshots(path: &Path, r: &Recorder, obstacles: &[Obstacle]) -> Result<()> {
         .y_label_area_size(55)
         .build_cartesian_2d(xs.clone(), ys.clone())?;
     chart.configure_mesh().x_desc("x").y_desc("y").draw()?;
-    draw_obstacles(&mut chart, obstacles, &xs, &ys)?;
+    draw_obstacles(&mut chart, &fixed, &xs, &ys, OBSTACLE_ALPHA)?;
+    for (j, &k) in picks.iter().enumerate() {
+        let here: Vec<Obstacle> = moving.iter().map(|o| o.at(f.t[k])).collect();
+        let alpha = OBSTACLE_ALPHA * (j + 1) as f64 / picks.len() as f64;
+        draw_obstacles(&mut chart, &here, &xs, &ys, alpha)?;
+    }
     let closed = r.series.columns.iter().any(|c| c == "amp_rms");
     let period_column = r.series.columns.iter().position(|c| c == "period");
     for (j, &k) in picks.iter().enumerate() {
@@ -417,7 +427,11 @@ pub fn write_animation(
     })
 }
 
-/// Draws the parts of the window `xs × ys` inside `obstacles`, in grey.
+/// The opacity of an obstacle's grey (moving ones are fainter at earlier snapshots).
+const OBSTACLE_ALPHA: f64 = 0.6;
+
+/// Draws the parts of the window `xs × ys` inside `obstacles`, in grey of opacity
+/// `alpha`.
 fn draw_obstacles<DB: DrawingBackend>(
     chart: &mut ChartContext<
         '_,
@@ -427,6 +441,7 @@ fn draw_obstacles<DB: DrawingBackend>(
     obstacles: &[Obstacle],
     xs: &std::ops::Range<f64>,
     ys: &std::ops::Range<f64>,
+    alpha: f64,
 ) -> Result<()>
 where
     DB::ErrorType: 'static,
@@ -436,7 +451,7 @@ where
         if region.len() >= 3 {
             chart.draw_series(std::iter::once(Polygon::new(
                 region,
-                RGBColor(150, 150, 150).mix(0.6).filled(),
+                RGBColor(150, 150, 150).mix(alpha).filled(),
             )))?;
         }
     }
@@ -454,7 +469,7 @@ fn animation(path: &Path, f: &Frames, closed: bool, obstacles: &[Obstacle]) -> R
             .margin(10)
             .build_cartesian_2d(xs.clone(), ys.clone())?;
         let here: Vec<Obstacle> = obstacles.iter().map(|o| o.at(f.t[k])).collect();
-        draw_obstacles(&mut chart, &here, &xs, &ys)?;
+        draw_obstacles(&mut chart, &here, &xs, &ys, OBSTACLE_ALPHA)?;
         let mut pts: Vec<(f64, f64)> = f.x[k].iter().copied().zip(f.y[k].iter().copied()).collect();
         if closed {
             pts.push(pts[0]);
