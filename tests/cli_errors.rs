@@ -299,6 +299,36 @@ fn values_that_cannot_mean_what_they_say_are_refused() {
         &[],
         "boundary.end.torque: a clamp takes a torque itself",
     );
+    // Paths a driven end cannot follow.
+    let paths = [
+        (
+            "{ condition = \"free\", path = [[1.0, 0.1, 0.0]] }",
+            "boundary.end.path: only a pinned or clamped end can be moved",
+        ),
+        (
+            "{ condition = \"pinned\", path = [[1.0, 0.1, 0.0]], until = 2.0 }",
+            "boundary.end.path: a path replaces velocity and until",
+        ),
+        (
+            "{ condition = \"pinned\", path = [] }",
+            "boundary.end.path: give at least one [t, dx, dy]",
+        ),
+        (
+            "{ condition = \"clamped\", path = [[1.0, 0.1, 0.0], [0.5, 0.0, 0.0]] }",
+            "boundary.end.path[1][0]: the times increase from 0, and 0.5 does not follow 1",
+        ),
+        (
+            "{ condition = \"clamped\", path = [[0.0, 0.1, 0.0]] }",
+            "boundary.end.path[0][0]: the times increase from 0",
+        ),
+        (
+            "{ condition = \"clamped\", path = [[1.0, 0.1]] }",
+            "invalid length 2",
+        ),
+    ];
+    for (k, (end, mentions)) in paths.into_iter().enumerate() {
+        assert_refused(&format!("path {k}"), &held(end), &[], mentions);
+    }
 }
 
 /// The smallest ring runs; sweeps too large to list, or sweeping a key twice, are

@@ -114,6 +114,64 @@ fn driven_clamp_moves_as_prescribed_then_holds() {
     assert!(steepest > 10.0 * turning);
 }
 
+/// A clamp driven along a path — compressed by 10% over t = 2, released by t = 4, then
+/// held — with steps of 0.03 that straddle the path's knots: after every step the end is
+/// where the path puts it, the other clamp stays, and the filament bows out compressed
+/// and straightens again once released.
+#[test]
+fn a_clamp_follows_its_path_across_the_knots() {
+    let text = format!(
+        "{COLUMN}[boundary]\nstart = {{ condition = \"clamped\" }}\n\
+         end = {{ condition = \"clamped\", path = [[2.0, -0.1, 0.0], [4.0, 0.0, 0.0]] }}\n"
+    )
+    .replace(
+        "vertices = 128\n",
+        "vertices = 64\nperturbation = [{ mode = 1, amplitude = 1e-3 }]\n",
+    );
+    let scenario = Scenario::parse(&text, &[]).unwrap();
+    let mut model = oddrod::scenario::build(&scenario).unwrap();
+    let mut integrator = oddrod::integrator::Integrator::new(&model, Default::default()).unwrap();
+    let start = model.rod.positions.clone();
+    let n = start.len();
+    let path = |t: f64| {
+        let dx = if t < 2.0 {
+            -0.05 * t
+        } else if t < 4.0 {
+            -0.1 + 0.05 * (t - 2.0)
+        } else {
+            0.0
+        };
+        oddrod::Vec2::new(dx, 0.0)
+    };
+    let (mut off, mut bowed) = (0.0f64, 0.0f64);
+    let bow = |x: &[oddrod::Vec2]| x.iter().map(|p| (p.y - x[0].y).abs()).fold(0.0, f64::max);
+    for _ in 0..400 {
+        integrator.step(&mut model, 0.03).unwrap();
+        let x = &model.rod.positions;
+        off = off
+            .max((x[n - 1] - start[n - 1] - path(model.rod.time)).norm())
+            .max((x[0] - start[0]).norm());
+        if (model.rod.time - 2.0).abs() < 0.015 {
+            bowed = bow(x);
+        }
+    }
+    let straight = bow(&model.rod.positions);
+    println!(
+        "ends off their paths by {off:.1e} at most; bowed out {bowed:.4} at t = 2, \
+         {straight:.1e} at t = {:.2}",
+        model.rod.time
+    );
+    assert!(off < 1e-12, "an end left its path by {off:e}");
+    assert!(
+        bowed > 0.05,
+        "compressed by 10%, the filament must bow out: {bowed}"
+    );
+    assert!(
+        straight < 1e-2 * bowed,
+        "released, it must straighten: {straight}"
+    );
+}
+
 #[test]
 fn end_torque_bends_a_cantilever_into_an_arc() {
     let tau = 0.5;

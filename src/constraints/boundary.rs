@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::Motion;
 use crate::ddg::{Polyline, end_tangents, perp};
 use crate::{Mat2, Vec2};
 
@@ -40,23 +41,20 @@ impl EndCondition {
 }
 
 /// One end's support: its condition and, for a pinned or clamped end, a prescribed
-/// motion (velocity until a time, then held where it got to).
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// motion (see [`Motion`]).
+#[derive(Clone, Debug, PartialEq)]
 pub struct EndSupport {
     /// The condition.
     pub condition: EndCondition,
-    /// Velocity of a pinned or clamped end (length/time). Default zero.
-    pub velocity: Vec2,
-    /// Time at which the prescribed motion stops. Default: never.
-    pub until: f64,
+    /// The motion of a pinned or clamped end. Default: held where it started.
+    pub motion: Motion,
 }
 
 impl Default for EndSupport {
     fn default() -> Self {
         Self {
             condition: EndCondition::Free,
-            velocity: Vec2::zeros(),
-            until: f64::INFINITY,
+            motion: Motion::STILL,
         }
     }
 }
@@ -73,7 +71,7 @@ impl EndSupport {
 
 /// Supports at the two ends (`start` at vertex 0, `end` at vertex `N − 1`) of an open
 /// filament; a ring has none.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Boundary {
     /// Support at `s = 0`.
     pub start: EndSupport,
@@ -85,16 +83,14 @@ pub struct Boundary {
 }
 
 /// How one vertex is held.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Support {
     /// Not held.
     Free,
-    /// Position prescribed: moving at `velocity` until `until`, then still.
+    /// Position prescribed, moving as `motion` says.
     Fixed {
-        /// Velocity while moving.
-        velocity: Vec2,
-        /// When the motion stops.
-        until: f64,
+        /// Its motion.
+        motion: Motion,
     },
     /// Held across the unit direction `normal` (fixed in the lab), free along it.
     Across {
@@ -127,18 +123,16 @@ impl Support {
     /// The prescribed velocity at time `t` (zero except for a moving fixed vertex).
     pub fn velocity_at(&self, t: f64) -> Vec2 {
         match self {
-            Self::Fixed { velocity, until } if t < *until => *velocity,
+            Self::Fixed { motion } => motion.velocity_at(t),
             _ => Vec2::zeros(),
         }
     }
 
-    /// The prescribed displacement over `[t0, t1]` divided by `t1 − t0`: exact for the
-    /// piecewise-constant motion, even across its stop.
+    /// The prescribed displacement over `[t0, t1]` divided by `t1 − t0` (see
+    /// [`Motion::mean_velocity`]).
     pub fn mean_velocity(&self, t0: f64, t1: f64) -> Vec2 {
         match self {
-            Self::Fixed { velocity, until } => {
-                velocity * ((t1.min(*until) - t0.min(*until)) / (t1 - t0))
-            }
+            Self::Fixed { motion } => motion.mean_velocity(t0, t1),
             _ => Vec2::zeros(),
         }
     }
@@ -166,8 +160,7 @@ impl Boundary {
             let mut supports = vec![Support::Free; n + 1];
             supports[w] = if self.held_period {
                 Support::Fixed {
-                    velocity: Vec2::zeros(),
-                    until: 0.0,
+                    motion: Motion::STILL,
                 }
             } else {
                 Support::Across { normal: Vec2::y() }
@@ -179,13 +172,14 @@ impl Boundary {
             return supports;
         }
         let tangents = end_tangents(positions);
-        for (end, vertex, tangent) in [(self.start, 0, tangents[0]), (self.end, n - 1, tangents[1])]
-        {
+        for (end, vertex, tangent) in [
+            (&self.start, 0, tangents[0]),
+            (&self.end, n - 1, tangents[1]),
+        ] {
             supports[vertex] = match end.condition {
                 EndCondition::Free => continue,
                 EndCondition::Pinned | EndCondition::Clamped => Support::Fixed {
-                    velocity: end.velocity,
-                    until: end.until,
+                    motion: end.motion.clone(),
                 },
                 EndCondition::Roller | EndCondition::Sliding => Support::Across {
                     normal: perp(tangent),

@@ -13,8 +13,10 @@
 
 mod boundary;
 mod edges;
+mod motion;
 mod tridiagonal;
 
 pub use boundary::{Boundary, EndCondition, EndSupport, Support};
 pub use edges::{EdgeLengths, InverseMass, ProjectionScratch};
+pub use motion::Motion;
 pub use tridiagonal::solve_tridiagonal;

@@ -141,7 +141,7 @@ mod tests {
             prop_assume!((raw.abs() > 0.02) && ((raw - 1.0).abs() > 0.02));
             let (w, hessian) = (nearest.weights(), nearest.distance_hessian());
             let ends = [a, b];
-            let step = 1e-5;
+            let step = 1e-6;
             for y in 0..2 {
                 for i in 0..2 {
                     let shifted = |s: f64| {

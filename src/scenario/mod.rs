@@ -311,7 +311,7 @@ pub struct BoundarySpec {
     pub end: EndSpec,
 }
 
-/// One end: `{ condition, force, torque, velocity, until }`.
+/// One end: `{ condition, force, torque, velocity, until, path }`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct EndSpec {
@@ -327,6 +327,11 @@ pub struct EndSpec {
     pub velocity: [f64; 2],
     /// Time at which the prescribed motion stops (default: never).
     pub until: Option<f64>,
+    /// A pinned or clamped end's path instead: `[[t, dx, dy], …]`, its displacements
+    /// from where it started reached at increasing times after 0, followed piecewise
+    /// linearly from no displacement at t = 0 and held after the last.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub path: Option<Vec<[f64; 3]>>,
 }
 
 /// `pressure = { chi, target_area }`
@@ -826,11 +831,46 @@ impl Scenario {
             finite(&key("velocity[0]"), end.velocity[0])?;
             finite(&key("velocity[1]"), end.velocity[1])?;
             let moving = end.velocity != [0.0, 0.0];
-            if moving && !matches!(end.condition, EndCondition::Pinned | EndCondition::Clamped) {
+            let held = matches!(end.condition, EndCondition::Pinned | EndCondition::Clamped);
+            if moving && !held {
                 return Err(bad(format!(
                     "{}: only a pinned or clamped end can be moved",
                     key("velocity")
                 )));
+            }
+            if let Some(path) = &end.path {
+                if !held {
+                    return Err(bad(format!(
+                        "{}: only a pinned or clamped end can be moved",
+                        key("path")
+                    )));
+                }
+                if moving || end.until.is_some() {
+                    return Err(bad(format!(
+                        "{}: a path replaces velocity and until",
+                        key("path")
+                    )));
+                }
+                if path.is_empty() {
+                    return Err(bad(format!(
+                        "{}: give at least one [t, dx, dy]",
+                        key("path")
+                    )));
+                }
+                let mut previous = 0.0;
+                for (k, knot) in path.iter().enumerate() {
+                    for (c, value) in knot.iter().enumerate() {
+                        finite(&key(&format!("path[{k}][{c}]")), *value)?;
+                    }
+                    if knot[0] <= previous {
+                        return Err(bad(format!(
+                            "{}: the times increase from 0, and {} does not follow {previous}",
+                            key(&format!("path[{k}][0]")),
+                            knot[0]
+                        )));
+                    }
+                    previous = knot[0];
+                }
             }
             if let Some(u) = end.until {
                 non_negative(&key("until"), u)?;
