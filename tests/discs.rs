@@ -13,6 +13,7 @@
 //!   the filament starting inside are refused by key.
 
 use oddrod::Vec2;
+use oddrod::constraints::Motion;
 use oddrod::forces::{Disc, Force, Obstacle, Obstacles};
 use oddrod::output::Recorder;
 use oddrod::scenario::{RunStatus, Scenario, Simulation};
@@ -153,7 +154,7 @@ fn a_ring_dropped_into_a_cradle_of_two_discs_comes_to_rest_in_it() {
                 Obstacle::Disc(Disc {
                     center: Vec2::new(x, y),
                     radius,
-                    velocity: Vec2::zeros(),
+                    motion: Motion::STILL,
                 })
             })
             .collect(),

@@ -9,6 +9,8 @@
 //!   distances); the ring ends ahead of the disc, moving with it.
 //! * A disc driven fast (0.2 a step, more than the thickness and an edge) into a coarse
 //!   ring never passes through it: every step's motion is guarded in the disc's frame.
+//! * So does a disc swept fast along a path whose corners fall inside steps: each
+//!   step's motion is guarded stretch by stretch between the path's knots.
 
 use oddrod::Vec2;
 use oddrod::output::Recorder;
@@ -102,9 +104,30 @@ fn pushing(speed: f64, dt: f64, vertices: usize, duration: f64) -> String {
 /// each step's end, and the model.
 fn step_and_check(text: &str, dt: f64, steps: usize) -> (f64, usize, oddrod::integrator::Model) {
     let scenario = Scenario::parse(text, &[]).unwrap();
+    let spec = &scenario.obstacle[0];
+    let [cx, cy] = spec.center.unwrap();
+    // The disc's displacement at time t, computed here from the scenario's own numbers.
+    let displacement = |t: f64| match (&spec.velocity, &spec.path) {
+        (Some([vx, vy]), None) => Vec2::new(vx * t, vy * t),
+        (None, Some(path)) => {
+            let mut previous = [0.0, 0.0, 0.0];
+            for &knot in path {
+                if t < knot[0] {
+                    let f = (t - previous[0]) / (knot[0] - previous[0]);
+                    return Vec2::new(
+                        previous[1] + f * (knot[1] - previous[1]),
+                        previous[2] + f * (knot[2] - previous[2]),
+                    );
+                }
+                previous = knot;
+            }
+            Vec2::new(previous[1], previous[2])
+        }
+        _ => panic!("a moving disc"),
+    };
     let mut model = oddrod::scenario::build(&scenario).unwrap();
     let mut integrator = oddrod::integrator::Integrator::new(&model, Default::default()).unwrap();
-    let (speed, start, radius) = (scenario.obstacle[0].velocity.unwrap()[0], -1.0, 0.2);
+    let radius = spec.radius.unwrap();
     let (mut closest, mut taken) = (f64::INFINITY, 0);
     for _ in 0..steps {
         match integrator.step(&mut model, dt) {
@@ -115,7 +138,7 @@ fn step_and_check(text: &str, dt: f64, steps: usize) -> (f64, usize, oddrod::int
                 break;
             }
         }
-        let center = Vec2::new(start + speed * model.rod.time, 0.0);
+        let center = Vec2::new(cx, cy) + displacement(model.rod.time);
         closest = closest.min(ring_gap(&model.rod.positions, center, radius));
     }
     (closest, taken, model)
@@ -148,5 +171,34 @@ fn a_fast_disc_never_passes_through_a_coarse_ring() {
     let (closest, steps, _) = step_and_check(&pushing(20.0, 0.01, 16, 1.0), 0.01, 100);
     println!("{steps} steps; closest approach {closest:.3e}");
     assert!(steps > 10, "the disc must at least reach the ring");
+    assert!(closest > 0.0, "the disc passed into the ring: {closest:e}");
+}
+
+#[test]
+fn a_disc_swept_along_a_path_never_passes_through_a_coarse_ring() {
+    // Along x at 15, then down at 15 and back up: corners at t = 0.1 and 0.14, inside
+    // steps of 0.03 (0.45 a step, more than the disc's diameter).
+    let text = pushing(0.0, 0.03, 16, 1.0)
+        .replace("center = [-1.0, 0.0]", "center = [-1.5, 0.55]")
+        .replace(
+            "velocity = [0, 0.0]",
+            "path = [[0.1, 1.5, 0.0], [0.14, 1.5, -0.6], [0.3, 1.5, 0.0]]",
+        );
+    assert!(text.contains("path = "), "{text}");
+    let (closest, steps, _) = step_and_check(&text, 0.03, 33);
+    println!("{steps} steps; closest approach {closest:.3e}");
+    assert!(steps > 3, "the disc must at least reach the ring");
+    assert!(closest > 0.0, "the disc passed into the ring: {closest:e}");
+    // A dip into the ring and out again within one step, between two places far above
+    // it: the chord of the step's motion misses the ring, the path does not.
+    let dip = pushing(0.0, 0.03, 16, 0.03)
+        .replace("center = [-1.0, 0.0]", "center = [-1.0, 1.0]")
+        .replace("radius = 0.2", "radius = 0.1")
+        .replace(
+            "velocity = [0, 0.0]",
+            "path = [[0.015, 1.0, -0.6], [0.03, 2.0, 0.0]]",
+        );
+    let (closest, steps, _) = step_and_check(&dip, 0.03, 1);
+    println!("dip: {steps} steps; closest approach {closest:.3e}");
     assert!(closest > 0.0, "the disc passed into the ring: {closest:e}");
 }

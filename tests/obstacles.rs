@@ -19,6 +19,7 @@ mod common;
 
 use common::*;
 use oddrod::Vec2;
+use oddrod::constraints::Motion;
 use oddrod::ddg::{Polyline, point_segment_distance};
 use oddrod::forces::{
     Disc, Force, JacobianScale, Obstacle, ObstacleFriction, Obstacles, Polygon, RodState, Wall,
@@ -138,7 +139,7 @@ fn disc_jacobians_match_finite_differences() {
     let disc = Obstacle::Disc(Disc {
         center: Vec2::new(0.1, -0.2),
         radius: 0.5,
-        velocity: Vec2::zeros(),
+        motion: Motion::STILL,
     });
     let around = |angle: f64, radius: f64| {
         Vec2::new(0.1, -0.2) + Vec2::new(angle.cos(), angle.sin()) * radius
@@ -171,7 +172,7 @@ fn polygon_jacobians_match_finite_differences() {
             Vec2::new(0.5, 0.5),
             Vec2::new(-0.5, 0.5),
         ],
-        velocity: Vec2::zeros(),
+        motion: Motion::STILL,
     });
     // A wavy line along the top side and round the corner (0.5, 0.5): its vertices near
     // the side's inside and beyond its end, the corner near a segment's middle.
@@ -241,11 +242,15 @@ fn check_obstacle_jacobians(obstacle: Obstacle, polyline: Polyline, x: Vec<Vec2>
     assert!(error < 1e-6);
     // Friction, with vertices sliding slower and faster than the slip velocity, on the
     // obstacle at rest and moving (the slip is relative to it).
+    let steady = |velocity| Motion::Steady {
+        velocity,
+        until: f64::INFINITY,
+    };
     let mut moving_obstacle = obstacle.clone();
     match &mut moving_obstacle {
-        Obstacle::Wall(w) => w.velocity = Vec2::new(0.02, 0.0),
-        Obstacle::Disc(d) => d.velocity = Vec2::new(0.04, -0.02),
-        Obstacle::Polygon(p) => p.velocity = Vec2::new(-0.03, 0.01),
+        Obstacle::Wall(w) => w.motion = steady(Vec2::new(0.02, 0.0)),
+        Obstacle::Disc(d) => d.motion = steady(Vec2::new(0.04, -0.02)),
+        Obstacle::Polygon(p) => p.motion = steady(Vec2::new(-0.03, 0.01)),
     }
     for (motion, obstacle) in [("at rest", &obstacle), ("moving", &moving_obstacle)] {
         let friction = ObstacleFriction {

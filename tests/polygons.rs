@@ -11,6 +11,7 @@
 //!   or cutting a corner are refused by key.
 
 use oddrod::Vec2;
+use oddrod::constraints::Motion;
 use oddrod::forces::{Force, Obstacle, Obstacles, Polygon};
 use oddrod::output::Recorder;
 use oddrod::scenario::{RunStatus, Scenario, Simulation};
@@ -112,7 +113,7 @@ fn a_ring_dropped_into_a_groove_comes_to_rest_in_it() {
     let obstacles = Obstacles {
         obstacles: vec![Obstacle::Polygon(Polygon {
             corners: block.clone(),
-            velocity: Vec2::zeros(),
+            motion: Motion::STILL,
         })],
         thickness: THICKNESS,
         stiffness: 1.0 / THICKNESS.powi(3),

@@ -27,6 +27,27 @@ impl Motion {
         until: 0.0,
     };
 
+    /// Whether it stays where it started.
+    pub fn is_still(&self) -> bool {
+        matches!(self, Self::Steady { velocity, until } if *velocity == Vec2::zeros() || *until <= 0.0)
+    }
+
+    /// The times strictly between `t0` and `t1` at which its velocity changes, in order.
+    pub fn kinks_between(&self, t0: f64, t1: f64) -> impl Iterator<Item = f64> + '_ {
+        let times: &[(f64, Vec2)] = match self {
+            Self::Path(path) => path,
+            Self::Steady { .. } => &[],
+        };
+        let until = match self {
+            Self::Steady { until, .. } => Some(*until),
+            Self::Path(_) => None,
+        };
+        until
+            .into_iter()
+            .chain(times.iter().map(|&(t, _)| t))
+            .filter(move |&t| t0 < t && t < t1)
+    }
+
     /// The path's knots with its start `(0, 0)` first.
     fn knots(path: &[(f64, Vec2)]) -> impl Iterator<Item = (f64, Vec2)> + Clone + '_ {
         std::iter::once((0.0, Vec2::zeros())).chain(path.iter().copied())

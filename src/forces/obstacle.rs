@@ -35,19 +35,20 @@ use super::parameters::Parameter;
 use super::{
     ContactTarget, Force, ForceKind, Impact, JacobianBlocks, JacobianScale, RodState, SelfContact,
 };
+use crate::constraints::Motion;
 use crate::ddg::{Nearest, PointSegmentMotion, Polyline};
 use crate::rod::RestShape;
 use crate::{Mat2, Vec2};
 
 /// A half-plane wall: the points `x` with `(x − point) · normal < 0` are inside it.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Wall {
     /// A point on the wall at time 0 (length).
     pub point: Vec2,
     /// Its unit normal, out of the wall.
     pub normal: Vec2,
-    /// The velocity it moves at (length/time; along itself, a conveyor's belt).
-    pub velocity: Vec2,
+    /// How it moves (along itself, a conveyor's belt).
+    pub motion: Motion,
 }
 
 impl Wall {
@@ -56,7 +57,7 @@ impl Wall {
         Self {
             point,
             normal: normal.normalize(),
-            velocity: Vec2::zeros(),
+            motion: Motion::STILL,
         }
     }
 
@@ -68,14 +69,14 @@ impl Wall {
 }
 
 /// A disc: the points within `radius` of `center` are inside it.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Disc {
     /// Its center at time 0 (length).
     pub center: Vec2,
     /// Its radius (length), positive.
     pub radius: f64,
-    /// The velocity it moves at (length/time).
-    pub velocity: Vec2,
+    /// How it moves.
+    pub motion: Motion,
 }
 
 /// A simple polygon: the points inside its closed boundary are inside it.
@@ -84,8 +85,8 @@ pub struct Polygon {
     /// Its corners at time 0 in order (either way round), at least three; side `k` runs
     /// from corner `k` to corner `k + 1` (modulo their number).
     pub corners: Vec<Vec2>,
-    /// The velocity it moves at (length/time).
-    pub velocity: Vec2,
+    /// How it moves.
+    pub motion: Motion,
 }
 
 impl Polygon {
@@ -174,29 +175,34 @@ struct Touch {
 }
 
 impl Obstacle {
-    /// The velocity it moves at: every obstacle translates rigidly, its coordinates
-    /// those of time 0.
-    pub fn velocity(&self) -> Vec2 {
+    /// How it moves: every obstacle translates rigidly, its coordinates those of time 0
+    /// displaced by its motion's displacement.
+    pub fn motion(&self) -> &Motion {
         match self {
-            Self::Wall(w) => w.velocity,
-            Self::Disc(d) => d.velocity,
-            Self::Polygon(p) => p.velocity,
+            Self::Wall(w) => &w.motion,
+            Self::Disc(d) => &d.motion,
+            Self::Polygon(p) => &p.motion,
         }
+    }
+
+    /// Whether it moves.
+    pub fn moves(&self) -> bool {
+        !self.motion().is_still()
     }
 
     /// The obstacle where it is at time `t`, fixed there.
     pub fn at(&self, t: f64) -> Self {
-        let by = self.velocity() * t;
+        let by = self.motion().displacement(t);
         match self {
             Self::Wall(w) => Self::Wall(Wall::new(w.point + by, w.normal)),
             Self::Disc(d) => Self::Disc(Disc {
                 center: d.center + by,
                 radius: d.radius,
-                velocity: Vec2::zeros(),
+                motion: Motion::STILL,
             }),
             Self::Polygon(p) => Self::Polygon(Polygon {
                 corners: p.corners.iter().map(|&c| c + by).collect(),
-                velocity: Vec2::zeros(),
+                motion: Motion::STILL,
             }),
         }
     }
@@ -326,89 +332,107 @@ impl Obstacle {
         polyline: Polyline,
         from: &[Vec2],
         to: &[Vec2],
-        times: [f64; 2],
+        [t0, t1]: [f64; 2],
     ) -> Option<Impact> {
-        let v = self.velocity();
-        let (o0, o1) = (v * times[0], v * times[1]);
-        let mut first: Option<Impact> = None;
-        let mut keep_first = |time: f64, vertex: usize| {
-            if first.is_none_or(|f| time < f.time) {
-                first = Some(Impact {
-                    time,
-                    vertex,
-                    target: ContactTarget::Obstacle(k),
-                });
+        let motion = self.motion();
+        // In the obstacle's frame the motion is linear between the obstacle's own kinks:
+        // guard each such stretch in turn.
+        let kinks = motion.kinks_between(t0, t1).map(|t| (t - t0) / (t1 - t0));
+        let stops: Vec<f64> = std::iter::once(0.0)
+            .chain(kinks)
+            .chain(std::iter::once(1.0))
+            .collect();
+        for stretch in stops.windows(2) {
+            let (ta, tb) = (stretch[0], stretch[1]);
+            let moved = [
+                motion.displacement(t0 + ta * (t1 - t0)),
+                motion.displacement(t0 + tb * (t1 - t0)),
+            ];
+            let ends = |i: usize| {
+                let d = to[i] - from[i];
+                [from[i] + d * ta - moved[0], from[i] + d * tb - moved[1]]
+            };
+            let mut first: Option<Impact> = None;
+            let mut keep_first = |time: f64, vertex: usize| {
+                let time = ta + time * (tb - ta);
+                if first.is_none_or(|f| time < f.time) {
+                    first = Some(Impact {
+                        time,
+                        vertex,
+                        target: ContactTarget::Obstacle(k),
+                    });
+                }
+            };
+            self.first_impact_fixed(polyline, ends, &mut keep_first);
+            if first.is_some() {
+                return first;
             }
-        };
+        }
+        None
+    }
+
+    /// Reports to `keep` every vertex `i` whose linear motion `ends(i)` (its positions
+    /// at the two ends, in the obstacle's frame) may close to [`IMPACT_KEEP`] of its gap,
+    /// with the fraction of the motion by which it may.
+    fn first_impact_fixed(
+        &self,
+        polyline: Polyline,
+        ends: impl Fn(usize) -> [Vec2; 2],
+        keep: &mut impl FnMut(f64, usize),
+    ) {
         match self {
             Self::Wall(wall) => {
-                for (i, (&a, &b)) in from.iter().zip(to).enumerate() {
-                    let (start, end) = (wall.distance(a - o0), wall.distance(b - o1));
-                    let keep = IMPACT_KEEP * start.max(0.0);
-                    if end < keep {
-                        keep_first(((start - keep) / (start - end)).clamp(0.0, 1.0), i);
+                for i in 0..polyline.vertices {
+                    let [a, b] = ends(i);
+                    let (start, end) = (wall.distance(a), wall.distance(b));
+                    let gap = IMPACT_KEEP * start.max(0.0);
+                    if end < gap {
+                        keep(((start - gap) / (start - end)).clamp(0.0, 1.0), i);
                     }
                 }
             }
             Self::Disc(disc) => {
-                let ends = [o0, o1];
-                segments_toward(
-                    polyline,
-                    [from, to],
-                    ends,
-                    disc.center,
-                    disc.radius,
-                    &mut keep_first,
-                );
+                segments_toward(polyline, &ends, disc.center, disc.radius, keep);
             }
             Self::Polygon(p) => {
                 for k in 0..p.corners.len() {
                     let (a, b) = p.side(k);
-                    for (i, (&x0, &x1)) in from.iter().zip(to).enumerate() {
+                    for i in 0..polyline.vertices {
+                        let [x0, x1] = ends(i);
                         let motion = PointSegmentMotion {
-                            start: [x0 - o0, a, b],
-                            end: [x1 - o1, a, b],
+                            start: [x0, a, b],
+                            end: [x1, a, b],
                         };
                         if let Some(time) = motion.time_of_impact(IMPACT_KEEP) {
-                            keep_first(time, i);
+                            keep(time, i);
                         }
                     }
-                    let ends = [o0, o1];
-                    segments_toward(
-                        polyline,
-                        [from, to],
-                        ends,
-                        p.corners[k],
-                        0.0,
-                        &mut keep_first,
-                    );
+                    segments_toward(polyline, &ends, p.corners[k], 0.0, keep);
                 }
             }
         }
-        first
     }
 }
 
-/// Reports to `keep` the first time each segment's motion `from → to` may close to
-/// [`IMPACT_KEEP`] of its gap to a disc (`center`, `radius`) moved by `moved` at the two
-/// ends of the motion, with the segment's end nearer the center.
+/// Reports to `keep` the first time each segment's linear motion (its vertices' `ends`)
+/// may close to [`IMPACT_KEEP`] of its gap to a fixed disc (`center`, `radius`), with the
+/// segment's end nearer the center.
 fn segments_toward(
     polyline: Polyline,
-    [from, to]: [&[Vec2]; 2],
-    moved: [Vec2; 2],
+    ends: &impl Fn(usize) -> [Vec2; 2],
     center: Vec2,
     radius: f64,
     keep: &mut impl FnMut(f64, usize),
 ) {
-    let [o0, o1] = moved;
     for j in 0..polyline.edge_count() {
         let (a, b) = polyline.edge_vertices(j);
+        let ([a0, a1], [b0, b1]) = (ends(a), ends(b));
         let motion = PointSegmentMotion {
-            start: [center, from[a] - o0, from[b] - o0],
-            end: [center, to[a] - o1, to[b] - o1],
+            start: [center, a0, b0],
+            end: [center, a1, b1],
         };
         if let Some(time) = motion.time_of_approach(IMPACT_KEEP, radius) {
-            let nearer_a = (from[a] - o0 - center).norm() <= (from[b] - o0 - center).norm();
+            let nearer_a = (a0 - center).norm() <= (b0 - center).norm();
             keep(time, if nearer_a { a } else { b });
         }
     }
@@ -424,7 +448,7 @@ fn touches<'a>(
     let polyline = state.rest.polyline;
     let x = polyline.vertices_of(state.positions);
     obstacles.flat_map(move |(k, o)| {
-        let by = o.velocity() * state.time;
+        let by = o.motion().displacement(state.time);
         (0..o.element_count(polyline)).filter_map(move |e| {
             let (ends, count, nearest) = o.gap(polyline, x, e, by);
             // NaN distances pass, so that the barrier refuses them.
@@ -487,7 +511,7 @@ impl Obstacles {
     /// Whether an obstacle moves: then it does work on the filament, an active force
     /// whose power `F · v` the energy budget counts (it stores no energy of its own).
     fn moving(&self) -> bool {
-        self.obstacles.iter().any(|o| o.velocity() != Vec2::zeros())
+        self.obstacles.iter().any(Obstacle::moves)
     }
 }
 
@@ -622,10 +646,10 @@ impl ObstacleFriction {
 
     /// The velocity `v_q = Σ_y w_y v_y − v_o` of a touch's nearest point relative to its
     /// obstacle.
-    fn contact_velocity(&self, t: &Touch, v: &[Vec2]) -> Vec2 {
+    fn contact_velocity(&self, t: &Touch, v: &[Vec2], time: f64) -> Vec2 {
         let w = t.nearest.weights();
         let own: Vec2 = (0..t.count).map(|y| v[t.ends[y]] * w[y]).sum();
-        own - self.obstacles[t.obstacle].0.velocity()
+        own - self.obstacles[t.obstacle].0.motion().velocity_at(time)
     }
 
     /// The smoothed direction `g(v_t) = f(u) v_t / u` and its derivative `∂g/∂v_t`.
@@ -656,11 +680,7 @@ impl Force for ObstacleFriction {
     /// Dissipative against fixed obstacles; a moving one's friction also does work on the
     /// filament, so its power `F · v` is counted as active.
     fn kind(&self) -> ForceKind {
-        if self
-            .obstacles
-            .iter()
-            .any(|(o, _)| o.velocity() != Vec2::zeros())
-        {
+        if self.obstacles.iter().any(|(o, _)| o.moves()) {
             ForceKind::Active
         } else {
             ForceKind::Dissipative
@@ -670,7 +690,7 @@ impl Force for ObstacleFriction {
     fn add_force(&self, state: &RodState<'_>, out: &mut [Vec2]) {
         for (t, mu, normal_force, _) in self.pressed(state) {
             let n = t.nearest.normal;
-            let vq = self.contact_velocity(&t, state.velocities);
+            let vq = self.contact_velocity(&t, state.velocities, state.time);
             let (g, _) = self.direction(vq - n * n.dot(&vq));
             let w = t.nearest.weights();
             for y in 0..t.count {
@@ -689,7 +709,7 @@ impl Force for ObstacleFriction {
             let n = nearest.normal;
             let projector = Mat2::identity() - n * n.transpose();
             let v = state.velocities;
-            let vq = self.contact_velocity(&t, v);
+            let vq = self.contact_velocity(&t, v, state.time);
             let (g, dg) = self.direction(projector * vq);
             let (w, dw) = (nearest.weights(), nearest.weight_gradients());
             let along = v[t.ends[1]] - v[t.ends[0]];

@@ -173,10 +173,8 @@ fn snapshots(path: &Path, r: &Recorder, obstacles: &[Obstacle]) -> Result<()> {
     let f = &r.frames;
     let picks = spread(f.t.len(), 8);
     // Moving obstacles are drawn where they are at each shape's time, fixed ones once.
-    let (moving, fixed): (Vec<Obstacle>, Vec<Obstacle>) = obstacles
-        .iter()
-        .cloned()
-        .partition(|o| o.velocity() != Vec2::zeros());
+    let (moving, fixed): (Vec<Obstacle>, Vec<Obstacle>) =
+        obstacles.iter().cloned().partition(Obstacle::moves);
     let shown: Vec<Obstacle> = picks
         .iter()
         .flat_map(|&k| obstacles.iter().map(move |o| o.at(f.t[k])))

@@ -2,7 +2,7 @@
 
 use super::{DEFAULT_SLIP_VELOCITY, EndSpec, Scenario, ScenarioError, Shape};
 use crate::Vec2;
-use crate::constraints::{Boundary, EndSupport, Motion};
+use crate::constraints::{Boundary, EndSupport};
 use crate::ddg::Polyline;
 use crate::forces::{
     AppliedTension, BendingViscosity, ElasticBending, EndLoad, ExternalField, Force,
@@ -16,17 +16,7 @@ use crate::shapes::{self, Perturbation};
 fn boundary(s: &Scenario) -> Boundary {
     let support = |e: &EndSpec| EndSupport {
         condition: e.condition,
-        motion: match &e.path {
-            Some(path) => Motion::Path(
-                path.iter()
-                    .map(|&[t, dx, dy]| (t, Vec2::new(dx, dy)))
-                    .collect(),
-            ),
-            None => Motion::Steady {
-                velocity: Vec2::new(e.velocity[0], e.velocity[1]),
-                until: e.until.unwrap_or(f64::INFINITY),
-            },
-        },
+        motion: super::motion(e.velocity, e.until, e.path.as_deref()),
     };
     Boundary {
         start: support(&s.boundary.start),

@@ -15,7 +15,7 @@ pub use obstacles::{ObstacleShape, ObstacleSpec};
 pub use protocol::Protocol;
 pub use run::{Invariants, Observer, RunStats, RunStatus, Simulation, SimulationState};
 
-use crate::constraints::EndCondition;
+use crate::constraints::{EndCondition, Motion};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -851,26 +851,7 @@ impl Scenario {
                         key("path")
                     )));
                 }
-                if path.is_empty() {
-                    return Err(bad(format!(
-                        "{}: give at least one [t, dx, dy]",
-                        key("path")
-                    )));
-                }
-                let mut previous = 0.0;
-                for (k, knot) in path.iter().enumerate() {
-                    for (c, value) in knot.iter().enumerate() {
-                        finite(&key(&format!("path[{k}][{c}]")), *value)?;
-                    }
-                    if knot[0] <= previous {
-                        return Err(bad(format!(
-                            "{}: the times increase from 0, and {} does not follow {previous}",
-                            key(&format!("path[{k}][0]")),
-                            knot[0]
-                        )));
-                    }
-                    previous = knot[0];
-                }
+                check_path(&key("path"), path)?;
             }
             if let Some(u) = end.until {
                 non_negative(&key("until"), u)?;
@@ -1027,6 +1008,43 @@ impl Scenario {
     /// Steps between outputs, `round(output_interval / dt)` (at least 1).
     pub fn output_every(&self) -> u64 {
         (self.time.output_interval / self.time.dt).round().max(1.0) as u64
+    }
+}
+
+/// Checks a prescribed path `[[t, dx, dy], …]` (under `key`): at least one knot, all
+/// finite, the times increasing from 0.
+pub(crate) fn check_path(key: &str, path: &[[f64; 3]]) -> Result<(), ScenarioError> {
+    if path.is_empty() {
+        return Err(bad(format!("{key}: give at least one [t, dx, dy]")));
+    }
+    let mut previous = 0.0;
+    for (k, knot) in path.iter().enumerate() {
+        for (c, value) in knot.iter().enumerate() {
+            finite(&format!("{key}[{k}][{c}]"), *value)?;
+        }
+        if knot[0] <= previous {
+            return Err(bad(format!(
+                "{key}[{k}][0]: the times increase from 0, and {} does not follow {previous}",
+                knot[0]
+            )));
+        }
+        previous = knot[0];
+    }
+    Ok(())
+}
+
+/// The motion of a velocity until a time, or of a path (of a validated scenario).
+pub(crate) fn motion(velocity: [f64; 2], until: Option<f64>, path: Option<&[[f64; 3]]>) -> Motion {
+    match path {
+        Some(path) => Motion::Path(
+            path.iter()
+                .map(|&[t, dx, dy]| (t, crate::Vec2::new(dx, dy)))
+                .collect(),
+        ),
+        None => Motion::Steady {
+            velocity: crate::Vec2::new(velocity[0], velocity[1]),
+            until: until.unwrap_or(f64::INFINITY),
+        },
     }
 }
 

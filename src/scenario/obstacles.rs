@@ -86,6 +86,11 @@ pub struct ObstacleSpec {
         skip_serializing_if = "Option::is_none"
     )]
     pub velocity: Option<[f64; 2]>,
+    /// Or the path it moves along: `[[t, dx, dy], …]`, its displacements reached at
+    /// increasing times after 0, followed piecewise linearly from none at t = 0 and held
+    /// after the last.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub path: Option<Vec<[f64; 3]>>,
     /// Coulomb friction coefficient `μ` with the filament (default 0).
     #[serde(default)]
     pub friction: f64,
@@ -99,20 +104,24 @@ impl ObstacleSpec {
     /// The obstacle (of a validated spec).
     pub fn obstacle(&self) -> Obstacle {
         let at = |p: Option<[f64; 2]>| vec(p.unwrap_or([f64::NAN; 2]));
-        let velocity = vec(self.velocity.unwrap_or([0.0; 2]));
+        let motion = super::motion(
+            self.velocity.unwrap_or([0.0; 2]),
+            None,
+            self.path.as_deref(),
+        );
         match self.shape {
             ObstacleShape::Wall => Obstacle::Wall(Wall {
-                velocity,
+                motion,
                 ..Wall::new(at(self.point), at(self.normal))
             }),
             ObstacleShape::Disc => Obstacle::Disc(Disc {
                 center: at(self.center),
                 radius: self.radius.unwrap_or(f64::NAN),
-                velocity,
+                motion,
             }),
             ObstacleShape::Polygon => Obstacle::Polygon(Polygon {
                 corners: self.points.iter().flatten().copied().map(vec).collect(),
-                velocity,
+                motion,
             }),
         }
     }
@@ -158,6 +167,12 @@ impl ObstacleSpec {
             }
         }
         non_negative(&key("friction"), self.friction)?;
+        if let Some(path) = &self.path {
+            if self.velocity.is_some() {
+                return Err(bad(format!("{}: a path replaces velocity", key("path"))));
+            }
+            super::check_path(&key("path"), path)?;
+        }
         if let Some(r) = self.radius {
             positive(&key("radius"), r)?;
         }
