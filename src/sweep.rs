@@ -6,6 +6,11 @@
 //! directory each) and `sweep.csv` (one row per point: the parameter values, the run's
 //! status and its results — no timings, so that the table of a sharded sweep equals that
 //! of an unsharded one).
+//!
+//! A swept key is a scenario key, or `parameter.NAME` for a parameter a force of the
+//! model declares ([`crate::forces::Force::parameters`]): it is set on the model built for
+//! each point, so a force written in code, run through [`Sweep::run_models`], is swept as
+//! the built-in ones are.
 
 use std::fmt::Write as _;
 use std::ops::ControlFlow;
@@ -15,11 +20,15 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use serde::{Deserialize, Serialize};
 
+use crate::integrator::Model;
 use crate::linear::Grid;
 use crate::output::run_dir::{self, LockError, RunLock};
 use crate::output::run_files::{self, read_summary, run_outputs};
 use crate::output::{Checkpoint, RunFiles, Summary};
 use crate::scenario::{RunStatus, Scenario, ScenarioError, Simulation};
+
+/// Builds the model of a sweep point's scenario (see [`Sweep::run_models`]).
+pub type MakeModel<'a> = dyn Fn(&Scenario) -> Result<Model, ScenarioError> + Sync + 'a;
 
 /// Short names for the most swept parameters; any other parameter is given by its
 /// dotted scenario key (e.g. `environment.pressure.chi`).
@@ -41,6 +50,10 @@ pub const ALIASES: &[(&str, &str)] = &[
 
 /// The definition file of a sweep directory.
 pub const SWEEP_FILE: &str = "sweep.json";
+
+/// The prefix of a swept key that names a force's declared parameter rather than a
+/// scenario key.
+pub const PARAMETER_PREFIX: &str = "parameter.";
 
 /// The most points a sweep may have (each is a run directory; every point's scenario is
 /// validated before any runs).
@@ -70,7 +83,8 @@ impl std::str::FromStr for SweptParameter {
             None => {
                 let names: Vec<&str> = ALIASES.iter().map(|a| a.0).collect();
                 return Err(format!(
-                    "unknown parameter `{key}`: use a dotted scenario key or one of {}",
+                    "unknown parameter `{key}`: use a dotted scenario key, \
+                     parameter.NAME (a force's parameter) or one of {}",
                     names.join(", ")
                 ));
             }
@@ -183,10 +197,14 @@ impl Sweep {
             .collect()
     }
 
-    /// The scenario of a point (base, overrides, then the point's values).
+    /// The scenario of a point (base, overrides, then the point's values of scenario
+    /// keys).
     pub fn scenario(&self, point: &Point) -> Result<Scenario, ScenarioError> {
         let mut overrides = self.overrides.clone();
         for (p, v) in self.parameters.iter().zip(&point.values) {
+            if p.key.starts_with(PARAMETER_PREFIX) {
+                continue;
+            }
             // Whole numbers (vertex counts) must stay integers in TOML.
             let value = if v.fract() == 0.0 && v.abs() < 1e15 {
                 format!("{}", *v as i64)
@@ -200,6 +218,30 @@ impl Sweep {
         Scenario::parse(&self.scenario, &overrides).map_err(described)
     }
 
+    /// The model of a point: `make`'s model of its scenario, with the point's values of
+    /// the forces' parameters set (each refused unless a force owns it and the value is
+    /// in its declared range).
+    pub fn model(&self, point: &Point, make: &MakeModel<'_>) -> Result<Model, ScenarioError> {
+        let described = |e: String| ScenarioError(format!("sweep point {}: {e}", point.index));
+        let mut model = make(&self.scenario(point)?).map_err(|e| described(e.0))?;
+        for (p, &value) in self.parameters.iter().zip(&point.values) {
+            let Some(name) = p.key.strip_prefix(PARAMETER_PREFIX) else {
+                continue;
+            };
+            let declared = model
+                .forces
+                .iter()
+                .flat_map(|f| f.parameters())
+                .find(|d| d.name == name)
+                .ok_or_else(|| {
+                    described(format!("no force of the model owns the parameter `{name}`"))
+                })?;
+            declared.check(&p.key, value).map_err(described)?;
+            model.set_parameter(name, value);
+        }
+        Ok(model)
+    }
+
     /// The directory of a point.
     pub fn point_dir(dir: &Path, point: &Point) -> PathBuf {
         dir.join(format!("point-{:05}", point.index))
@@ -211,6 +253,12 @@ impl Sweep {
     /// `sweep.json` is created exclusively, whole, and the others compare with it. A
     /// directory that holds anything else but no `sweep.json` is refused.
     pub fn prepare(&self, dir: &Path) -> Result<(), String> {
+        self.prepare_models(dir, &crate::scenario::build)
+    }
+
+    /// [`prepare`](Self::prepare) for a sweep whose points' models `make` builds (see
+    /// [`run_models`](Self::run_models)): the forces' parameters are checked on them.
+    pub fn prepare_models(&self, dir: &Path, make: &MakeModel<'_>) -> Result<(), String> {
         if self.parameters.is_empty() {
             return Err("a sweep needs at least one --param".into());
         }
@@ -224,11 +272,18 @@ impl Sweep {
         for p in &points {
             self.scenario(p).map_err(|e| e.0)?;
         }
-        // Whether the protocol's parameters are the model's is known once it is built.
+        // Whether the protocol's and the swept parameters are the model's is known once
+        // it is built.
+        let owned = |p: &SweptParameter| p.key.starts_with(PARAMETER_PREFIX);
+        if self.parameters.iter().any(owned) {
+            for p in &points {
+                self.model(p, make).map_err(|e| e.0)?;
+            }
+        }
         if let Some(first) = points.first() {
             let scenario = self.scenario(first).map_err(|e| e.0)?;
             if !scenario.protocol.is_empty() {
-                Simulation::new(scenario)
+                Simulation::with_model(scenario, self.model(first, make).map_err(|e| e.0)?)
                     .map_err(|e| format!("sweep point {}: {}", first.index, e.0))?;
             }
         }
@@ -323,6 +378,22 @@ impl Sweep {
         done: impl Fn(&Point, &PointOutcome) + Sync,
         stop: impl Fn() -> bool + Sync,
     ) -> Result<Vec<(Point, PointOutcome)>, String> {
+        self.run_models(dir, shard, jobs, &crate::scenario::build, done, stop)
+    }
+
+    /// [`run_until`](Self::run_until) with each point's model built by `make` from its
+    /// scenario (a model extended in code, say with a force of one's own), the swept
+    /// forces' parameters then set on it (see [`model`](Self::model)). A point resumed
+    /// from its checkpoint has its model made again the same way.
+    pub fn run_models(
+        &self,
+        dir: &Path,
+        shard: Option<Shard>,
+        jobs: usize,
+        make: &MakeModel<'_>,
+        done: impl Fn(&Point, &PointOutcome) + Sync,
+        stop: impl Fn() -> bool + Sync,
+    ) -> Result<Vec<(Point, PointOutcome)>, String> {
         let mut points: Vec<(f64, Point)> = self
             .points()
             .into_iter()
@@ -341,7 +412,7 @@ impl Sweep {
                 if stop() {
                     break;
                 }
-                let outcome = self.run_point(dir, p, &stop);
+                let outcome = self.run_point(dir, p, make, &stop);
                 done(p, &outcome);
                 let mut outcomes = outcomes.lock().unwrap_or_else(|e| e.into_inner());
                 outcomes.push((p.clone(), outcome));
@@ -363,7 +434,13 @@ impl Sweep {
     /// Runs one point in its directory, locked while it runs: skipped if complete,
     /// resumed from its checkpoint if interrupted, else (never run, or failed) started
     /// afresh, replacing only the files of an earlier attempt there (see [`run_dir::replace_run`]).
-    fn run_point(&self, dir: &Path, point: &Point, stop: &dyn Fn() -> bool) -> PointOutcome {
+    fn run_point(
+        &self,
+        dir: &Path,
+        point: &Point,
+        make: &MakeModel<'_>,
+        stop: &dyn Fn() -> bool,
+    ) -> PointOutcome {
         let pdir = Self::point_dir(dir, point);
         let outcome = || -> Result<PointOutcome, String> {
             std::fs::create_dir_all(&pdir)
@@ -377,14 +454,17 @@ impl Sweep {
                 Some("completed") => return Ok(PointOutcome::Skipped),
                 _ if run_files::resumable(&pdir) => {
                     let c = Checkpoint::read(&pdir)?;
-                    let sim = Simulation::restore(c.simulation).map_err(|e| e.0)?;
+                    let model = self.model(point, make).map_err(|e| e.0)?;
+                    let sim =
+                        Simulation::restore_with_model(c.simulation, model).map_err(|e| e.0)?;
                     let files =
                         RunFiles::reopen(&pdir, &sim, c.outputs).map_err(|e| e.to_string())?;
                     (sim, files)
                 }
                 _ => {
-                    let sim =
-                        Simulation::new(self.scenario(point).map_err(|e| e.0)?).map_err(|e| e.0)?;
+                    let model = self.model(point, make).map_err(|e| e.0)?;
+                    let scenario = self.scenario(point).map_err(|e| e.0)?;
+                    let sim = Simulation::with_model(scenario, model).map_err(|e| e.0)?;
                     run_dir::replace_run(&pdir, &run_outputs(&sim.scenario.output))?;
                     let files = RunFiles::create(&pdir, &sim).map_err(|e| e.to_string())?;
                     (sim, files)

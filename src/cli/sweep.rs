@@ -15,8 +15,9 @@ pub struct SweepArgs {
     /// Base scenario file (TOML).
     scenario: PathBuf,
     /// A swept parameter, `key=LO:HI:N` (repeatable; the grid is their product). `key` is
-    /// a dotted scenario key or one of zeta, bending, viscosity, density, kappa0,
-    /// friction (beta), radius, length, vertices, dt.
+    /// a dotted scenario key, `parameter.NAME` for a parameter a force declares, or one
+    /// of zeta, bending, viscosity, density, kappa0, friction (beta), radius, length,
+    /// vertices, dt.
     #[arg(long = "param", value_name = "KEY=LO:HI:N", required = true)]
     parameters: Vec<SweptParameter>,
     /// Override a base scenario value for every point (repeatable).
