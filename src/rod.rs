@@ -1,6 +1,7 @@
 //! The rod: its reference (rest) shape, mass density, and dynamic state.
 
 use crate::Vec2;
+use crate::constraints::Path;
 use crate::ddg::{self, CurveGeometry, Polyline, cross};
 
 /// The reference configuration: constrained edge lengths and the Voronoi lengths built
@@ -18,6 +19,9 @@ pub struct RestShape {
     /// ([`ddg::end_tangents`]), which an end whose polyline holds its tangent keeps
     /// (the clamp's direction); `x̂` on a ring or a periodic filament.
     pub held_tangents: [Vec2; 2],
+    /// The angle (radians, counter-clockwise) by which each held tangent has turned
+    /// from `held_tangents` at time t: a clamp turned along a path (zero by default).
+    pub clamp_turns: [Path<f64>; 2],
 }
 
 impl RestShape {
@@ -35,13 +39,49 @@ impl RestShape {
             edge_lengths,
             voronoi,
             held_tangents,
+            clamp_turns: [Path::zero(), Path::zero()],
         }
     }
 
     /// Storage for the geometry of this rest shape's configurations (its polyline and
-    /// held tangents).
+    /// the held tangents at time 0; see [`geometry_at`](Self::geometry_at)).
     pub fn geometry(&self) -> CurveGeometry {
         CurveGeometry::new(self.polyline, self.held_tangents)
+    }
+
+    /// [`geometry`](Self::geometry) with the held tangents of time `t`.
+    pub fn geometry_at(&self, t: f64) -> CurveGeometry {
+        CurveGeometry::new(self.polyline, self.held_tangents_at(t))
+    }
+
+    /// Whether a held tangent turns with time.
+    pub fn turns(&self) -> bool {
+        self.clamp_turns.iter().any(|p| !p.is_zero())
+    }
+
+    /// The held tangents at time `t`: `held_tangents` turned by `clamp_turns`.
+    pub fn held_tangents_at(&self, t: f64) -> [Vec2; 2] {
+        self.turned_by([self.clamp_turns[0].at(t), self.clamp_turns[1].at(t)])
+    }
+
+    /// The held tangents of a step from `t0` to `t1`, at its midpoint: turned by the mean
+    /// of the angles at its ends, which is the angle at the midpoint time unless the step
+    /// straddles a knot of the turn. With it, a turn's work over the step at fixed shape
+    /// is exactly the midpoint rule's (the bending energy is quadratic in the angle).
+    pub fn held_tangents_over(&self, t0: f64, t1: f64) -> [Vec2; 2] {
+        let mean = |p: &Path<f64>| 0.5 * (p.at(t0) + p.at(t1));
+        self.turned_by([mean(&self.clamp_turns[0]), mean(&self.clamp_turns[1])])
+    }
+
+    fn turned_by(&self, angles: [f64; 2]) -> [Vec2; 2] {
+        let turn = |t: Vec2, a: f64| {
+            let (s, c) = a.sin_cos();
+            Vec2::new(c * t.x - s * t.y, s * t.x + c * t.y)
+        };
+        [
+            turn(self.held_tangents[0], angles[0]),
+            turn(self.held_tangents[1], angles[1]),
+        ]
     }
 
     /// Total rest length `L = Σ ℓ⁰_k`.
@@ -163,7 +203,7 @@ impl Rod {
     /// Curvature `κ_i = −φ_i / ℓ̄_i` at every vertex (1/length, the paper's sign),
     /// measured with the rest Voronoi lengths; zero at a free end.
     pub fn curvatures(&self) -> Vec<f64> {
-        let mut geometry = self.rest.geometry();
+        let mut geometry = self.rest.geometry_at(self.time);
         geometry.update(&self.positions, &self.rest.voronoi);
         geometry.curvature
     }

@@ -18,5 +18,5 @@ mod tridiagonal;
 
 pub use boundary::{Boundary, EndCondition, EndSupport, Support};
 pub use edges::{EdgeLengths, InverseMass, ProjectionScratch};
-pub use motion::Motion;
+pub use motion::{Motion, Path};
 pub use tridiagonal::solve_tridiagonal;

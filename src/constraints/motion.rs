@@ -1,9 +1,71 @@
-//! The prescribed motion of a held vertex: a driven end's displacement from where it
-//! started, as a function of time.
+//! Prescribed motions as functions of time: a driven end's (or obstacle's) displacement
+//! from where it started, and a clamp's turn from its initial direction.
 
+use std::ops::{Add, Mul, Sub};
 use std::sync::Arc;
 
 use crate::Vec2;
+
+/// A piecewise-linear function of time: from the zero value at t = 0 through the knots
+/// `(t_k, y_k)` (times increasing, after 0), constant after the last. Without knots it
+/// stays zero.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Path<T>(pub Arc<[(f64, T)]>);
+
+impl<T> Path<T>
+where
+    T: Copy + Default + Add<Output = T> + Sub<Output = T> + Mul<f64, Output = T>,
+{
+    /// A path through `knots`.
+    pub fn new(knots: impl IntoIterator<Item = (f64, T)>) -> Self {
+        Self(knots.into_iter().collect())
+    }
+
+    /// The path that stays zero.
+    pub fn zero() -> Self {
+        Self(Arc::from([]))
+    }
+
+    /// Whether it stays zero.
+    pub fn is_zero(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    /// The knots with the start `(0, 0)` first.
+    fn knots(&self) -> impl Iterator<Item = (f64, T)> + '_ {
+        std::iter::once((0.0, T::default())).chain(self.0.iter().copied())
+    }
+
+    /// The knots' times, at which the rate changes.
+    pub fn knot_times(&self) -> impl Iterator<Item = f64> + '_ {
+        self.0.iter().map(|&(t, _)| t)
+    }
+
+    /// The value at time `t ≥ 0`.
+    pub fn at(&self, t: f64) -> T {
+        let mut previous = (0.0, T::default());
+        for (tk, yk) in self.knots() {
+            if t < tk {
+                let (t0, y0) = previous;
+                return y0 + (yk - y0) * ((t - t0) / (tk - t0));
+            }
+            previous = (tk, yk);
+        }
+        previous.1
+    }
+
+    /// The rate of change at time `t` (the one after `t` at a knot).
+    pub fn rate_at(&self, t: f64) -> T {
+        let mut previous = (0.0, T::default());
+        for (tk, yk) in self.knots() {
+            if t < tk {
+                return (yk - previous.1) * (1.0 / (tk - previous.0));
+            }
+            previous = (tk, yk);
+        }
+        T::default()
+    }
+}
 
 /// A held vertex's prescribed motion.
 #[derive(Clone, Debug, PartialEq)]
@@ -15,9 +77,9 @@ pub enum Motion {
         /// When the motion stops.
         until: f64,
     },
-    /// Along a piecewise-linear path of displacements `d_k` reached at times `t_k`
-    /// (increasing, after 0), from no displacement at t = 0; still after the last.
-    Path(Arc<[(f64, Vec2)]>),
+    /// Along a piecewise-linear path of displacements `d_k` (length) reached at times
+    /// `t_k`, from no displacement at t = 0; still after the last.
+    Path(Path<Vec2>),
 }
 
 impl Motion {
@@ -34,41 +96,21 @@ impl Motion {
 
     /// The times strictly between `t0` and `t1` at which its velocity changes, in order.
     pub fn kinks_between(&self, t0: f64, t1: f64) -> impl Iterator<Item = f64> + '_ {
-        let times: &[(f64, Vec2)] = match self {
-            Self::Path(path) => path,
-            Self::Steady { .. } => &[],
-        };
-        let until = match self {
-            Self::Steady { until, .. } => Some(*until),
-            Self::Path(_) => None,
+        let (until, path) = match self {
+            Self::Steady { until, .. } => (Some(*until), None),
+            Self::Path(path) => (None, Some(path)),
         };
         until
             .into_iter()
-            .chain(times.iter().map(|&(t, _)| t))
+            .chain(path.into_iter().flat_map(Path::knot_times))
             .filter(move |&t| t0 < t && t < t1)
-    }
-
-    /// The path's knots with its start `(0, 0)` first.
-    fn knots(path: &[(f64, Vec2)]) -> impl Iterator<Item = (f64, Vec2)> + Clone + '_ {
-        std::iter::once((0.0, Vec2::zeros())).chain(path.iter().copied())
     }
 
     /// The displacement at time `t ≥ 0` from where it started.
     pub fn displacement(&self, t: f64) -> Vec2 {
         match self {
             Self::Steady { velocity, until } => velocity * t.min(*until),
-            Self::Path(path) => {
-                let knots = Self::knots(path);
-                let mut previous = (0.0, Vec2::zeros());
-                for (tk, dk) in knots {
-                    if t < tk {
-                        let (t0, d0) = previous;
-                        return d0 + (dk - d0) * ((t - t0) / (tk - t0));
-                    }
-                    previous = (tk, dk);
-                }
-                previous.1
-            }
+            Self::Path(path) => path.at(t),
         }
     }
 
@@ -77,16 +119,7 @@ impl Motion {
         match self {
             Self::Steady { velocity, until } if t < *until => *velocity,
             Self::Steady { .. } => Vec2::zeros(),
-            Self::Path(path) => {
-                let mut previous = (0.0, Vec2::zeros());
-                for (tk, dk) in Self::knots(path) {
-                    if t < tk {
-                        return (dk - previous.1) / (tk - previous.0);
-                    }
-                    previous = (tk, dk);
-                }
-                Vec2::zeros()
-            }
+            Self::Path(path) => path.rate_at(t),
         }
     }
 
@@ -108,8 +141,10 @@ mod tests {
 
     #[test]
     fn a_path_is_followed_piecewise_linearly_then_held() {
-        let path =
-            Motion::Path(vec![(1.0, Vec2::new(-0.1, 0.0)), (3.0, Vec2::new(0.1, 0.2))].into());
+        let path = Motion::Path(Path::new([
+            (1.0, Vec2::new(-0.1, 0.0)),
+            (3.0, Vec2::new(0.1, 0.2)),
+        ]));
         assert_eq!(path.displacement(0.0), Vec2::zeros());
         assert!((path.displacement(0.5) - Vec2::new(-0.05, 0.0)).norm() < 1e-15);
         assert!((path.displacement(2.0) - Vec2::new(0.0, 0.1)).norm() < 1e-15);

@@ -49,6 +49,17 @@ impl CurveGeometry {
         }
     }
 
+    /// The held unit tangents at the start and the end.
+    pub fn held_tangents(&self) -> [Vec2; 2] {
+        self.held_tangents
+    }
+
+    /// Holds `tangents` at the ends from the next [`update`](Self::update) on (a clamp
+    /// that turns).
+    pub fn hold_tangents(&mut self, tangents: [Vec2; 2]) {
+        self.held_tangents = tangents;
+    }
+
     /// The polyline this geometry belongs to.
     pub fn polyline(&self) -> Polyline {
         self.polyline

@@ -9,6 +9,7 @@
 //! `O(N)` cost, fine for prototypes and checks on small rods, not for production runs.
 
 use super::{Force, JacobianBlocks, JacobianScale, RodState};
+use crate::ddg::CurveGeometry;
 use crate::{Mat2, Vec2};
 
 /// Relative step of the central differences, `ε^{1/3}` (which balances the truncation
@@ -35,7 +36,7 @@ pub fn finite_difference_jacobian<F: Force + ?Sized>(
     let speed = state.velocities.iter().fold(1.0f64, |m, v| m.max(v.amax()));
     let mut x = state.positions.to_vec();
     let mut v = state.velocities.to_vec();
-    let mut geometry = state.rest.geometry();
+    let mut geometry = CurveGeometry::new(state.rest.polyline, state.geometry.held_tangents());
     let (mut plus, mut minus) = (vec![Vec2::zeros(); n], vec![Vec2::zeros(); n]);
     let mut columns = [vec![Vec2::zeros(); n], vec![Vec2::zeros(); n]];
     for (in_velocity, weight, step) in [

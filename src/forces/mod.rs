@@ -400,6 +400,15 @@ pub fn add_forces_with_powers(
     powers
 }
 
+/// The sum of the conservative forces' energies at `state` (energy).
+pub fn potential_energy(forces: &[Box<dyn Force>], state: &RodState<'_>) -> f64 {
+    forces
+        .iter()
+        .filter(|f| f.kind() == ForceKind::Conservative)
+        .filter_map(|f| f.energy(state))
+        .sum()
+}
+
 /// The powers of the non-conservative `forces` at `state` (its velocities are the `v`
 /// of `F · v`), from one evaluation of all of them into `scratch`.
 pub fn powers(forces: &[Box<dyn Force>], state: &RodState<'_>, scratch: &mut Vec<Vec2>) -> Powers {

@@ -17,7 +17,7 @@ pub use stepper::{Integrator, IntegratorState};
 
 use crate::constraints::{EdgeLengths, ProjectionScratch, Support};
 use crate::ddg::CurveGeometry;
-use crate::forces::{Force, ForceKind, RodState, powers};
+use crate::forces::{Force, RodState, powers};
 use crate::rod::Rod;
 use crate::{Mat2, Vec2};
 
@@ -65,7 +65,7 @@ impl EnergyBudget {
 impl Model {
     /// The geometry of the current configuration.
     pub fn geometry(&self) -> CurveGeometry {
-        let mut g = self.rod.rest.geometry();
+        let mut g = self.rod.rest.geometry_at(self.rod.time);
         g.update(&self.rod.positions, &self.rod.rest.voronoi);
         g
     }
@@ -111,12 +111,7 @@ impl Model {
     /// loads) at the current configuration.
     pub fn potential_energy(&self) -> f64 {
         let geometry = self.geometry();
-        let state = self.state(&geometry);
-        self.forces
-            .iter()
-            .filter(|f| f.kind() == ForceKind::Conservative)
-            .filter_map(|f| f.energy(&state))
-            .sum()
+        crate::forces::potential_energy(&self.forces, &self.state(&geometry))
     }
 
     /// The velocities without their component across the edge constraints: `v`
@@ -302,7 +297,9 @@ pub struct Work {
     pub active: f64,
     /// Dissipated, `∫ 2R dt`.
     pub dissipated: f64,
-    /// Done by the supports on the vertices they drive, `∫ F_support · v dt`.
+    /// Done by the supports on the vertices they drive, `∫ F_support · v dt`, and by
+    /// turning clamps, `∫ ∂E/∂t dt` (the conservative energies' change as the held
+    /// tangents turn at fixed shape).
     pub supports: f64,
     /// Done by changing the conservative forces' parameters (a protocol's step or ramp
     /// of, say, bending or pressure): the energy change each change makes at fixed shape.

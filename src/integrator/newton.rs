@@ -400,13 +400,15 @@ impl Integrator {
                         self.lagging.record(convergence.factorizations > 0);
                     }
                     self.remove_residual_impulse(model, h);
+                    let mut work = self.step_work(h, residual.support_power);
+                    work.supports += self.turn_work(model, h);
                     return Ok(StepInfo {
                         substeps: 1,
                         iterations: convergence.iterations,
                         factorizations: convergence.factorizations,
                         edge_error: edge,
                         force_residual: residual.force,
-                        work: self.step_work(h, residual.support_power),
+                        work,
                     });
                 }
             }

@@ -144,7 +144,44 @@ impl Integrator {
             ws.x_mid[i] = ws.x0[i] + ws.big_v[i] * (0.5 * h);
             ws.x_end[i] = ws.x0[i] + ws.big_v[i] * h;
         }
-        ws.geometry.update(&ws.x_mid, &model.rod.rest.voronoi);
+        let rest = &model.rod.rest;
+        if rest.turns() {
+            let t = model.rod.time;
+            ws.geometry.hold_tangents(rest.held_tangents_over(t, t + h));
+        }
+        ws.geometry.update(&ws.x_mid, &rest.voronoi);
+    }
+
+    /// The work of the turning clamps over a step of `h` from the model's time: the
+    /// conservative energies at the midpoint shape `x_*` with the held tangents of the
+    /// step's end, less those with the tangents of its start — the midpoint rule's
+    /// `h ∂E/∂t` exactly, the bending energy being quadratic in the held angle and the
+    /// step's held tangents turned by the mean of its ends' angles
+    /// ([`crate::rod::RestShape::held_tangents_over`]). Zero unless a clamp turns. Leaves
+    /// the midpoint geometry as it found it.
+    pub(super) fn turn_work(&mut self, model: &Model, h: f64) -> f64 {
+        let rest = &model.rod.rest;
+        if !rest.turns() {
+            return 0.0;
+        }
+        let t = model.rod.time;
+        let ws = &mut self.ws;
+        let mut energy = |tangents| {
+            ws.geometry.hold_tangents(tangents);
+            ws.geometry.update(&ws.x_mid, &rest.voronoi);
+            let state = RodState {
+                rest,
+                positions: &ws.x_mid,
+                velocities: &ws.big_v,
+                geometry: &ws.geometry,
+                time: t + 0.5 * h,
+            };
+            crate::forces::potential_energy(&model.forces, &state)
+        };
+        let work = energy(rest.held_tangents_at(t + h)) - energy(rest.held_tangents_at(t));
+        ws.geometry.hold_tangents(rest.held_tangents_over(t, t + h));
+        ws.geometry.update(&ws.x_mid, &rest.voronoi);
+        work
     }
 
     /// Evaluates the residual `(R_v, R_g, R_p)` of the current iterate into the residual

@@ -218,6 +218,16 @@ impl Integrator {
                 model.supports.len()
             )));
         }
+        for (end, (turn, held)) in ["start", "end"]
+            .iter()
+            .zip(rod.rest.clamp_turns.iter().zip(polyline.held_tangents))
+        {
+            if !turn.is_zero() && !held {
+                return Err(StepError::IllPosed(format!(
+                    "the clamp at the {end} turns, but that end holds no tangent"
+                )));
+            }
+        }
         let supports = model.supports.clone();
         let fixed_list: Vec<usize> = (0..n)
             .filter(|&i| matches!(supports[i], Support::Fixed { .. }))

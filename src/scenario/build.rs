@@ -2,7 +2,7 @@
 
 use super::{DEFAULT_SLIP_VELOCITY, EndSpec, Scenario, ScenarioError, Shape};
 use crate::Vec2;
-use crate::constraints::{Boundary, EndSupport};
+use crate::constraints::{Boundary, EndSupport, Path};
 use crate::ddg::Polyline;
 use crate::forces::{
     AppliedTension, BendingViscosity, ElasticBending, EndLoad, ExternalField, Force,
@@ -71,6 +71,12 @@ pub fn build(s: &Scenario) -> Result<Model, ScenarioError> {
         ));
     }
     let mut rod = Rod::at_rest(polyline, points, s.material.density);
+    let turn = |e: &EndSpec| {
+        e.turn.as_deref().map_or_else(Path::zero, |knots| {
+            Path::new(knots.iter().map(|&[t, angle]| (t, angle)))
+        })
+    };
+    rod.rest.clamp_turns = [turn(&s.boundary.start), turn(&s.boundary.end)];
     if let Some(mass) = f.period_mass {
         rod.period_mass = mass;
     }

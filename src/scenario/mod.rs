@@ -311,7 +311,7 @@ pub struct BoundarySpec {
     pub end: EndSpec,
 }
 
-/// One end: `{ condition, force, torque, velocity, until, path }`.
+/// One end: `{ condition, force, torque, velocity, until, path, turn }`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct EndSpec {
@@ -332,6 +332,11 @@ pub struct EndSpec {
     /// linearly from no displacement at t = 0 and held after the last.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub path: Option<Vec<[f64; 3]>>,
+    /// A clamped end's turn: `[[t, angle], …]`, the angles (radians, counter-clockwise)
+    /// by which the clamp has turned from its initial direction at increasing times after
+    /// 0, followed piecewise linearly from 0 at t = 0 and held after the last.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub turn: Option<Vec<[f64; 2]>>,
 }
 
 /// `pressure = { chi, target_area }`
@@ -851,7 +856,21 @@ impl Scenario {
                         key("path")
                     )));
                 }
-                check_path(&key("path"), path)?;
+                check_path(&key("path"), "[t, dx, dy]", path)?;
+            }
+            if let Some(turn) = &end.turn {
+                if end.condition != EndCondition::Clamped {
+                    return Err(bad(format!(
+                        "{}: only a clamped end can be turned{}",
+                        key("turn"),
+                        if end.condition == EndCondition::Sliding {
+                            " (a sliding clamp's rails do not turn)"
+                        } else {
+                            ""
+                        }
+                    )));
+                }
+                check_path(&key("turn"), "[t, angle]", turn)?;
             }
             if let Some(u) = end.until {
                 non_negative(&key("until"), u)?;
@@ -1011,11 +1030,15 @@ impl Scenario {
     }
 }
 
-/// Checks a prescribed path `[[t, dx, dy], …]` (under `key`): at least one knot, all
-/// finite, the times increasing from 0.
-pub(crate) fn check_path(key: &str, path: &[[f64; 3]]) -> Result<(), ScenarioError> {
+/// Checks a prescribed path of knots `[t, …]` (under `key`; `knot` spells one, e.g.
+/// `[t, dx, dy]`): at least one knot, all finite, the times increasing from 0.
+pub(crate) fn check_path<const N: usize>(
+    key: &str,
+    knot: &str,
+    path: &[[f64; N]],
+) -> Result<(), ScenarioError> {
     if path.is_empty() {
-        return Err(bad(format!("{key}: give at least one [t, dx, dy]")));
+        return Err(bad(format!("{key}: give at least one {knot}")));
     }
     let mut previous = 0.0;
     for (k, knot) in path.iter().enumerate() {
@@ -1036,11 +1059,10 @@ pub(crate) fn check_path(key: &str, path: &[[f64; 3]]) -> Result<(), ScenarioErr
 /// The motion of a velocity until a time, or of a path (of a validated scenario).
 pub(crate) fn motion(velocity: [f64; 2], until: Option<f64>, path: Option<&[[f64; 3]]>) -> Motion {
     match path {
-        Some(path) => Motion::Path(
+        Some(path) => Motion::Path(crate::constraints::Path::new(
             path.iter()
-                .map(|&[t, dx, dy]| (t, crate::Vec2::new(dx, dy)))
-                .collect(),
-        ),
+                .map(|&[t, dx, dy]| (t, crate::Vec2::new(dx, dy))),
+        )),
         None => Motion::Steady {
             velocity: crate::Vec2::new(velocity[0], velocity[1]),
             until: until.unwrap_or(f64::INFINITY),

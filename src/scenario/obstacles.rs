@@ -171,7 +171,7 @@ impl ObstacleSpec {
             if self.velocity.is_some() {
                 return Err(bad(format!("{}: a path replaces velocity", key("path"))));
             }
-            super::check_path(&key("path"), path)?;
+            super::check_path(&key("path"), "[t, dx, dy]", path)?;
         }
         if let Some(r) = self.radius {
             positive(&key("radius"), r)?;

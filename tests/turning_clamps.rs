@@ -1,0 +1,125 @@
+//! Clamps that turn (`turn = [[t, angle], …]` on a clamped end).
+//!
+//! * A propped cantilever (clamped, roller at the other end) whose clamp is turned by a
+//!   small angle θ settles to the beam-theory deflection `w = θ (s − 3s²/2L + s³/2L²)`,
+//!   converging at second order in Δs; the held end stays where it was to round-off.
+//! * A clamp turned back and forth along a path shakes a free filament: with nothing
+//!   dissipating, the energy budget (the clamp's work counted with the supports') closes
+//!   to the scheme's second order in dt, and without that work it would not.
+//! * A turn on an end that is not clamped is refused by key.
+
+use oddrod::output::Recorder;
+use oddrod::output::warnings::relative_budget_error;
+use oddrod::scenario::{RunStatus, Scenario, Simulation};
+
+/// The largest deviation from beam theory of a propped cantilever of `n` vertices whose
+/// clamp turned by `theta`, relative to the largest deflection; how far its clamped end
+/// moved; and its bending energy relative to beam theory's `(3B/2L) θ²`.
+fn propped_cantilever(n: usize, theta: f64) -> (f64, f64, f64) {
+    let text = format!(
+        "[filament]\nshape = \"line\"\nlength = 1.0\nvertices = {n}\n\
+         [material]\ndensity = 0.0\nviscosity = 0.0\n[environment]\nfriction = 1.0\n\
+         [boundary]\nstart = {{ condition = \"clamped\", turn = [[0.5, {theta}]] }}\n\
+         end = {{ condition = \"roller\" }}\n\
+         [time]\ndt = 2e-3\nduration = 2.0\noutput_interval = 0.5\n[output]\nframes = false\n"
+    );
+    let mut sim = Simulation::new(Scenario::parse(&text, &[]).unwrap()).unwrap();
+    let start = sim.model.rod.positions[0];
+    let mut recorder = Recorder::new(false);
+    assert_eq!(sim.run(&mut recorder, |_| {}), RunStatus::Completed);
+    let x = &sim.model.rod.positions;
+    let beam = |s: f64| theta * (s - 1.5 * s * s + 0.5 * s * s * s);
+    let largest = beam(1.0 - 1.0 / 3f64.sqrt());
+    let off = x
+        .iter()
+        .map(|p| (p.y - beam(p.x)).abs())
+        .fold(0.0, f64::max);
+    let energy = sim.model.potential_energy() / (1.5 * theta * theta);
+    (off / largest, (x[0] - start).norm(), energy)
+}
+
+#[test]
+fn a_turned_clamp_bends_a_propped_cantilever_as_beam_theory_says() {
+    let theta = 1e-3;
+    let runs: Vec<(usize, (f64, f64, f64))> = [17, 33, 65]
+        .into_iter()
+        .map(|n| (n, propped_cantilever(n, theta)))
+        .collect();
+    for w in runs.windows(2) {
+        let ((n0, (e0, _, u0)), (n1, (e1, _, u1))) = (w[0], w[1]);
+        let refined = ((n1 - 1) as f64 / (n0 - 1) as f64).ln();
+        let order = (e0 / e1).ln() / refined;
+        let energy_order = ((u0 - 1.0) / (u1 - 1.0)).abs().ln() / refined;
+        println!(
+            "N = {n0} → {n1}: deviation {e0:.3e} → {e1:.3e}, order {order:.2}; energy / \
+             beam theory's − 1 {:.3e} → {:.3e}, order {energy_order:.2}",
+            u0 - 1.0,
+            u1 - 1.0
+        );
+        assert!(order > 1.8 && order < 2.3, "order {order}");
+        assert!(
+            energy_order > 1.8 && energy_order < 2.3,
+            "energy order {energy_order}"
+        );
+    }
+    let (finest, moved, _) = runs[2].1;
+    assert!(finest < 2e-4, "{finest}");
+    assert!(moved < 1e-15, "the clamped end moved by {moved:e}");
+}
+
+/// A free filament shaken by its clamp: the largest budget error relative to the energy
+/// that flowed, and the clamp's work over the run.
+fn shaken(dt: f64) -> (f64, f64) {
+    let text = format!(
+        "[filament]\nshape = \"line\"\nlength = 1.0\nvertices = 32\n\
+         [material]\nviscosity = 0.0\n\
+         [boundary]\nstart = {{ condition = \"clamped\", \
+         turn = [[0.5, 0.3], [1.5, -0.3], [2.0, 0.0]] }}\n\
+         [time]\ndt = {dt}\nduration = 3.0\noutput_interval = {dt}\n[output]\nframes = false\n"
+    );
+    let mut sim = Simulation::new(Scenario::parse(&text, &[]).unwrap()).unwrap();
+    let mut recorder = Recorder::new(false);
+    assert_eq!(sim.run(&mut recorder, |_| {}), RunStatus::Completed);
+    let (_, budget) = relative_budget_error(&sim, &recorder.series);
+    (budget, sim.stats.work.supports)
+}
+
+#[test]
+fn a_clamp_turned_along_a_path_does_work_that_the_budget_counts() {
+    let (coarse, work) = shaken(4e-3);
+    let (fine, _) = shaken(2e-3);
+    println!(
+        "the clamp did work {work:.4e}; budget off by {coarse:.2e} at dt = 4e-3, \
+         {fine:.2e} at dt = 2e-3 of the energy that flowed"
+    );
+    assert!(work.abs() > 1e-2, "the clamp did no work: {work:e}");
+    assert!(coarse < 1e-3, "{coarse:e}");
+    assert!(
+        coarse / fine > 3.0,
+        "not second order: {coarse:e} → {fine:e}"
+    );
+}
+
+#[test]
+fn only_a_clamped_end_turns() {
+    for (condition, says) in [
+        ("pinned", "only a clamped end can be turned"),
+        ("sliding", "a sliding clamp's rails do not turn"),
+    ] {
+        let text = format!(
+            "[filament]\nshape = \"line\"\nlength = 1.0\nvertices = 8\n\
+             [boundary]\nend = {{ condition = \"{condition}\", turn = [[1.0, 0.1]] }}\n\
+             [time]\ndt = 0.01\nduration = 0.1\noutput_interval = 0.1\n"
+        );
+        let e = Scenario::parse(&text, &[]).expect_err(condition);
+        assert!(
+            e.0.contains("boundary.end.turn") && e.0.contains(says),
+            "{condition}: {e}"
+        );
+    }
+    let text = "[filament]\nshape = \"line\"\nlength = 1.0\nvertices = 8\n\
+         [boundary]\nstart = { condition = \"clamped\", turn = [[1.0, 0.1], [0.5, 0.0]] }\n\
+         [time]\ndt = 0.01\nduration = 0.1\noutput_interval = 0.1\n";
+    let e = Scenario::parse(text, &[]).expect_err("times out of order");
+    assert!(e.0.contains("boundary.start.turn[1][0]"), "{e}");
+}
