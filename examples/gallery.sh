@@ -13,7 +13,8 @@ for entry in fig5d_m2:snapshots fig5d_m3:snapshots fig5d_m4:snapshots \
     fig7ab_pressure_buckling:snapshots,kymograph fig7cd_friction_quench:modes,kymograph,energy \
     flat_prestress_travelling:snapshots,kymograph ring_collapse_contact:snapshots \
     ring_on_a_wall:snapshots rope_over_a_disc:snapshots \
-    ring_in_a_cradle:snapshots disc_pushes_ring:snapshots; do
+    ring_in_a_cradle:snapshots disc_pushes_ring:snapshots \
+    arch_snap_by_turning:kymograph; do
   name=${entry%%:*}
   start=$SECONDS
   $oddrod run "examples/$name.toml" --out "$out/$name" --force --quiet

@@ -6,6 +6,8 @@
 //! * A clamp turned back and forth along a path shakes a free filament: with nothing
 //!   dissipating, the energy budget (the clamp's work counted with the supports') closes
 //!   to the scheme's second order in dt, and without that work it would not.
+//! * An inverted shallow arch whose clamps turn outward snaps where shallow-arch theory
+//!   says, at α = 2√(ΔL/L) (extrapolated to a still turn: 1.995).
 //! * A turn on an end that is not clamped is refused by key.
 
 use oddrod::output::Recorder;
@@ -122,4 +124,68 @@ fn only_a_clamped_end_turns() {
          [time]\ndt = 0.01\nduration = 0.1\noutput_interval = 0.1\n";
     let e = Scenario::parse(text, &[]).expect_err("times out of order");
     assert!(e.0.contains("boundary.start.turn[1][0]"), "{e}");
+}
+
+/// The clamp angle α at which an inverted arch, compressed by `d` (end shortening over
+/// length), snaps when both clamps turn outward at the rate α̇ = 3√d / `ramp`: the first
+/// time its midpoint crosses zero.
+fn snapping_angle(d: f64, ramp: f64, dt: f64) -> f64 {
+    use oddrod::constraints::Path;
+    let text = format!(
+        "[filament]\nshape = \"line\"\nlength = 1.0\nvertices = 64\n\
+         perturbation = [{{ mode = 1, amplitude = -1e-3 }}]\n\
+         [material]\nviscosity = 0.0\n[environment]\nfriction = 1.0\n\
+         [boundary]\nstart = {{ condition = \"clamped\" }}\n\
+         end = {{ condition = \"clamped\", path = [[1.0, {}, 0.0]] }}\n\
+         [time]\ndt = {dt}\nduration = 1.0\noutput_interval = 1.0\n",
+        -d
+    );
+    let mut model = oddrod::scenario::build(&Scenario::parse(&text, &[]).unwrap()).unwrap();
+    // Turned in code, from the initial shape's end tangents to horizontal by t = 1, then
+    // outward (the arch's natural side is up) at a steady rate.
+    let top = 3.0 * d.sqrt();
+    let [a, b] = model.rod.rest.held_tangents.map(|t| t.y.atan2(t.x));
+    let until = 1.0 + ramp;
+    model.rod.rest.clamp_turns = [
+        Path::new([(1.0, -a), (until, top - a)]),
+        Path::new([(1.0, -b), (until, -top - b)]),
+    ];
+    let mut integrator = oddrod::integrator::Integrator::new(&model, Default::default()).unwrap();
+    let middle = |m: &oddrod::integrator::Model| m.rod.positions[32].y;
+    while model.rod.time < 1.0 - 0.5 * dt {
+        integrator.step(&mut model, dt).unwrap();
+    }
+    assert!(
+        middle(&model) < -0.5 * d.sqrt(),
+        "not inverted: {}",
+        middle(&model)
+    );
+    while middle(&model) < 0.0 {
+        integrator.step(&mut model, dt).unwrap();
+        assert!(model.rod.time < until, "never snapped");
+    }
+    top * (model.rod.time - 1.0) / ramp
+}
+
+/// Rotation-driven snapping. A shallow clamped–clamped arch compressed by d, its clamps
+/// turned outward by ±α, is `w = C (cos τu − cos(τ/2))` (u = s − ½, L = 1) under the
+/// compression τ²B, with `C = α / (τ sin(τ/2))` from the slopes and `½∫w′² = d`, so that
+/// `α²/d = 4τ sin²(τ/2) / (τ − sin τ)`. Its inverted branch (2π < τ < 4π) loses
+/// stability where the antisymmetric mode `tan(τ/2) = τ/2` (τ = 8.987) appears, and
+/// there `α²/d − 4 ∝ cos(τ/2) (2 sin(τ/2) − τ cos(τ/2)) = 0`: it snaps at α = 2√d.
+/// Turned at a finite rate it snaps late, by √rate (measured: halving the rate cuts the
+/// delay by 1.43–1.48, about √2); extrapolated to rest, the simulation's threshold is
+/// 2√d.
+#[test]
+fn an_inverted_arch_snaps_when_its_clamps_turn_past_twice_the_root_of_its_compression() {
+    let d: f64 = 0.01;
+    let (fast, slow) = (snapping_angle(d, 20.0, 2e-3), snapping_angle(d, 40.0, 2e-3));
+    let (fast, slow) = (fast / d.sqrt(), slow / d.sqrt());
+    let at_rest = slow - (fast - slow) / (2f64.sqrt() - 1.0);
+    println!(
+        "snaps at α/√d = {fast:.4} (ramp 20), {slow:.4} (ramp 40); extrapolated to a \
+         still turn {at_rest:.4} (shallow-arch theory 2)"
+    );
+    assert!(2.0 < slow && slow < fast && fast < 2.1, "{fast} {slow}");
+    assert!((at_rest - 2.0).abs() < 0.01, "{at_rest}");
 }
