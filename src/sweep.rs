@@ -228,15 +228,9 @@ impl Sweep {
             let Some(name) = p.key.strip_prefix(PARAMETER_PREFIX) else {
                 continue;
             };
-            let declared = model
-                .forces
-                .iter()
-                .flat_map(|f| f.parameters())
-                .find(|d| d.name == name)
-                .ok_or_else(|| {
-                    described(format!("no force of the model owns the parameter `{name}`"))
-                })?;
-            declared.check(&p.key, value).map_err(described)?;
+            crate::forces::parameters::declared(&model.forces, name)
+                .and_then(|d| d.check(&p.key, value))
+                .map_err(described)?;
             model.set_parameter(name, value);
         }
         Ok(model)

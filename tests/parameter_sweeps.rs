@@ -79,10 +79,7 @@ fn an_unowned_or_out_of_range_parameter_is_refused_before_anything_is_written() 
     let file = base.join("ring.toml");
     std::fs::write(&file, RING).unwrap();
     for (param, says) in [
-        (
-            "parameter.tractor=0:1:2",
-            "no force of the model owns the parameter `tractor`",
-        ),
+        ("parameter.tractor=0:1:2", "unknown parameter `tractor`"),
         ("parameter.bending=-1:1:3", "parameter.bending must be"),
     ] {
         let out = base.join("out");

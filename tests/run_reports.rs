@@ -3,7 +3,8 @@
 //! driven supports did and the protocol's changes of conservative parameters made — closes
 //! at the scheme's order, and `summary.json` warns (as stderr does) when a filament passes
 //! through itself without contact, steps had to be split, the budget is off, a limit
-//! cycle has not saturated, or the outputs alias the wave's frequency.
+//! cycle has not saturated, or the outputs alias the wave's frequency. A parameter set
+//! in code between steps is booked as a protocol's change is, and checked as one.
 
 use oddrod::output::{Recorder, Summary};
 use oddrod::scenario::{RunStatus, Scenario, Simulation};
@@ -179,4 +180,50 @@ fn momentum_drift_is_not_reported_where_momentum_is_not_conserved() {
     );
     assert!(free.momentum_drift.unwrap() < 1e-12);
     assert_eq!(free.conservation, None);
+}
+
+/// A parameter set between steps in code is booked as a protocol's is: bending doubled
+/// on a bent passive ring doubles its stored energy (all bending), work from outside, and the
+/// budget stays closed; an unknown name or a value outside the range is refused.
+#[test]
+fn a_parameter_set_in_code_is_booked_as_work_and_checked() {
+    let scenario = Scenario::parse(ACTIVE_RING, &["material.zeta=0".into()]).unwrap();
+    let mut sim = Simulation::new(scenario).unwrap();
+    let mut recorder = Recorder::new(false);
+    let stop_at = |n: u64| {
+        move |step: u64| {
+            if step >= n {
+                std::ops::ControlFlow::Break(())
+            } else {
+                std::ops::ControlFlow::Continue(())
+            }
+        }
+    };
+    sim.run_until(&mut recorder, stop_at(50));
+    let before = sim.model.potential_energy();
+    sim.set_parameter("bending", 2.0).unwrap();
+    let booked = sim.stats.work.parameters;
+    println!(
+        "bending 1 → 2: stored energy {before:.6} → {:.6}, booked {booked:.6}",
+        sim.model.potential_energy()
+    );
+    assert!(
+        (booked - before).abs() < 1e-12 * before,
+        "{booked} vs {before}"
+    );
+    assert_eq!(sim.run(&mut recorder, |_| {}), RunStatus::Completed);
+    let budget = recorder.series.column("budget_error").unwrap();
+    let worst = budget.iter().fold(0.0f64, |m, e| m.max(e.abs()));
+    assert!(
+        worst < 1e-3 * booked,
+        "the budget missed the change: {worst:e}"
+    );
+    let unknown = sim.set_parameter("bendig", 2.0).unwrap_err();
+    assert!(
+        unknown.0.contains("unknown parameter `bendig`") && unknown.0.contains("bending"),
+        "{unknown}"
+    );
+    let negative = sim.set_parameter("bending", -1.0).unwrap_err();
+    assert!(negative.0.contains("bending must be ≥ 0"), "{negative}");
+    assert_eq!(sim.model.parameter("bending"), Some(2.0));
 }

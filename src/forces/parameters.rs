@@ -79,3 +79,20 @@ pub fn built_in() -> impl Iterator<Item = &'static Parameter> {
     .into_iter()
     .flatten()
 }
+
+/// The declaration of `name` among the parameters `forces` own, or an error that names
+/// the parameters they do own.
+pub fn declared<'a>(
+    forces: &'a [Box<dyn super::Force>],
+    name: &str,
+) -> Result<&'a Parameter, String> {
+    let mut owned = forces.iter().flat_map(|f| f.parameters());
+    owned.clone().find(|p| p.name == name).ok_or_else(|| {
+        let mut names: Vec<&str> = owned.by_ref().map(|p| p.name).collect();
+        names.dedup();
+        format!(
+            "unknown parameter `{name}` (this model's: {})",
+            names.join(", ")
+        )
+    })
+}

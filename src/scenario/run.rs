@@ -431,25 +431,47 @@ impl Simulation {
         });
         let mut changed = false;
         for (name, value) in changes {
-            if self.model.parameter(&name) != Some(value) {
-                // A conservative force's new parameter changes the stored energy at
-                // fixed shape: work done on the rod from outside.
-                let conservative =
-                    self.model.forces.iter().any(|f| {
-                        f.kind() == ForceKind::Conservative && f.parameter(&name).is_some()
-                    });
-                let before = conservative.then(|| self.model.potential_energy());
-                self.model.set_parameter(&name, value);
-                if let Some(before) = before {
-                    self.stats.work.parameters += self.model.potential_energy() - before;
-                }
-                changed = true;
-            }
+            changed |= self.change_parameter(&name, value);
         }
         if changed && !self.integrator.fits(&self.model) {
             self.integrator = Integrator::new(&self.model, integrator_params(&self.scenario))?;
         }
         Ok(())
+    }
+
+    /// Sets a force's parameter between steps, as a protocol's `set` does: refused unless
+    /// a force of the model owns it and the value is in its declared range; the change
+    /// of a conservative force's energy at fixed shape is booked as work done on the rod.
+    pub fn set_parameter(&mut self, name: &str, value: f64) -> Result<(), ScenarioError> {
+        crate::forces::parameters::declared(&self.model.forces, name)
+            .and_then(|p| p.check(name, value))
+            .map_err(ScenarioError)?;
+        if self.change_parameter(name, value) && !self.integrator.fits(&self.model) {
+            self.integrator = Integrator::new(&self.model, integrator_params(&self.scenario))
+                .map_err(|e| ScenarioError(format!("{name} = {value}: {e}")))?;
+        }
+        Ok(())
+    }
+
+    /// Sets a parameter, booking a conservative force's energy change at fixed shape as
+    /// work; whether it changed.
+    fn change_parameter(&mut self, name: &str, value: f64) -> bool {
+        if self.model.parameter(name) == Some(value) {
+            return false;
+        }
+        // A conservative force's new parameter changes the stored energy at fixed
+        // shape: work done on the rod from outside.
+        let conservative = self
+            .model
+            .forces
+            .iter()
+            .any(|f| f.kind() == ForceKind::Conservative && f.parameter(name).is_some());
+        let before = conservative.then(|| self.model.potential_energy());
+        self.model.set_parameter(name, value);
+        if let Some(before) = before {
+            self.stats.work.parameters += self.model.potential_energy() - before;
+        }
+        true
     }
 }
 
@@ -466,20 +488,11 @@ fn integrator_params(s: &Scenario) -> IntegratorParams {
 /// Every parameter a scenario's protocol changes is owned by a force of `model`, and the
 /// values are in the range that force declares.
 fn check_protocol(scenario: &Scenario, model: &Model) -> Result<(), ScenarioError> {
-    let owned: Vec<&crate::forces::Parameter> =
-        model.forces.iter().flat_map(|f| f.parameters()).collect();
     for (k, step) in scenario.protocol.iter().enumerate() {
         for (name, value) in step.set.iter().chain(&step.ramp) {
-            let Some(p) = owned.iter().find(|p| p.name == name) else {
-                let mut names: Vec<&str> = owned.iter().map(|p| p.name).collect();
-                names.dedup();
-                return Err(ScenarioError(format!(
-                    "protocol[{k}]: unknown parameter `{name}` (this model's: {})",
-                    names.join(", ")
-                )));
-            };
-            p.check(&format!("protocol[{k}].{name}"), *value)
-                .map_err(ScenarioError)?;
+            crate::forces::parameters::declared(&model.forces, name)
+                .and_then(|p| p.check(name, *value))
+                .map_err(|e| ScenarioError(format!("protocol[{k}]: {e}")))?;
         }
     }
     Ok(())
