@@ -12,6 +12,9 @@
 //! * Discs without a center or radius, with a wall's keys, on a periodic filament, or with
 //!   the filament starting inside are refused by key.
 
+mod common;
+
+use common::assert_refused;
 use oddrod::Vec2;
 use oddrod::constraints::Motion;
 use oddrod::forces::{Disc, Force, Obstacle, Obstacles};
@@ -262,18 +265,8 @@ fn bad_discs_are_refused_by_key() {
             "obstacle[0].shape: a disc would meet one period",
         ),
     ];
-    for (text, mentions) in cases {
-        assert_ne!(text, good, "{mentions}: the case changed nothing");
-        let error = match Scenario::parse(&text, &[]) {
-            Err(e) => e.0,
-            Ok(s) => match oddrod::scenario::build(&s) {
-                Ok(_) => panic!("accepted: {mentions}"),
-                Err(e) => e.0,
-            },
-        };
-        assert!(
-            error.contains(mentions),
-            "expected {mentions:?}, got {error:?}"
-        );
+    for (text, mentions) in &cases {
+        assert_ne!(text, &good, "{mentions}: the case changed nothing");
     }
+    assert_refused(&cases);
 }

@@ -12,6 +12,9 @@
 //! * So does a disc swept fast along a path whose corners fall inside steps: each
 //!   step's motion is guarded stretch by stretch between the path's knots.
 
+mod common;
+
+use common::barrier_rest_fraction;
 use oddrod::Vec2;
 use oddrod::output::Recorder;
 use oddrod::output::warnings::relative_budget_error;
@@ -42,15 +45,8 @@ fn mean_vx(sim: &Simulation) -> f64 {
 fn a_conveyor_belt_accelerates_a_filament_at_mu_g_then_carries_it() {
     let (g, h, mu, belt): (f64, f64, f64, f64) = (10.0, 0.05, 0.3, 0.5);
     let k = 1.0 / h.powi(3);
-    // The wall where the barrier carries the weight: −b′(r) = ρ g h / k, by bisection.
-    let load = g * h / k;
-    let (mut lo, mut hi) = (1e-9, 1.0 - 1e-12);
-    for _ in 0..200 {
-        let r: f64 = 0.5 * (lo + hi);
-        let slope = -(-2.0 * (r - 1.0) * r.ln() - (r - 1.0).powi(2) / r);
-        if slope > load { lo = r } else { hi = r }
-    }
-    let y0 = 0.5 * (lo + hi) * h;
+    // The wall where the barrier carries the weight, ρ g per length.
+    let y0 = barrier_rest_fraction(g, h, k) * h;
     let text = format!(
         "[filament]\nshape = \"points\"\npoints = [[0.0, 0.0], [1.0, 0.0]]\nvertices = 17\n\
          [material]\nviscosity = 0.0\n\

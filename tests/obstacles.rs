@@ -352,19 +352,7 @@ fn bad_walls_are_refused_by_key() {
             "obstacle friction needs a density (material.density > 0)",
         ),
     ];
-    for (text, mentions) in cases {
-        let error = match Scenario::parse(&text, &[]) {
-            Err(e) => e.0,
-            Ok(s) => match Simulation::new(s) {
-                Ok(_) => panic!("accepted: {mentions}"),
-                Err(e) => e.0,
-            },
-        };
-        assert!(
-            error.contains(mentions),
-            "expected {mentions:?}, got {error:?}"
-        );
-    }
+    assert_refused(&cases);
 }
 
 /// A straight filament along y = 0 (ρ = A = 1, one unit long, or one period long), lying
@@ -381,15 +369,8 @@ fn on_a_tilted_wall(
 ) -> (f64, f64) {
     let (g, h): (f64, f64) = (10.0, 0.05);
     let k = 1.0 / h.powi(3);
-    // −b′(r) = ρ g cos α h / k, by bisection (−b′ falls from ∞ at 0 to 0 at 1).
-    let load = g * alpha.cos() * h / k;
-    let (mut lo, mut hi) = (1e-9, 1.0 - 1e-12);
-    for _ in 0..200 {
-        let r: f64 = 0.5 * (lo + hi);
-        let slope = -(-2.0 * (r - 1.0) * r.ln() - (r - 1.0).powi(2) / r);
-        if slope > load { lo = r } else { hi = r }
-    }
-    let y0 = 0.5 * (lo + hi) * h;
+    // Where the barrier carries the weight's normal part, ρ g cos α per length.
+    let y0 = barrier_rest_fraction(g * alpha.cos(), h, k) * h;
     let filament = match filament {
         Filament::Line => "shape = \"points\"\npoints = [[0.0, 0.0], [1.0, 0.0]]\nvertices = 17",
         Filament::Periodic => "shape = \"periodic\"\nlength = 1.0\nvertices = 16",

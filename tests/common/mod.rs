@@ -206,3 +206,35 @@ pub fn assert_same_outputs(a: &std::path::Path, b: &std::path::Path) {
         );
     }
 }
+
+/// Each case's scenario text is refused, with an error that mentions its text: by
+/// parsing, or by building the model of a scenario that parses.
+pub fn assert_refused(cases: &[(String, &str)]) {
+    for (text, mentions) in cases {
+        let error = match oddrod::scenario::Scenario::parse(text, &[]) {
+            Err(e) => e.0,
+            Ok(s) => match oddrod::scenario::Simulation::new(s) {
+                Ok(_) => panic!("accepted: {mentions}"),
+                Err(e) => e.0,
+            },
+        };
+        assert!(
+            error.contains(mentions),
+            "expected {mentions:?}, got {error:?}"
+        );
+    }
+}
+
+/// The gap `r h` (as a fraction `r` of the thickness `h`) at which the log barrier of
+/// stiffness `k` carries a normal load `f` per unit length: `−b′(r) = f h / k` with
+/// `b(r) = −(r − 1)² ln r`, by bisection (`−b′` falls from ∞ at 0 to 0 at 1).
+pub fn barrier_rest_fraction(load: f64, h: f64, k: f64) -> f64 {
+    let target = load * h / k;
+    let (mut lo, mut hi) = (1e-9, 1.0 - 1e-12);
+    for _ in 0..200 {
+        let r: f64 = 0.5 * (lo + hi);
+        let slope = -(-2.0 * (r - 1.0) * r.ln() - (r - 1.0).powi(2) / r);
+        if slope > target { lo = r } else { hi = r }
+    }
+    0.5 * (lo + hi)
+}
