@@ -14,7 +14,7 @@
 
 mod common;
 
-use common::assert_refused;
+use common::{Landing, assert_refused, land};
 use oddrod::Vec2;
 use oddrod::constraints::Motion;
 use oddrod::forces::{Disc, Force, Obstacle, Obstacles};
@@ -199,29 +199,21 @@ fn a_coarse_ring_is_stopped_by_its_segment_on_a_small_disc() {
     )
     .unwrap();
     let mut model = oddrod::scenario::build(&scenario).unwrap();
-    let mut integrator = oddrod::integrator::Integrator::new(&model, Default::default()).unwrap();
-    // The closest approach of a segment; how far the vertices were when a segment first
-    // came within the thickness.
-    let (mut closest, mut vertices_at_touch, mut steps) = (f64::INFINITY, None, 0);
-    for _ in 0..300 {
-        match integrator.step(&mut model, 0.01) {
-            Ok(_) => steps += 1,
-            Err(e) => {
-                // A step may fail, with the reason, but never cross.
-                println!("step {steps} failed: {e}");
-                assert!(e.to_string().contains("obstacle 0"), "{e}");
-                break;
-            }
-        }
-        let x = &model.rod.positions;
-        let gap = smallest_gap(x, true, center, radius);
-        closest = closest.min(gap);
-        if gap < THICKNESS && vertices_at_touch.is_none() {
-            let vertices = x.iter().map(|&p| (p - center).norm() - radius);
-            vertices_at_touch = Some((steps, gap, vertices.fold(f64::INFINITY, f64::min)));
-        }
-    }
-    let (touch, gap, vertices) = vertices_at_touch.expect("it must land on the disc");
+    let Landing {
+        steps,
+        closest,
+        touch,
+    } = land(
+        &mut model,
+        THICKNESS,
+        |x| smallest_gap(x, true, center, radius),
+        |x| {
+            x.iter()
+                .map(|&p| (p - center).norm() - radius)
+                .fold(f64::INFINITY, f64::min)
+        },
+    );
+    let (touch, gap, vertices) = touch.expect("it must land on the disc");
     println!(
         "{steps} steps, closest approach of a segment {closest:.3e}; at step {touch} a segment \
          came within {gap:.3e} and the vertices were {vertices:.3e} from the disc"

@@ -12,7 +12,7 @@
 
 mod common;
 
-use common::assert_refused;
+use common::{Landing, assert_refused, land};
 use oddrod::Vec2;
 use oddrod::constraints::Motion;
 use oddrod::forces::{Force, Obstacle, Obstacles, Polygon};
@@ -160,27 +160,21 @@ fn a_coarse_ring_is_stopped_by_its_segment_on_a_spike() {
     ];
     let scenario = Scenario::parse(&scene(400.0, 0.01, (0.5, 16), &spike, 3.0), &[]).unwrap();
     let mut model = oddrod::scenario::build(&scenario).unwrap();
-    let mut integrator = oddrod::integrator::Integrator::new(&model, Default::default()).unwrap();
-    let (mut closest, mut at_touch, mut steps) = (f64::INFINITY, None, 0);
-    for _ in 0..300 {
-        match integrator.step(&mut model, 0.01) {
-            Ok(_) => steps += 1,
-            Err(e) => {
-                // A step may fail, with the reason, but never cross.
-                println!("step {steps} failed: {e}");
-                assert!(e.to_string().contains("obstacle 0"), "{e}");
-                break;
-            }
-        }
-        let x = &model.rod.positions;
-        let gap = smallest_gap(x, &spike);
-        closest = closest.min(gap);
-        if gap < THICKNESS && at_touch.is_none() {
-            let vertices = x.iter().map(|&p| (p - apex).norm());
-            at_touch = Some((steps, gap, vertices.fold(f64::INFINITY, f64::min)));
-        }
-    }
-    let (touch, gap, vertices) = at_touch.expect("it must land on the spike");
+    let Landing {
+        steps,
+        closest,
+        touch,
+    } = land(
+        &mut model,
+        THICKNESS,
+        |x| smallest_gap(x, &spike),
+        |x| {
+            x.iter()
+                .map(|&p| (p - apex).norm())
+                .fold(f64::INFINITY, f64::min)
+        },
+    );
+    let (touch, gap, vertices) = touch.expect("it must land on the spike");
     println!(
         "{steps} steps, closest approach {closest:.3e}; at step {touch} a segment came within \
          {gap:.3e} of the spike, its vertices {vertices:.3e} from the apex"

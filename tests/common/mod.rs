@@ -238,3 +238,46 @@ pub fn barrier_rest_fraction(load: f64, h: f64, k: f64) -> f64 {
     }
     0.5 * (lo + hi)
 }
+
+/// What a coarse filament falling onto an obstacle at a point did: the smallest gap its
+/// segments left, and, at the first step that brought a segment within the thickness,
+/// the step, that gap, and how far its nearest vertex was.
+pub struct Landing {
+    pub steps: usize,
+    pub closest: f64,
+    pub touch: Option<(usize, f64, f64)>,
+}
+
+/// Steps `model` (dt = 0.01, up to 300 steps) as it falls onto obstacle 0: `gap` is its
+/// segments' smallest distance to the obstacle, `vertex_gap` its vertices', measured by the
+/// test itself at each step's end. A step may fail, naming the obstacle, but never cross.
+pub fn land(
+    model: &mut oddrod::integrator::Model,
+    thickness: f64,
+    gap: impl Fn(&[Vec2]) -> f64,
+    vertex_gap: impl Fn(&[Vec2]) -> f64,
+) -> Landing {
+    let mut integrator = integrator_for(model);
+    let mut landing = Landing {
+        steps: 0,
+        closest: f64::INFINITY,
+        touch: None,
+    };
+    for _ in 0..300 {
+        match integrator.step(model, 0.01) {
+            Ok(_) => landing.steps += 1,
+            Err(e) => {
+                println!("step {} failed: {e}", landing.steps);
+                assert!(e.to_string().contains("obstacle 0"), "{e}");
+                break;
+            }
+        }
+        let x = &model.rod.positions;
+        let g = gap(x);
+        landing.closest = landing.closest.min(g);
+        if g < thickness && landing.touch.is_none() {
+            landing.touch = Some((landing.steps, g, vertex_gap(x)));
+        }
+    }
+    landing
+}
