@@ -154,7 +154,7 @@ fn main() {
             let lag = ((1.0 / separation).min(1.0 / frequency).min(window / 4.0) / dt)
                 .round()
                 .max(1.0) as usize;
-            let mode = |model: &oddrod::integrator::Model| {
+            let mode = |model: &oddrod::model::Model| {
                 periodic_mode(&model.rod.positions, polyline.vertices, k)
             };
             let mut samples = vec![mode(&model)];

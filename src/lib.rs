@@ -32,6 +32,7 @@ pub mod ddg;
 pub mod forces;
 pub mod integrator;
 pub mod linear;
+pub mod model;
 pub mod output;
 pub mod rod;
 pub mod scenario;

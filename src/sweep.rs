@@ -20,8 +20,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use serde::{Deserialize, Serialize};
 
-use crate::integrator::Model;
 use crate::linear::Grid;
+use crate::model::Model;
 use crate::output::run_dir::{self, LockError, RunLock};
 use crate::output::run_files::{self, read_summary, run_outputs};
 use crate::output::{Checkpoint, RunFiles, Summary};

@@ -14,8 +14,8 @@ use common::*;
 use faer::Mat;
 use num_complex::Complex64;
 use oddrod::forces::{JacobianBlocks, JacobianScale};
-use oddrod::integrator::Model;
 use oddrod::linear::{Parameters, ring_roots, ring_spectrum};
+use oddrod::model::Model;
 
 fn ring(n: usize, zeta: f64, beta: f64, extra: &str) -> Model {
     model_from(&format!(

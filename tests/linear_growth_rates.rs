@@ -42,7 +42,7 @@ fn measured_rate(
     let scenario = Scenario::parse(&text, &[]).unwrap();
     let mut model = build(&scenario).unwrap();
     let mut integrator = Integrator::new(&model, IntegratorParams::default()).unwrap();
-    let coefficient = |model: &oddrod::integrator::Model| {
+    let coefficient = |model: &oddrod::model::Model| {
         let rod = &model.rod;
         ring_modes(&rod.positions, &rod.rest.voronoi, rod.rest.length()).coefficients
             [m as usize - 2]

@@ -98,7 +98,7 @@ fn pushing(speed: f64, dt: f64, vertices: usize, duration: f64) -> String {
 /// Steps `text`'s model for `steps` steps or until a step fails (with the reason, which
 /// must name the disc); the smallest gap between the ring and the disc where it is at
 /// each step's end, and the model.
-fn step_and_check(text: &str, dt: f64, steps: usize) -> (f64, usize, oddrod::integrator::Model) {
+fn step_and_check(text: &str, dt: f64, steps: usize) -> (f64, usize, oddrod::model::Model) {
     let scenario = Scenario::parse(text, &[]).unwrap();
     let spec = &scenario.obstacle[0];
     let [cx, cy] = spec.center.unwrap();

@@ -96,7 +96,7 @@ fn an_unowned_or_out_of_range_parameter_is_refused_before_anything_is_written() 
 }
 
 /// The filament's model with the example's travelling traction added.
-fn with_traction(scenario: &Scenario) -> Result<oddrod::integrator::Model, ScenarioError> {
+fn with_traction(scenario: &Scenario) -> Result<oddrod::model::Model, ScenarioError> {
     let mut model = oddrod::scenario::build(scenario)?;
     model.forces.push(Box::new(example::TravellingTraction {
         strength: 0.8,

@@ -18,7 +18,8 @@
 mod common;
 
 use num_complex::Complex64;
-use oddrod::integrator::{Integrator, IntegratorParams, Model};
+use oddrod::integrator::{Integrator, IntegratorParams};
+use oddrod::model::Model;
 use oddrod::output::periodic_modes;
 use oddrod::scenario::{Scenario, build};
 use std::f64::consts::{PI, TAU};

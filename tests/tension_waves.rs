@@ -16,7 +16,7 @@ mod common;
 
 use common::*;
 use oddrod::Vec2;
-use oddrod::integrator::Model;
+use oddrod::model::Model;
 
 const GRAVITY: f64 = 9.81;
 

@@ -151,7 +151,7 @@ fn snapping_angle(d: f64, ramp: f64, dt: f64) -> f64 {
         Path::new([(1.0, -b), (until, -top - b)]),
     ];
     let mut integrator = oddrod::integrator::Integrator::new(&model, Default::default()).unwrap();
-    let middle = |m: &oddrod::integrator::Model| m.rod.positions[32].y;
+    let middle = |m: &oddrod::model::Model| m.rod.positions[32].y;
     while model.rod.time < 1.0 - 0.5 * dt {
         integrator.step(&mut model, dt).unwrap();
     }

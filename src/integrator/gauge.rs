@@ -1,12 +1,12 @@
 //! Rigid motions: the gauge the overdamped stepper pins when nothing resists them, and
 //! the momentum fix of the inertial step (step 2b of [`super::stepper`]).
 
-use super::Model;
 use super::residual::set_vertex;
 use super::stepper::{Integrator, Scheme};
 use crate::Vec2;
 use crate::constraints::Support;
 use crate::ddg::{Polyline, perp};
+use crate::model::Model;
 
 /// The rigid motions `(a, b, ω)` — velocity `(a, b) + ω J (x − c)` — that the supports
 /// leave free, as an orthonormal basis of the null space of their constraints. A held

@@ -4,8 +4,9 @@
 use super::frames::{negate_into_frames, rotate_out_of_frames, update_frames};
 use super::reuse::lagged::{ObservedRate, RATE_LIFETIME, RATE_RANGE, worth_refreshing};
 use super::stepper::{Integrator, first_impact};
-use super::{IntegratorParams, Model, Reuse, StepError, StepInfo, Work};
+use super::{IntegratorParams, Reuse, StepError, StepInfo, Work};
 use crate::Vec2;
+use crate::model::Model;
 
 /// Newton corrections that move positions by less than this many ulps of the largest
 /// coordinate are at round-off: the iteration has converged as far as it can.

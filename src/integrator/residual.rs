@@ -1,12 +1,13 @@
 //! The Newton system of a step: the residual `(R_v, R_g, R_p)` of an iterate, its
 //! matrix, and the corrections (step 2 of [`super::stepper`]).
 
+use super::StepError;
 use super::frames::{FramedAssembly, update_frames};
 use super::stepper::{Integrator, InverseMasses, Scheme};
-use super::{Model, StepError};
 use crate::constraints::{ProjectionScratch, Support};
 use crate::ddg::CurveGeometry;
 use crate::forces::{JacobianBlocks, JacobianScale, Powers, RodState};
+use crate::model::Model;
 use crate::{Mat2, Vec2};
 
 #[derive(Debug)]

@@ -74,9 +74,10 @@ use super::predictor::{EXTRAPOLATION, HISTORY, best_order, extrapolate};
 use super::residual::Workspace;
 use super::reuse::lagged::{LaggedFactorization, ObservedRate};
 use super::reuse::shift::{CyclicShift, PeriodEntry};
-use super::{IntegratorParams, Model, Predictor, Reuse, StepError, StepInfo};
+use super::{IntegratorParams, Predictor, Reuse, StepError, StepInfo};
 use crate::constraints::{EdgeLengths, ProjectionScratch, Support};
 use crate::forces::{Impact, JacobianBlocks, Powers};
+use crate::model::Model;
 use crate::{Mat2, Vec2};
 
 /// Times the predicted start of a step is cut back to its first impact before the

@@ -24,7 +24,7 @@ use super::Roots;
 use super::dispersion::quadratic_roots;
 use crate::constraints::EdgeLengths;
 use crate::forces::{JacobianBlocks, JacobianScale};
-use crate::integrator::Model;
+use crate::model::Model;
 use crate::{Mat2, Vec2};
 
 /// Why the discrete spectrum cannot be computed for a model.

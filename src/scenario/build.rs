@@ -5,10 +5,10 @@ use crate::Vec2;
 use crate::constraints::{Boundary, EndSupport, Path};
 use crate::ddg::Polyline;
 use crate::forces::{
-    AppliedTension, BendingViscosity, ElasticBending, EndLoad, ExternalField, Force,
-    NonreciprocalMoment, ObstacleFriction, Obstacles, Pressure, SelfContact, SubstrateFriction,
+    AppliedTension, BendingViscosity, ElasticBending, EndLoad, ExternalField, NonreciprocalMoment,
+    Pressure, SubstrateFriction,
 };
-use crate::integrator::Model;
+use crate::model::{Contact, Model};
 use crate::rod::Rod;
 use crate::shapes::{self, Perturbation};
 
@@ -81,82 +81,59 @@ pub fn build(s: &Scenario) -> Result<Model, ScenarioError> {
         rod.period_mass = mass;
     }
     let m = &s.material;
-    let mut forces: Vec<Box<dyn Force>> = vec![
-        Box::new(ElasticBending {
-            rigidity: m.bending,
-            spontaneous_curvature: m.kappa0,
-        }),
-        Box::new(NonreciprocalMoment { zeta: m.zeta }),
-        Box::new(BendingViscosity { eta: m.viscosity }),
-    ];
     let e = &s.environment;
     let (tangential, normal) = e.friction.coefficients();
-    forces.push(Box::new(SubstrateFriction { tangential, normal }));
+    let mut builder = Model::builder(rod, boundary)
+        .force(ElasticBending {
+            rigidity: m.bending,
+            spontaneous_curvature: m.kappa0,
+        })
+        .force(NonreciprocalMoment { zeta: m.zeta })
+        .force(BendingViscosity { eta: m.viscosity })
+        .force(SubstrateFriction { tangential, normal });
     if let Some(p) = &e.pressure {
-        forces.push(Box::new(Pressure {
+        builder = builder.force(Pressure {
             chi: p.chi,
             target_area: p.target_area,
-        }));
+        });
     }
     if polyline.is_periodic() && f.period.is_none() {
-        forces.push(Box::new(AppliedTension {
+        builder = builder.force(AppliedTension {
             tension: e.tension.unwrap_or(0.0),
-        }));
+        });
     }
     if let Some([fx, fy]) = e.field {
-        forces.push(Box::new(ExternalField {
+        builder = builder.force(ExternalField {
             force_density: Vec2::new(fx, fy),
-        }));
+        });
     }
     if let Some(c) = &e.contact {
-        let stiffness = c.stiffness.unwrap_or(m.bending / c.thickness.powi(3));
-        forces.push(Box::new(SelfContact::new(c.thickness, stiffness)));
+        builder = builder.contact(Contact {
+            thickness: c.thickness,
+            stiffness: c.stiffness.unwrap_or(m.bending / c.thickness.powi(3)),
+            slip_velocity: c.slip_velocity.unwrap_or(DEFAULT_SLIP_VELOCITY),
+        });
         if !s.obstacle.is_empty() {
-            let obstacles = s.obstacles();
-            for (k, o) in obstacles.iter().enumerate() {
-                if let Some((element, depth)) = o.penetration(polyline, &rod.positions) {
-                    return Err(ScenarioError(format!(
-                        "obstacle[{k}]: the filament starts inside it ({element}, {depth:.3e} deep)"
-                    )));
-                }
-            }
-            if s.obstacle.iter().any(|o| o.friction > 0.0) {
-                forces.push(Box::new(ObstacleFriction {
-                    obstacles: obstacles
-                        .iter()
-                        .zip(&s.obstacle)
-                        .map(|(o, spec)| (o.clone(), spec.friction))
-                        .collect(),
-                    thickness: c.thickness,
-                    stiffness,
-                    slip_velocity: c.slip_velocity.unwrap_or(DEFAULT_SLIP_VELOCITY),
-                }));
-            }
-            forces.push(Box::new(Obstacles {
-                obstacles,
-                thickness: c.thickness,
-                stiffness,
-            }));
+            let obstacles = s.obstacles().into_iter();
+            builder = builder.obstacles(
+                obstacles
+                    .zip(s.obstacle.iter().map(|o| o.friction))
+                    .collect(),
+            );
         }
     }
     let b = &s.boundary;
     if !polyline.is_closed() {
         for (end, vertex, neighbour) in [(&b.start, 0, 1), (&b.end, n - 1, n - 2)] {
             if end.force != [0.0, 0.0] || end.torque != 0.0 {
-                let force = Vec2::new(end.force[0], end.force[1]);
-                forces.push(Box::new(EndLoad {
+                builder = builder.force(EndLoad {
                     vertex,
                     neighbour,
-                    force,
+                    force: Vec2::new(end.force[0], end.force[1]),
                     torque: end.torque,
-                }));
+                });
             }
         }
     }
-    let supports = boundary.supports(polyline, &rod.positions);
-    Ok(Model {
-        rod,
-        forces,
-        supports,
-    })
+    builder.build().map_err(ScenarioError)
 }

@@ -12,9 +12,8 @@ use crate::Vec2;
 use num_complex::Complex64;
 
 use crate::forces::ForceKind;
-use crate::integrator::{
-    EnergyBudget, Integrator, IntegratorParams, IntegratorState, Model, StepError, Work,
-};
+use crate::integrator::{Integrator, IntegratorParams, IntegratorState, StepError, Work};
+use crate::model::{EnergyBudget, Model};
 use crate::output::{LIMIT_CYCLE_FRACTION, MODES, ModeBasis, PhaseTracker};
 
 /// Something that records a run: the state at output times, and checkpoints. An error

@@ -172,13 +172,13 @@ pub fn relative_difference(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
 }
 
 /// A model built from scenario text (the `[time]` table is only used for validation).
-pub fn model_from(text: &str) -> oddrod::integrator::Model {
+pub fn model_from(text: &str) -> oddrod::model::Model {
     let scenario = oddrod::scenario::Scenario::parse(text, &[]).expect("valid scenario");
     oddrod::scenario::build(&scenario).expect("buildable scenario")
 }
 
 /// An integrator with default parameters.
-pub fn integrator_for(model: &oddrod::integrator::Model) -> oddrod::integrator::Integrator {
+pub fn integrator_for(model: &oddrod::model::Model) -> oddrod::integrator::Integrator {
     oddrod::integrator::Integrator::new(model, Default::default()).expect("integrator")
 }
 
@@ -252,7 +252,7 @@ pub struct Landing {
 /// segments' smallest distance to the obstacle, `vertex_gap` its vertices', measured by the
 /// test itself at each step's end. A step may fail, naming the obstacle, but never cross.
 pub fn land(
-    model: &mut oddrod::integrator::Model,
+    model: &mut oddrod::model::Model,
     thickness: f64,
     gap: impl Fn(&[Vec2]) -> f64,
     vertex_gap: impl Fn(&[Vec2]) -> f64,

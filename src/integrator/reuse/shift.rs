@@ -4,9 +4,9 @@
 use num_complex::Complex64;
 
 use crate::constraints::Support;
-use crate::integrator::Model;
 use crate::integrator::kkt::KktSolver;
 use crate::integrator::predictor::travelling::shifted_mismatch;
+use crate::model::Model;
 use crate::{Mat2, Vec2};
 
 /// How far (in vertices) a ring's curvature pattern has travelled along it since the
