@@ -34,13 +34,15 @@ t, x, y = run.frames["t"], run.frames["x"], run.frames["y"]
 mode = run.series["re_m2"] + 1j * run.series["im_m2"]
 print(run, f"{x.shape[1]} vertices, {len(t)} frames")
 
-# The linear theory: the m = 2 root with the larger growth rate.
+# The linear theory: the m = 2 root with the larger growth rate, of the continuum and of
+# the discrete ring of as many vertices (which converges to it at second order).
 rate = oddrod.linear.ring_roots(2, zeta=zeta)[0]
+discrete = oddrod.linear.ring_spectrum(2, x.shape[1], zeta=zeta)[0]
 print(f"linear theory: growth rate {rate.real:.4f}, angular frequency {abs(rate.imag):.4f}")
+print(f"{x.shape[1]} vertices:  growth rate {discrete.real:.4f}, angular frequency {abs(discrete.imag):.4f}")
 
 # Fit the linear growth: after the other root's transient (t > 5), below 10% of the
-# saturated amplitude. The 128-vertex ring's own rate is 0.1477 (`oddrod dispersion ring
-# --zeta 1.5 --vertices 128`), 1% below the continuum's.
+# saturated amplitude.
 amplitude = np.abs(mode)
 early = (amplitude < 0.1 * amplitude[-1]) & (run.series["t"] > 5.0)
 fit = np.polyfit(run.series["t"][early], np.log(amplitude[early]), 1)[0]

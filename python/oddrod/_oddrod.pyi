@@ -56,3 +56,12 @@ def flat_roots(
     q: float, zeta: float = 0.0, beta: float = 0.0, tension: float = 0.0,
     density: float = 1.0, bending: float = 1.0, viscosity: float = 1.0,
 ) -> list[complex]: ...
+def ring_spectrum(
+    modes: Sequence[int], vertices: int, radius: float = 1.0, zeta: float = 0.0, beta: float = 0.0,
+    density: float = 1.0, bending: float = 1.0, viscosity: float = 1.0,
+) -> list[list[complex]]: ...
+def flat_spectrum(
+    wavenumbers: Sequence[float], vertices: int, length: float = ..., zeta: float = 0.0,
+    beta: float = 0.0, tension: float = 0.0, density: float = 1.0, bending: float = 1.0,
+    viscosity: float = 1.0,
+) -> list[list[complex]]: ...

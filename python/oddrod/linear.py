@@ -1,5 +1,6 @@
-"""The continuum linear theory: roots λ of the dispersion relations, larger real part
-first (two roots, one in the overdamped limit ``density = 0``).
+"""The linear theory: roots λ of the continuum dispersion relations (``ring_roots``,
+``flat_roots``) and of the discrete model's (``ring_spectrum``, ``flat_spectrum``), larger
+real part first (two roots, one in the overdamped limit ``density = 0``).
 
 A mode grows as ``exp(λ t)``: ``Re λ`` is its growth rate and ``Im λ`` its angular
 frequency. Parameters are the scenario's: ``zeta`` (ζ), ``beta`` (substrate friction
@@ -36,10 +37,44 @@ def flat_roots(q, zeta=0.0, beta=0.0, tension=0.0, density=1.0, bending=1.0, vis
     )
 
 
+def ring_spectrum(m, vertices, radius=1.0, zeta=0.0, beta=0.0, density=1.0, bending=1.0, viscosity=1.0):
+    """The discrete model's roots at mode ``m`` (an int or an array): the ring of
+    ``vertices`` linearised about its resting regular polygon, the simulator's own
+    equations. It converges to ``ring_roots`` at second order in the edge length."""
+    modes = np.atleast_1d(m).astype(int)
+    roots = _padded(
+        _oddrod.ring_spectrum([int(k) for k in modes], vertices, radius, zeta, beta, density, bending, viscosity)
+    )
+    return roots[0] if np.ndim(m) == 0 else roots
+
+
+def flat_spectrum(
+    q, vertices, length=2 * np.pi, zeta=0.0, beta=0.0, tension=0.0, density=1.0, bending=1.0, viscosity=1.0
+):
+    """The discrete model's roots at wavenumber ``q`` (a number or an array): the straight
+    periodic filament of ``vertices`` per period ``length``, linearised about rest under
+    the tension Λ₀. Its own modes are q = 2πk/length; between them, its lattice's rates.
+    It converges to ``flat_roots`` at second order in the edge length. At q = 0, where
+    no transverse mode is defined, the roots are NaN."""
+    qs = np.atleast_1d(q).astype(float)
+    roots = _padded(
+        _oddrod.flat_spectrum(
+            [float(k) for k in qs], vertices, length, zeta, beta, tension, density, bending, viscosity
+        )
+    )
+    return roots[0] if np.ndim(q) == 0 else roots
+
+
+def _padded(rows):
+    """Rows of roots as a complex array, NaN where a row has fewer (an undefined mode)."""
+    width = max(len(r) for r in rows)
+    return np.array([list(r) + [complex(np.nan, np.nan)] * (width - len(r)) for r in rows], dtype=complex)
+
+
 def _vectorized(roots, x):
     if np.ndim(x) == 0:
         return np.array(roots(x), dtype=complex)
     return np.array([roots(k) for k in np.asarray(x).ravel()], dtype=complex)
 
 
-__all__ = ["flat_roots", "ring_roots"]
+__all__ = ["flat_roots", "flat_spectrum", "ring_roots", "ring_spectrum"]

@@ -501,6 +501,50 @@ fn flat_roots(
     )
 }
 
+/// The roots λ of the discrete ring of `vertices` (linearised about its resting
+/// regular polygon) at each mode of `modes`, larger real part first.
+#[pyfunction]
+#[pyo3(signature = (modes, vertices, radius = 1.0, zeta = 0.0, beta = 0.0, density = 1.0, bending = 1.0, viscosity = 1.0))]
+#[allow(clippy::too_many_arguments)]
+fn ring_spectrum(
+    modes: Vec<u32>,
+    vertices: usize,
+    radius: f64,
+    zeta: f64,
+    beta: f64,
+    density: f64,
+    bending: f64,
+    viscosity: f64,
+) -> PyResult<Vec<Vec<Complex64>>> {
+    let p = parameters(zeta, beta, density, bending, viscosity);
+    let model = linear::resting_ring(&p, radius, vertices).map_err(refused)?;
+    let spectrum = linear::ring_spectrum(&model, modes).map_err(refused)?;
+    Ok(spectrum.into_iter().map(|(_, roots)| roots).collect())
+}
+
+/// The roots λ of the discrete straight periodic filament of `vertices` per period of
+/// arclength `length` (linearised about rest under the tension Λ₀) at each wavenumber of
+/// `wavenumbers`, larger real part first.
+#[pyfunction]
+#[pyo3(signature = (wavenumbers, vertices, length = std::f64::consts::TAU, zeta = 0.0, beta = 0.0, tension = 0.0, density = 1.0, bending = 1.0, viscosity = 1.0))]
+#[allow(clippy::too_many_arguments)]
+fn flat_spectrum(
+    wavenumbers: Vec<f64>,
+    vertices: usize,
+    length: f64,
+    zeta: f64,
+    beta: f64,
+    tension: f64,
+    density: f64,
+    bending: f64,
+    viscosity: f64,
+) -> PyResult<Vec<Vec<Complex64>>> {
+    let p = parameters(zeta, beta, density, bending, viscosity);
+    let model = linear::resting_periodic(&p, tension, length, vertices).map_err(refused)?;
+    let spectrum = linear::flat_spectrum(&model, wavenumbers).map_err(refused)?;
+    Ok(spectrum.into_iter().map(|(_, roots)| roots).collect())
+}
+
 #[pymodule]
 fn _oddrod(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -513,5 +557,7 @@ fn _oddrod(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(ring_roots, m)?)?;
     m.add_function(wrap_pyfunction!(flat_roots, m)?)?;
+    m.add_function(wrap_pyfunction!(ring_spectrum, m)?)?;
+    m.add_function(wrap_pyfunction!(flat_spectrum, m)?)?;
     Ok(())
 }

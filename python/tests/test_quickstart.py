@@ -1,5 +1,5 @@
 """The quickstart example runs, plots, and finds the m = 2 growth rate of its 128-vertex
-ring (0.1477, `oddrod dispersion ring --zeta 1.5 --vertices 128`)."""
+ring (its discrete spectrum's, which it prints too)."""
 
 import pathlib
 import re
@@ -14,4 +14,6 @@ def test_the_quickstart_runs_and_measures_the_growth_rate(tmp_path):
     assert done.returncode == 0, done.stderr
     assert (tmp_path / "quickstart.png").stat().st_size > 10_000
     rate = float(re.search(r"simulation: +growth rate ([0-9.]+)", done.stdout).group(1))
-    assert abs(rate / 0.14771 - 1) < 3e-3, done.stdout
+    discrete = float(re.search(r"128 vertices: +growth rate ([0-9.]+)", done.stdout).group(1))
+    assert discrete == 0.1477, done.stdout
+    assert abs(rate / discrete - 1) < 3e-3, done.stdout

@@ -6,11 +6,10 @@ use std::path::{Path, PathBuf};
 
 use oddrod::linear::{
     Grid, Parameters, Roots, flat_peak, flat_roots, flat_spectrum, friction_threshold, phase_map,
-    ring_roots, ring_spectrum,
+    resting_periodic, resting_ring, ring_roots, ring_spectrum,
 };
 use oddrod::output::plots::{Curve, MINUS, PLUS, Panel, category_map, line_plot};
 use oddrod::output::write_atomic;
-use oddrod::scenario::{self, Scenario};
 use serde_json::json;
 
 use super::Failure;
@@ -276,8 +275,7 @@ pub fn dispersion(command: Dispersion) -> Result<(), Failure> {
                         "--vertices must be ≥ 3, got {n}"
                     )));
                 }
-                let scenario = flat_scenario(&p, tension, length, n);
-                let model = scenario::build(&scenario).map_err(Failure::bad_input)?;
+                let model = resting_periodic(&p, tension, length, n).map_err(Failure::bad_input)?;
                 let spectrum =
                     flat_spectrum(&model, qs.iter().copied()).map_err(Failure::run_failed)?;
                 discrete.push((n, spectrum.into_iter().map(|(_, r)| r).collect::<Vec<_>>()));
@@ -317,8 +315,7 @@ pub fn dispersion(command: Dispersion) -> Result<(), Failure> {
                         "--vertices must be ≥ 3, got {n}"
                     )));
                 }
-                let model =
-                    scenario::build(&ring_scenario(&p, radius, n)).map_err(Failure::bad_input)?;
+                let model = resting_ring(&p, radius, n).map_err(Failure::bad_input)?;
                 let spectrum =
                     ring_spectrum(&model, modes.iter().copied()).map_err(Failure::run_failed)?;
                 discrete.push((n, spectrum.into_iter().map(|(_, r)| r).collect::<Vec<_>>()));
@@ -371,29 +368,6 @@ pub fn dispersion(command: Dispersion) -> Result<(), Failure> {
             peak_report(&rows, output)
         }
     }
-}
-
-/// The scenario of a resting, straight periodic filament with the given parameters.
-fn flat_scenario(p: &Parameters, tension: f64, length: f64, vertices: usize) -> Scenario {
-    let text = format!(
-        "[filament]\nshape = \"periodic\"\nlength = {length}\nvertices = {vertices}\n\
-         [material]\nbending = {}\nviscosity = {}\ndensity = {}\nzeta = {}\n\
-         [environment]\nfriction = {}\ntension = {tension}\n\
-         [time]\ndt = 1.0\nduration = 1.0\noutput_interval = 1.0\n",
-        p.bending, p.viscosity, p.density, p.zeta, p.friction
-    );
-    Scenario::parse(&text, &[]).expect("a valid generated scenario")
-}
-
-/// The scenario of a resting, unperturbed ring with the given parameters.
-fn ring_scenario(p: &Parameters, radius: f64, vertices: usize) -> Scenario {
-    let text = format!(
-        "[filament]\nshape = \"ring\"\nradius = {radius}\nvertices = {vertices}\n\
-         [material]\nbending = {}\nviscosity = {}\ndensity = {}\nzeta = {}\n[environment]\nfriction = {}\n\
-         [time]\ndt = 1.0\nduration = 1.0\noutput_interval = 1.0\n",
-        p.bending, p.viscosity, p.density, p.zeta, p.friction
-    );
-    Scenario::parse(&text, &[]).expect("a valid generated scenario")
 }
 
 fn parse_modes(s: &str) -> Result<(u32, u32), Failure> {

@@ -21,7 +21,7 @@ pub use dispersion::{
     ring_base_tension, ring_roots, ring_threshold, ring_threshold_frequency,
 };
 pub use phase::{Grid, most_unstable_mode, phase_map};
-pub use spectrum::{SpectrumError, flat_spectrum, ring_spectrum};
+pub use spectrum::{SpectrumError, flat_spectrum, resting_periodic, resting_ring, ring_spectrum};
 
 /// Material and environment parameters entering the linear theory.
 #[derive(Clone, Copy, Debug, PartialEq)]

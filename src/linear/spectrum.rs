@@ -20,12 +20,56 @@
 
 use num_complex::Complex64;
 
-use super::Roots;
 use super::dispersion::quadratic_roots;
+use super::{Parameters, Roots};
 use crate::constraints::EdgeLengths;
 use crate::forces::{JacobianBlocks, JacobianScale};
 use crate::model::Model;
 use crate::{Mat2, Vec2};
+
+/// The discrete ring of `vertices` with the parameters `p`, at rest as a regular polygon
+/// of radius `radius`: the model whose [`ring_spectrum`] is the discrete counterpart of
+/// [`super::ring_roots`].
+pub fn resting_ring(p: &Parameters, radius: f64, vertices: usize) -> Result<Model, String> {
+    resting(
+        &format!(
+            "[filament]\nshape = \"ring\"\nradius = {radius}\nvertices = {vertices}\n\
+         [environment]\nfriction = {}\n",
+            p.friction
+        ),
+        p,
+    )
+}
+
+/// The discrete straight periodic filament of `vertices` per period of arclength
+/// `length` under the applied tension `tension`, at rest: the model whose
+/// [`flat_spectrum`] is the discrete counterpart of [`super::flat_roots`].
+pub fn resting_periodic(
+    p: &Parameters,
+    tension: f64,
+    length: f64,
+    vertices: usize,
+) -> Result<Model, String> {
+    resting(
+        &format!(
+            "[filament]\nshape = \"periodic\"\nlength = {length}\nvertices = {vertices}\n\
+         [environment]\nfriction = {}\ntension = {tension}\n",
+            p.friction
+        ),
+        p,
+    )
+}
+
+/// The model of a scenario's filament table and environment with the material `p`.
+fn resting(filament_and_environment: &str, p: &Parameters) -> Result<Model, String> {
+    let text = format!(
+        "{filament_and_environment}[material]\nbending = {}\nviscosity = {}\ndensity = {}\n\
+         zeta = {}\n[time]\ndt = 1.0\nduration = 1.0\noutput_interval = 1.0\n",
+        p.bending, p.viscosity, p.density, p.zeta
+    );
+    let scenario = crate::scenario::Scenario::parse(&text, &[]).map_err(|e| e.0)?;
+    crate::scenario::build(&scenario).map_err(|e| e.0)
+}
 
 /// Why the discrete spectrum cannot be computed for a model.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
