@@ -82,7 +82,10 @@ impl Scenario {
         let Some(toml::Value::Table(table)) = toml_of(value) else {
             return Err(refused("a scenario is a dict of tables"));
         };
-        Self::from_toml(&table.to_string(), overrides)
+        let text = table.to_string();
+        core::Scenario::parse(&text, &overrides.unwrap_or_default())
+            .map(|inner| Self { inner })
+            .map_err(|e| refused(in_table(&text, &e.0)))
     }
 
     /// Every key of the scenario, defaults included, as a dict of tables.
@@ -106,6 +109,26 @@ impl Scenario {
             self.inner.time.duration
         )
     }
+}
+
+/// A parse error of TOML text written from a dict, with the table it points to in place
+/// of the line of that text ("line 3: missing field `vertices`" → "filament: …"), which
+/// the dict's author never saw.
+fn in_table(text: &str, message: &str) -> String {
+    let located = message.strip_prefix("line ").and_then(|rest| {
+        let (line, rest) = rest.split_once(": ")?;
+        let line: usize = line.parse().ok()?;
+        let table = text
+            .lines()
+            .take(line)
+            .filter_map(|l| l.trim().strip_prefix('[')?.strip_suffix(']'))
+            .last();
+        Some(match table {
+            Some(table) => format!("{}: {rest}", table.trim_matches(['[', ']'])),
+            None => rest.to_string(),
+        })
+    });
+    located.unwrap_or_else(|| message.to_string())
 }
 
 /// JSON to TOML, leaving out nulls (TOML has none: an absent key).

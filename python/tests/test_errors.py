@@ -19,6 +19,14 @@ def test_a_bad_value_names_its_key():
                 "time": {"dt": -1.0, "duration": 1.0, "output_interval": 0.1},
             }
         )
+    # A dict's error names the table, not a line of TOML the user never wrote.
+    with pytest.raises(oddrod.ScenarioError, match=r"^filament: missing field `vertices`"):
+        oddrod.Scenario.from_dict(
+            {
+                "filament": {"shape": "ring", "radius": 1.0},
+                "time": {"dt": 0.1, "duration": 1.0, "output_interval": 0.1},
+            }
+        )
     assert issubclass(oddrod.ScenarioError, ValueError)
 
 
