@@ -99,9 +99,9 @@ impl Model {
     /// keep their prescribed values), in O(N).
     ///
     /// The implicit midpoint rule carries, from step to step, a component of the
-    /// velocities across the constraints that alternates in sign (see [`crate::integrator::Integrator`]): of
-    /// order `h²` in smooth motion, of the size of the jump when a held vertex is set
-    /// moving abruptly. It is not motion — the positions move with the midpoint velocity,
+    /// velocities across the constraints that alternates in sign (see
+    /// [`crate::integrator::Integrator`]): of order `h²` in smooth motion, of the size of
+    /// the jump when a held vertex is set moving abruptly. It is not motion — the positions move with the midpoint velocity,
     /// which meets the constraints exactly — and has no momentum or angular momentum,
     /// but it holds energy, which the scheme conserves with the rest.
     pub fn tangential_velocities(&self) -> Vec<Vec2> {
