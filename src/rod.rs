@@ -49,9 +49,13 @@ impl RestShape {
         CurveGeometry::new(self.polyline, self.held_tangents)
     }
 
-    /// [`geometry`](Self::geometry) with the held tangents of time `t`.
+    /// [`geometry`](Self::geometry) with the held tangents of time `t`, turning at
+    /// their rates then.
     pub fn geometry_at(&self, t: f64) -> CurveGeometry {
-        CurveGeometry::new(self.polyline, self.held_tangents_at(t))
+        let mut geometry = self.geometry();
+        let rates = self.clamp_turns.each_ref().map(|p| p.rate_at(t));
+        geometry.hold_tangents(self.held_tangents_at(t), rates);
+        geometry
     }
 
     /// Whether a held tangent turns with time.
@@ -71,6 +75,14 @@ impl RestShape {
     pub fn held_tangents_over(&self, t0: f64, t1: f64) -> [Vec2; 2] {
         let mean = |p: &Path<f64>| 0.5 * (p.at(t0) + p.at(t1));
         self.turned_by([mean(&self.clamp_turns[0]), mean(&self.clamp_turns[1])])
+    }
+
+    /// The held tangents' mean angular rates over a step from `t0` to `t1` (radians/time):
+    /// their turn over the step divided by its length.
+    pub fn held_rates_over(&self, t0: f64, t1: f64) -> [f64; 2] {
+        self.clamp_turns
+            .each_ref()
+            .map(|p| (p.at(t1) - p.at(t0)) / (t1 - t0))
     }
 
     fn turned_by(&self, angles: [f64; 2]) -> [Vec2; 2] {

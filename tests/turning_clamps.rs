@@ -3,9 +3,12 @@
 //! * A propped cantilever (clamped, roller at the other end) whose clamp is turned by a
 //!   small angle θ settles to the beam-theory deflection `w = θ (s − 3s²/2L + s³/2L²)`,
 //!   converging at second order in Δs; the held end stays where it was to round-off.
-//! * A clamp turned back and forth along a path shakes a free filament: with nothing
-//!   dissipating, the energy budget (the clamp's work counted with the supports') closes
-//!   to the scheme's second order in dt, and without that work it would not.
+//! * A clamp turned back and forth along a path shakes a free filament: the energy
+//!   budget (the clamp's work counted with the supports') closes to the scheme's second
+//!   order in dt, without dissipation and with bending viscosity (whose hinge at the
+//!   clamp the clamp drives), and without that work it would not.
+//! * A viscous filament turns rigidly with its clamp: viscosity resists bending, not
+//!   rotation.
 //! * An inverted shallow arch whose clamps turn outward snaps where shallow-arch theory
 //!   says, at α = 2√(ΔL/L) (extrapolated to a still turn: 1.995).
 //! * A turn on an end that is not clamped is refused by key.
@@ -69,12 +72,13 @@ fn a_turned_clamp_bends_a_propped_cantilever_as_beam_theory_says() {
     assert!(moved < 1e-15, "the clamped end moved by {moved:e}");
 }
 
-/// A free filament shaken by its clamp: the largest budget error relative to the energy
-/// that flowed, and the clamp's work over the run.
-fn shaken(dt: f64) -> (f64, f64) {
+/// A free filament shaken by its clamp, with bending viscosity `eta`: the largest budget
+/// error relative to the energy that flowed, the clamp's work over the run, and the
+/// smallest dissipation of the series.
+fn shaken(dt: f64, eta: f64) -> (f64, f64, f64) {
     let text = format!(
         "[filament]\nshape = \"line\"\nlength = 1.0\nvertices = 32\n\
-         [material]\nviscosity = 0.0\n\
+         [material]\nviscosity = {eta}\n\
          [boundary]\nstart = {{ condition = \"clamped\", \
          turn = [[0.5, 0.3], [1.5, -0.3], [2.0, 0.0]] }}\n\
          [time]\ndt = {dt}\nduration = 3.0\noutput_interval = {dt}\n[output]\nframes = false\n"
@@ -83,16 +87,18 @@ fn shaken(dt: f64) -> (f64, f64) {
     let mut recorder = Recorder::new(false);
     assert_eq!(sim.run(&mut recorder, |_| {}), RunStatus::Completed);
     let (_, budget) = relative_budget_error(&sim, &recorder.series);
-    (budget, sim.stats.work.supports)
+    let dissipation = recorder.series.column("dissipation").unwrap();
+    let least = dissipation.iter().fold(f64::INFINITY, |m, &d| m.min(d));
+    (budget, sim.stats.work.supports, least)
 }
 
 #[test]
 fn a_clamp_turned_along_a_path_does_work_that_the_budget_counts() {
-    let (coarse, work) = shaken(4e-3);
-    let (fine, _) = shaken(2e-3);
+    let (coarse, work, _) = shaken(4e-3, 0.0);
+    let (fine, _, _) = shaken(2e-3, 0.0);
     println!(
-        "the clamp did work {work:.4e}; budget off by {coarse:.2e} at dt = 4e-3, \
-         {fine:.2e} at dt = 2e-3 of the energy that flowed"
+        "without viscosity the clamp did work {work:.4e}; budget off by {coarse:.2e} at \
+         dt = 4e-3, {fine:.2e} at dt = 2e-3 of the energy that flowed"
     );
     assert!(work.abs() > 1e-2, "the clamp did no work: {work:e}");
     assert!(coarse < 1e-3, "{coarse:e}");
@@ -100,6 +106,19 @@ fn a_clamp_turned_along_a_path_does_work_that_the_budget_counts() {
         coarse / fine > 3.0,
         "not second order: {coarse:e} → {fine:e}"
     );
+    // With bending viscosity the clamp also drives the viscous hinge at its end: that
+    // power is the clamp's, and the dissipation stays the viscosity's 2R ≥ 0.
+    let (coarse, work, least) = shaken(4e-3, 1.0);
+    let (fine, _, _) = shaken(2e-3, 1.0);
+    println!(
+        "with viscosity the clamp did work {work:.4e}; budget off by {coarse:.2e}, \
+         {fine:.2e}; least dissipation {least:.2e}"
+    );
+    assert!(
+        coarse < 1e-3 && coarse / fine > 3.0,
+        "{coarse:e} → {fine:e}"
+    );
+    assert!(least >= 0.0, "negative dissipation {least:e}");
 }
 
 #[test]
@@ -188,4 +207,31 @@ fn an_inverted_arch_snaps_when_its_clamps_turn_past_twice_the_root_of_its_compre
     );
     assert!(2.0 < slow && slow < fast && fast < 2.1, "{fast} {slow}");
     assert!((at_rest - 2.0).abs() < 0.01, "{at_rest}");
+}
+
+/// A free filament whose clamp turns, with bending viscosity and nothing else to resist
+/// it (overdamped, no friction), turns with the clamp as a rigid body: bending viscosity
+/// resists the filament's bending, the rate of its turning angles relative to the clamp,
+/// not its rotation. Checked against the initial line rotated by the clamp's angle.
+#[test]
+fn a_viscous_filament_turns_rigidly_with_its_clamp() {
+    let text = "[filament]\nshape = \"line\"\nlength = 1.0\nvertices = 32\n\
+        [material]\ndensity = 0.0\nviscosity = 1.0\n\
+        [boundary]\nstart = { condition = \"clamped\", turn = [[1.0, 1.0]] }\n\
+        [time]\ndt = 0.01\nduration = 1.0\noutput_interval = 0.5\n[output]\nframes = false\n";
+    let scenario = Scenario::parse(text, &[]).unwrap();
+    let mut model = oddrod::scenario::build(&scenario).unwrap();
+    let start = model.rod.positions.clone();
+    let mut integrator = oddrod::integrator::Integrator::new(&model, Default::default()).unwrap();
+    let mut off = 0.0f64;
+    for _ in 0..100 {
+        integrator.step(&mut model, 0.01).unwrap();
+        let (s, c) = model.rod.time.sin_cos();
+        for (x, x0) in model.rod.positions.iter().zip(&start) {
+            let turned = oddrod::Vec2::new(c * x0.x - s * x0.y, s * x0.x + c * x0.y);
+            off = off.max((x - turned).norm());
+        }
+    }
+    println!("off the rigidly turned line by {off:.2e} at most (the tip travels 1.0)");
+    assert!(off < 1e-5, "{off:e}");
 }

@@ -19,6 +19,11 @@ pub struct CurveGeometry {
     polyline: Polyline,
     /// The held unit tangents at the start and the end (used where the polyline holds them).
     held_tangents: [Vec2; 2],
+    /// Their angular rates (radians/time): a clamp that turns.
+    held_rates: [f64; 2],
+    /// The curvature rate the held tangents' turning adds at the end hinges,
+    /// `∂κ/∂t = +θ̇₀/ℓ̄₀` at the start and `−θ̇₁/ℓ̄_{N−1}` at the end (1/(length·time)).
+    turning_rates: [f64; 2],
     /// Edge vectors `e_k = x_{k+1} − x_k`.
     pub edges: Vec<Vec2>,
     /// Signed turning angles `φ_i` (radians), zero at open ends.
@@ -41,6 +46,8 @@ impl CurveGeometry {
         Self {
             polyline,
             held_tangents,
+            held_rates: [0.0; 2],
+            turning_rates: [0.0; 2],
             edges: vec![Vec2::zeros(); polyline.edge_count()],
             turning: vec![0.0; n],
             curvature: vec![0.0; n],
@@ -49,15 +56,32 @@ impl CurveGeometry {
         }
     }
 
-    /// The held unit tangents at the start and the end.
-    pub fn held_tangents(&self) -> [Vec2; 2] {
-        self.held_tangents
+    /// The held unit tangents at the start and the end, and their angular rates.
+    pub fn held_tangents(&self) -> ([Vec2; 2], [f64; 2]) {
+        (self.held_tangents, self.held_rates)
     }
 
-    /// Holds `tangents` at the ends from the next [`update`](Self::update) on (a clamp
-    /// that turns).
-    pub fn hold_tangents(&mut self, tangents: [Vec2; 2]) {
+    /// Holds `tangents`, turning at `rates` (radians/time), at the ends from the next
+    /// [`update`](Self::update) on (a clamp that turns).
+    pub fn hold_tangents(&mut self, tangents: [Vec2; 2], rates: [f64; 2]) {
         self.held_tangents = tangents;
+        self.held_rates = rates;
+    }
+
+    /// The curvature rate at hinge `i` that the turning of a held tangent adds to
+    /// `∇κ_i · v` (zero but at a held end whose clamp turns).
+    #[inline(always)]
+    pub fn turning_rate(&self, i: usize) -> f64 {
+        let n = self.polyline.vertices;
+        if self.polyline.is_cyclic() {
+            0.0
+        } else if i == 0 {
+            self.turning_rates[0]
+        } else if i + 1 == n {
+            self.turning_rates[1]
+        } else {
+            0.0
+        }
     }
 
     /// The polyline this geometry belongs to.
@@ -71,6 +95,19 @@ impl CurveGeometry {
     /// from the edges' polar-angle gradients, each evaluated once.
     pub fn update(&mut self, points: &[Vec2], voronoi: &[f64]) {
         super::edges(self.polyline, points, &mut self.edges);
+        let (held, n) = (self.polyline.held_tangents, self.polyline.vertices);
+        self.turning_rates = [
+            if held[0] {
+                self.held_rates[0] / voronoi[0]
+            } else {
+                0.0
+            },
+            if held[1] {
+                -self.held_rates[1] / voronoi[n - 1]
+            } else {
+                0.0
+            },
+        ];
         for (g, e) in self.edge_angle_gradients.iter_mut().zip(&self.edges) {
             *g = angle_gradient(*e);
         }
@@ -163,12 +200,14 @@ impl CurveGeometry {
     }
 
     /// Curvature rate `κ̇_i = ∇κ_i · v` at hinge `i` for vertex velocities `v`
-    /// (1/(length·time)); on a periodic filament `v` includes the period's rate.
+    /// (1/(length·time)), and at a held end whose clamp turns the rate its turning adds
+    /// ([`turning_rate`](Self::turning_rate)); on a periodic filament `v` includes the
+    /// period's rate.
     #[inline(always)]
     pub fn curvature_rate(&self, i: usize, v: &[Vec2]) -> f64 {
         let [p, _, n] = self.polyline.hinge_stencil(i).expect("hinge");
         let g = &self.curvature_gradient[i];
-        let rate = g[0].dot(&v[p]) + g[1].dot(&v[i]) + g[2].dot(&v[n]);
+        let rate = g[0].dot(&v[p]) + g[1].dot(&v[i]) + g[2].dot(&v[n]) + self.turning_rate(i);
         // `Σ_k ∇_k κ · (v_k + image_k v_W)`, the images' part gathered.
         match self.polyline.period_index() {
             Some(w) => rate + self.curvature_period_gradient(i).dot(&v[w]),

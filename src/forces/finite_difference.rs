@@ -36,7 +36,9 @@ pub fn finite_difference_jacobian<F: Force + ?Sized>(
     let speed = state.velocities.iter().fold(1.0f64, |m, v| m.max(v.amax()));
     let mut x = state.positions.to_vec();
     let mut v = state.velocities.to_vec();
-    let mut geometry = CurveGeometry::new(state.rest.polyline, state.geometry.held_tangents());
+    let (tangents, rates) = state.geometry.held_tangents();
+    let mut geometry = CurveGeometry::new(state.rest.polyline, tangents);
+    geometry.hold_tangents(tangents, rates);
     let (mut plus, mut minus) = (vec![Vec2::zeros(); n], vec![Vec2::zeros(); n]);
     let mut columns = [vec![Vec2::zeros(); n], vec![Vec2::zeros(); n]];
     for (in_velocity, weight, step) in [

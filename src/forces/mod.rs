@@ -362,8 +362,13 @@ pub fn power(force: &[Vec2], velocities: &[Vec2]) -> f64 {
 pub struct Powers {
     /// `P = Σ F_active · v`.
     pub active: f64,
-    /// `2R = −Σ F_dissipative · v ≥ 0`.
+    /// `2R ≥ 0`: `−Σ F_dissipative · v`, and at a turning clamp the dissipative moments'
+    /// share of `clamp`.
     pub dissipation: f64,
+    /// The power a turning clamp supplies through the dissipative moments at its hinge,
+    /// `Σ M_i ℓ̄_i ∂κ_i/∂t` (see [`crate::ddg::CurveGeometry::turning_rate`]): dissipated
+    /// within the rod, but supplied by the clamp, not by the vertices' motion.
+    pub clamp: f64,
 }
 
 /// [`add_forces`], returning the powers of the active and dissipative forces at the

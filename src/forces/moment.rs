@@ -156,12 +156,15 @@ pub fn add_moment_forces_with_powers<'a>(
                 out[w] += gw * c;
             }
             if let Some(p) = powers.as_deref_mut() {
-                // κ̇_i = ∇κ_i · v (see `CurveGeometry::curvature_rate`).
+                // κ̇_i = ∇κ_i · v + ∂κ_i/∂t (see `CurveGeometry::curvature_rate`): the
+                // vertices' share is the forces' power, the turning clamp's its own.
                 let own: f64 = vertices.iter().zip(g).map(|(&j, gv)| gv.dot(&v[j])).sum();
                 let rate = period_gradient.map_or(own, |(w, gw)| own + gw.dot(&v[w]));
                 let w = state.rest.voronoi[i] * rate;
+                let clamp = state.rest.voronoi[i] * state.geometry.turning_rate(i);
                 p.active -= active[k] * w;
-                p.dissipation += dissipative[k] * w;
+                p.dissipation += dissipative[k] * (w + clamp);
+                p.clamp += dissipative[k] * clamp;
             }
         }
     }

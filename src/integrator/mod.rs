@@ -115,8 +115,9 @@ pub struct Work {
     /// Dissipated, `∫ 2R dt`.
     pub dissipated: f64,
     /// Done by the supports on the vertices they drive, `∫ F_support · v dt`, and by
-    /// turning clamps, `∫ ∂E/∂t dt` (the conservative energies' change as the held
-    /// tangents turn at fixed shape).
+    /// turning clamps: `∫ ∂E/∂t dt` (the conservative energies' change as the held
+    /// tangents turn at fixed shape) and what they supply to the dissipative moments at
+    /// their hinges (see [`crate::forces::Powers::clamp`]).
     pub supports: f64,
     /// Done by changing the conservative forces' parameters (a protocol's step or ramp
     /// of, say, bending or pressure): the energy change each change makes at fixed shape.

@@ -273,13 +273,14 @@ impl Integrator {
     /// The energy that flowed in the converged step: the active and dissipative powers
     /// at the midpoint `(x_*, V)` times `h` (the midpoint quadrature, of the scheme's
     /// order; those of the last evaluation, the converged iterate to round-off), and the
-    /// supports' `2 Σ J · V` (see `hold`).
+    /// supports' `2 Σ J · V` (see `hold`) with what a turning clamp supplies to the
+    /// dissipative moments at its hinge.
     fn step_work(&self, h: f64, support_power: f64) -> Work {
         let p = self.ws.powers;
         Work {
             active: h * p.active,
             dissipated: h * p.dissipation,
-            supports: 2.0 * support_power,
+            supports: 2.0 * support_power + h * p.clamp,
             parameters: 0.0,
             projected: 0.0,
         }

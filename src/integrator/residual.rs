@@ -148,7 +148,9 @@ impl Integrator {
         let rest = &model.rod.rest;
         if rest.turns() {
             let t = model.rod.time;
-            ws.geometry.hold_tangents(rest.held_tangents_over(t, t + h));
+            let rates = rest.held_rates_over(t, t + h);
+            ws.geometry
+                .hold_tangents(rest.held_tangents_over(t, t + h), rates);
         }
         ws.geometry.update(&ws.x_mid, &rest.voronoi);
     }
@@ -167,8 +169,9 @@ impl Integrator {
         }
         let t = model.rod.time;
         let ws = &mut self.ws;
+        let rates = rest.held_rates_over(t, t + h);
         let mut energy = |tangents| {
-            ws.geometry.hold_tangents(tangents);
+            ws.geometry.hold_tangents(tangents, rates);
             ws.geometry.update(&ws.x_mid, &rest.voronoi);
             let state = RodState {
                 rest,
@@ -180,7 +183,8 @@ impl Integrator {
             crate::forces::potential_energy(&model.forces, &state)
         };
         let work = energy(rest.held_tangents_at(t + h)) - energy(rest.held_tangents_at(t));
-        ws.geometry.hold_tangents(rest.held_tangents_over(t, t + h));
+        ws.geometry
+            .hold_tangents(rest.held_tangents_over(t, t + h), rates);
         ws.geometry.update(&ws.x_mid, &rest.voronoi);
         work
     }
