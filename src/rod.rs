@@ -68,21 +68,17 @@ impl RestShape {
         self.turned_by([self.clamp_turns[0].at(t), self.clamp_turns[1].at(t)])
     }
 
-    /// The held tangents of a step from `t0` to `t1`, at its midpoint: turned by the mean
-    /// of the angles at its ends, which is the angle at the midpoint time unless the step
-    /// straddles a knot of the turn. With it, a turn's work over the step at fixed shape
-    /// is exactly the midpoint rule's (the bending energy is quadratic in the angle).
-    pub fn held_tangents_over(&self, t0: f64, t1: f64) -> [Vec2; 2] {
+    /// The held tangents of a step from `t0` to `t1` and their angular rates
+    /// (radians/time): turned by the mean of the angles at its ends, which is the angle at
+    /// the midpoint time unless the step straddles a knot of the turn, and turning at the
+    /// turn over the step divided by its length. With them, a turn's work over the step
+    /// at fixed shape is exactly the midpoint rule's (the bending energy is quadratic in
+    /// the angle).
+    pub fn held_over(&self, t0: f64, t1: f64) -> ([Vec2; 2], [f64; 2]) {
+        let [a, b] = &self.clamp_turns;
         let mean = |p: &Path<f64>| 0.5 * (p.at(t0) + p.at(t1));
-        self.turned_by([mean(&self.clamp_turns[0]), mean(&self.clamp_turns[1])])
-    }
-
-    /// The held tangents' mean angular rates over a step from `t0` to `t1` (radians/time):
-    /// their turn over the step divided by its length.
-    pub fn held_rates_over(&self, t0: f64, t1: f64) -> [f64; 2] {
-        self.clamp_turns
-            .each_ref()
-            .map(|p| (p.at(t1) - p.at(t0)) / (t1 - t0))
+        let rate = |p: &Path<f64>| (p.at(t1) - p.at(t0)) / (t1 - t0);
+        (self.turned_by([mean(a), mean(b)]), [rate(a), rate(b)])
     }
 
     fn turned_by(&self, angles: [f64; 2]) -> [Vec2; 2] {

@@ -56,11 +56,6 @@ impl CurveGeometry {
         }
     }
 
-    /// The held unit tangents at the start and the end, and their angular rates.
-    pub fn held_tangents(&self) -> ([Vec2; 2], [f64; 2]) {
-        (self.held_tangents, self.held_rates)
-    }
-
     /// Holds `tangents`, turning at `rates` (radians/time), at the ends from the next
     /// [`update`](Self::update) on (a clamp that turns).
     pub fn hold_tangents(&mut self, tangents: [Vec2; 2], rates: [f64; 2]) {
@@ -69,15 +64,12 @@ impl CurveGeometry {
     }
 
     /// The curvature rate at hinge `i` that the turning of a held tangent adds to
-    /// `∇κ_i · v` (zero but at a held end whose clamp turns).
+    /// `∇κ_i · v` (zero but at a held end whose clamp turns; a ring holds none).
     #[inline(always)]
     pub fn turning_rate(&self, i: usize) -> f64 {
-        let n = self.polyline.vertices;
-        if self.polyline.is_cyclic() {
-            0.0
-        } else if i == 0 {
+        if i == 0 {
             self.turning_rates[0]
-        } else if i + 1 == n {
+        } else if i + 1 == self.polyline.vertices {
             self.turning_rates[1]
         } else {
             0.0

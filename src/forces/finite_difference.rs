@@ -9,7 +9,6 @@
 //! `O(N)` cost, fine for prototypes and checks on small rods, not for production runs.
 
 use super::{Force, JacobianBlocks, JacobianScale, RodState};
-use crate::ddg::CurveGeometry;
 use crate::{Mat2, Vec2};
 
 /// Relative step of the central differences, `ε^{1/3}` (which balances the truncation
@@ -36,9 +35,8 @@ pub fn finite_difference_jacobian<F: Force + ?Sized>(
     let speed = state.velocities.iter().fold(1.0f64, |m, v| m.max(v.amax()));
     let mut x = state.positions.to_vec();
     let mut v = state.velocities.to_vec();
-    let (tangents, rates) = state.geometry.held_tangents();
-    let mut geometry = CurveGeometry::new(state.rest.polyline, tangents);
-    geometry.hold_tangents(tangents, rates);
+    // The state's geometry holds the clamps' tangents and rates at its time.
+    let mut geometry = state.geometry.clone();
     let (mut plus, mut minus) = (vec![Vec2::zeros(); n], vec![Vec2::zeros(); n]);
     let mut columns = [vec![Vec2::zeros(); n], vec![Vec2::zeros(); n]];
     for (in_velocity, weight, step) in [

@@ -147,10 +147,8 @@ impl Integrator {
         }
         let rest = &model.rod.rest;
         if rest.turns() {
-            let t = model.rod.time;
-            let rates = rest.held_rates_over(t, t + h);
-            ws.geometry
-                .hold_tangents(rest.held_tangents_over(t, t + h), rates);
+            let (tangents, rates) = rest.held_over(model.rod.time, model.rod.time + h);
+            ws.geometry.hold_tangents(tangents, rates);
         }
         ws.geometry.update(&ws.x_mid, &rest.voronoi);
     }
@@ -160,8 +158,9 @@ impl Integrator {
     /// step's end, less those with the tangents of its start — the midpoint rule's
     /// `h ∂E/∂t` exactly, the bending energy being quadratic in the held angle and the
     /// step's held tangents turned by the mean of its ends' angles
-    /// ([`crate::rod::RestShape::held_tangents_over`]). Zero unless a clamp turns. Leaves
-    /// the midpoint geometry as it found it.
+    /// ([`crate::rod::RestShape::held_over`]). Zero unless a clamp turns. It leaves the
+    /// workspace geometry at the step's start tangents: the next iterate's evaluation
+    /// holds its own.
     pub(super) fn turn_work(&mut self, model: &Model, h: f64) -> f64 {
         let rest = &model.rod.rest;
         if !rest.turns() {
@@ -169,7 +168,7 @@ impl Integrator {
         }
         let t = model.rod.time;
         let ws = &mut self.ws;
-        let rates = rest.held_rates_over(t, t + h);
+        let (_, rates) = rest.held_over(t, t + h);
         let mut energy = |tangents| {
             ws.geometry.hold_tangents(tangents, rates);
             ws.geometry.update(&ws.x_mid, &rest.voronoi);
@@ -182,11 +181,7 @@ impl Integrator {
             };
             crate::forces::potential_energy(&model.forces, &state)
         };
-        let work = energy(rest.held_tangents_at(t + h)) - energy(rest.held_tangents_at(t));
-        ws.geometry
-            .hold_tangents(rest.held_tangents_over(t, t + h), rates);
-        ws.geometry.update(&ws.x_mid, &rest.voronoi);
-        work
+        energy(rest.held_tangents_at(t + h)) - energy(rest.held_tangents_at(t))
     }
 
     /// Evaluates the residual `(R_v, R_g, R_p)` of the current iterate into the residual
