@@ -210,31 +210,20 @@ fn step_interruptibly(
     }
 }
 
-/// The frames as numpy arrays: `t` (F), `x`, `y`, `kappa`, `vx`, `vy` (F × N), `tension`
-/// (F × edges), `offsets` (`[0, N]`) and a periodic filament's `period` (F), as in
-/// `frames.npz`.
-fn frames_dict<'py>(
-    py: Python<'py>,
-    frames: &Frames,
-    vertices: usize,
-) -> PyResult<Bound<'py, PyDict>> {
+/// The frames as numpy arrays, by their names in `frames.npz` ([`Frames::arrays`]):
+/// `t` (F), `x`, `y`, `kappa`, `vx`, `vy` (F × N), `tension` (F × edges), `offsets` and
+/// a periodic filament's `period` (F); empty without frames.
+fn frames_dict<'py>(py: Python<'py>, frames: &Frames) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
+    if frames.t.is_empty() {
+        return Ok(d);
+    }
     d.set_item("t", PyArray1::from_slice(py, &frames.t))?;
-    for (name, rows) in [
-        ("x", &frames.x),
-        ("y", &frames.y),
-        ("kappa", &frames.kappa),
-        ("vx", &frames.vx),
-        ("vy", &frames.vy),
-        ("tension", &frames.tension),
-    ] {
+    for (name, rows) in frames.arrays() {
         let array = PyArray2::from_vec2(py, rows).map_err(|e| RunError::new_err(e.to_string()))?;
         d.set_item(name, array)?;
     }
-    d.set_item(
-        "offsets",
-        PyArray1::from_slice(py, &[0i64, vertices as i64]),
-    )?;
+    d.set_item("offsets", PyArray1::from_slice(py, &frames.offsets()))?;
     if !frames.period.is_empty() {
         d.set_item("period", PyArray1::from_slice(py, &frames.period))?;
     }
@@ -326,9 +315,8 @@ fn run(py: Python<'_>, scenario: &Scenario, out: Option<PathBuf>, force: bool) -
         return Err(RunError::new_err(e));
     }
     let summary = serde_json::to_string(&summary).expect("a summary serialises");
-    let vertices = sim.model.rod.polyline().vertices;
     Ok(Run {
-        frames: frames_dict(py, &recorder.frames, vertices)?.unbind(),
+        frames: frames_dict(py, &recorder.frames)?.unbind(),
         series: series_dict(py, &recorder.series)?.unbind(),
         summary: json_to_python(py, &summary)?.unbind(),
     })

@@ -93,6 +93,24 @@ pub struct Frames {
 }
 
 impl Frames {
+    /// The per-vertex and per-edge arrays, by their names in `frames.npz`: `x`, `y`,
+    /// `kappa`, `vx`, `vy` (F × N) and `tension` (F × edges).
+    pub fn arrays(&self) -> [(&'static str, &[Vec<f64>]); 6] {
+        [
+            ("x", &self.x),
+            ("y", &self.y),
+            ("kappa", &self.kappa),
+            ("vx", &self.vx),
+            ("vy", &self.vy),
+            ("tension", &self.tension),
+        ]
+    }
+
+    /// `offsets`: where each filament's vertices start, and the end (`[0, N]`).
+    pub fn offsets(&self) -> [i64; 2] {
+        [0, self.x.first().map_or(0, Vec::len) as i64]
+    }
+
     /// Writes `t` (F), `x`, `y`, `kappa`, `vx`, `vy` (F × N), `tension` (F × edges),
     /// `offsets` (`[0, N]`: where each filament's vertices start, and the end) and for a
     /// periodic filament `period` (F) as a numpy `.npz` archive.
@@ -101,23 +119,15 @@ impl Frames {
             let width = rows.first().map_or(0, Vec::len);
             Array2::from_shape_vec((rows.len(), width), rows.concat()).expect("rectangular frames")
         };
-        let n = self.x.first().map_or(0, Vec::len);
         write_atomic_with(path, |tmp| {
             let mut npz = ndarray_npy::NpzWriter::new(std::fs::File::create(tmp)?);
             let io = |e: ndarray_npy::WriteNpzError| std::io::Error::other(e.to_string());
             npz.add_array("t", &Array1::from_vec(self.t.clone()))
                 .map_err(io)?;
-            for (name, rows) in [
-                ("x", &self.x),
-                ("y", &self.y),
-                ("kappa", &self.kappa),
-                ("vx", &self.vx),
-                ("vy", &self.vy),
-                ("tension", &self.tension),
-            ] {
+            for (name, rows) in self.arrays() {
                 npz.add_array(name, &to2(rows)).map_err(io)?;
             }
-            npz.add_array("offsets", &Array1::from_vec(vec![0i64, n as i64]))
+            npz.add_array("offsets", &Array1::from_vec(self.offsets().to_vec()))
                 .map_err(io)?;
             if !self.period.is_empty() {
                 npz.add_array("period", &Array1::from_vec(self.period.clone()))
