@@ -2,8 +2,8 @@
 //!
 //! * A rope drawn over a disc with Coulomb friction μ (one end loaded by T_in, the other
 //!   pulled at a steady speed) carries T_out = T_in e^{μθ} off it — the capstan equation —
-//!   for three μθ; the tensions are the frames' own edge tensions, the wrap angle θ the
-//!   angle between the rope's straight parts.
+//!   for three μθ, inertial and overdamped; the tensions are the frames' own edge
+//!   tensions, the wrap angle θ the angle between the rope's straight parts.
 //! * A ring dropped into the cradle of two discs comes to rest in it: no segment ever
 //!   reaches a disc (checked from the recorded shapes by the test's own distances), the
 //!   ring stops, and at rest the discs carry its weight.
@@ -49,7 +49,8 @@ fn run(text: &str, keep_frames: bool) -> (Simulation, Recorder) {
 /// pulled down at 0.02, so the rope slides over the disc, far faster than the slip
 /// velocity 10⁻³. Drag across the rope (β_n = 100) damps the barrier's normal vibration;
 /// drag along it (β_t = 0.01) adds β_t v R (e^{μθ} − 1)/μ to the tension off the disc,
-/// 2.7·10⁻⁴ of it at μ = 0.1.
+/// 2.7·10⁻⁴ of it at μ = 0.1. Inertial (ρ = 1), and overdamped (ρ = 0), without the
+/// centripetal ρv² that lowers the ratio by 1.1–2.7·10⁻⁴.
 #[test]
 fn a_rope_over_a_disc_holds_the_capstan_ratio() {
     let (radius, h, drop) = (0.5f64, 0.02f64, 1.5f64);
@@ -61,12 +62,15 @@ fn a_rope_over_a_disc_holds_the_capstan_ratio() {
         points.push(format!("[{}, {}]", r * a.cos(), r * a.sin()));
     }
     points.push(format!("[{r}, {}]", -drop));
-    println!("μ     μθ      T_in     T_out    T_out/T_in  e^μθ       relative");
-    for mu in [0.1f64, 0.2, 0.35] {
+    println!("ρ  μ     μθ      T_in     T_out    T_out/T_in  e^μθ       relative");
+    for (density, mu) in [1.0f64, 0.0]
+        .into_iter()
+        .flat_map(|d| [(d, 0.1f64), (d, 0.2), (d, 0.35)])
+    {
         let (sim, recorder) = run(
             &format!(
                 "[filament]\nshape = \"points\"\npoints = [{}]\nvertices = 200\n\
-                 [material]\nbending = 0\nviscosity = 0\n\
+                 [material]\nbending = 0\nviscosity = 0\ndensity = {density}\n\
                  [environment]\nfriction = {{ tangential = 0.01, normal = 100 }}\n\
                  contact = {{ thickness = {h}, stiffness = 100 }}\n\
                  [[obstacle]]\nshape = \"disc\"\ncenter = [0, 0]\nradius = {radius}\nfriction = {mu}\n\
@@ -100,7 +104,7 @@ fn a_rope_over_a_disc_holds_the_capstan_ratio() {
         let capstan = (mu * theta).exp();
         let relative = t_out / t_in / capstan - 1.0;
         println!(
-            "{mu:.2}  {:.4}  {t_in:.5}  {t_out:.5}  {:.5}     {capstan:.5}    {relative:+.1e}",
+            "{density}  {mu:.2}  {:.4}  {t_in:.5}  {t_out:.5}  {:.5}     {capstan:.5}    {relative:+.1e}",
             mu * theta,
             t_out / t_in
         );

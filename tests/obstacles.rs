@@ -7,13 +7,16 @@
 //! * A straight filament (with ends, or periodic) on a wall tilted by α under gravity,
 //!   with Coulomb friction μ, slides at g (sin α − μ cos α) when tan α > μ, to 10⁻⁶, and
 //!   is held when tan α < μ at the smoothed law's creep speed, which is proportional to
-//!   the slip velocity ε (the sliding does not depend on ε).
+//!   the slip velocity ε (the sliding does not depend on ε). Overdamped on a substrate
+//!   of drag β it slides at g (sin α − μ cos α)/β or creeps at the smoothed law's root,
+//!   and stops to the creep when its load drops below the friction limit, which Newton
+//!   reaches only with its corrections cut at the slip velocity; the cut changes the
+//!   work, not the answer.
 //! * The walls' and their friction's Jacobians agree with finite differences of their
 //!   forces, and the walls' force with differences of their energy, on a line and on a
 //!   periodic filament (whose period vector they leave alone).
 //! * Walls without contact, zero normals, a filament starting inside a wall and unknown
-//!   shapes are refused by key, and wall friction on an overdamped filament with its
-//!   reason.
+//!   shapes are refused by key.
 
 mod common;
 
@@ -346,11 +349,6 @@ fn bad_walls_are_refused_by_key() {
             good.replace("normal = [0, 1]\n", ""),
             "obstacle[0].normal: a wall needs it",
         ),
-        (
-            good.replace("normal = [0, 1]\n", "normal = [0, 1]\nfriction = 0.3\n")
-                .replace("[environment]", "[material]\ndensity = 0.0\n[environment]"),
-            "obstacle friction needs a density (material.density > 0)",
-        ),
     ];
     assert_refused(&cases);
 }
@@ -358,15 +356,17 @@ fn bad_walls_are_refused_by_key() {
 /// A straight filament along y = 0 (ρ = A = 1, one unit long, or one period long), lying
 /// on a wall beneath it with friction `mu`, under gravity g tilted by `alpha` from the
 /// wall's normal: the wall placed where the barrier carries its weight's normal part;
-/// run for `duration`. Returns the mean velocity along the wall at `duration / 2` and at
-/// `duration`.
-fn on_a_tilted_wall(
+/// run for `duration`; inertial, or overdamped (ρ = 0) on a substrate of drag `drag`;
+/// `extra` appended to the scenario (a protocol).
+fn tilted_wall(
     filament: Filament,
     alpha: f64,
     mu: f64,
     slip: f64,
     duration: f64,
-) -> (f64, f64) {
+    drag: Option<f64>,
+    extra: &str,
+) -> Scenario {
     let (g, h): (f64, f64) = (10.0, 0.05);
     let k = 1.0 / h.powi(3);
     // Where the barrier carries the weight's normal part, ρ g cos α per length.
@@ -376,19 +376,44 @@ fn on_a_tilted_wall(
         Filament::Periodic => "shape = \"periodic\"\nlength = 1.0\nvertices = 16",
     };
     let text = format!(
-        "[filament]\n{filament}\n[material]\nviscosity = 0.0\n\
-         [environment]\nfield = [{}, {}]\ncontact = {{ thickness = {h}, slip_velocity = {slip} }}\n\
+        "[filament]\n{filament}\n[material]\nviscosity = 0.0\n{density}\
+         [environment]\n{drag}field = [{}, {}]\ncontact = {{ thickness = {h}, slip_velocity = {slip} }}\n\
          [[obstacle]]\nshape = \"wall\"\npoint = [0.0, {}]\nnormal = [0.0, 1.0]\nfriction = {mu}\n\
-         [time]\ndt = 1e-3\nduration = {duration}\noutput_interval = {}\n[output]\nframes = false\n",
+         [time]\ndt = 1e-3\nduration = {duration}\noutput_interval = {}\n[output]\nframes = false\n{extra}",
         g * alpha.sin(),
         -g * alpha.cos(),
         -y0,
-        duration / 2.0
+        duration / 2.0,
+        density = if drag.is_some() {
+            "density = 0.0\n"
+        } else {
+            ""
+        },
+        drag = drag.map_or(String::new(), |b| format!("friction = {b}\n")),
     );
-    let mut sim = Simulation::new(Scenario::parse(&text, &[]).unwrap()).unwrap();
+    Scenario::parse(&text, &[]).unwrap()
+}
+
+/// The mean velocity along the wall of the filament of [`tilted_wall`] at `duration / 2`
+/// and at `duration`.
+fn on_a_tilted_wall(
+    filament: Filament,
+    alpha: f64,
+    mu: f64,
+    slip: f64,
+    duration: f64,
+    drag: Option<f64>,
+) -> (f64, f64) {
+    let mut sim =
+        Simulation::new(tilted_wall(filament, alpha, mu, slip, duration, drag, "")).unwrap();
     let mean_vx = |sim: &Simulation| {
         let rod = &sim.model.rod;
-        rod.momentum().x / (rod.density * rod.rest.length())
+        if drag.is_some() {
+            let v = rod.polyline().vertices_of(&rod.velocities);
+            v.iter().map(|v| v.x).sum::<f64>() / v.len() as f64
+        } else {
+            rod.momentum().x / (rod.density * rod.rest.length())
+        }
     };
     let half = (duration / 2.0 / 1e-3).round() as u64;
     let status = sim.run_until(&mut Recorder::new(false), |step| {
@@ -428,7 +453,7 @@ fn slides_above_the_friction_angle_and_sticks_below(filament: Filament) {
     let alpha = 30f64.to_radians();
     let expected = g * (alpha.sin() - mu * alpha.cos());
     for slip in [1e-3, 1e-4] {
-        let (v1, v2) = on_a_tilted_wall(filament, alpha, mu, slip, 1.0);
+        let (v1, v2) = on_a_tilted_wall(filament, alpha, mu, slip, 1.0, None);
         let a = (v2 - v1) / 0.5;
         println!(
             "{filament:?}, α = 30°, ε = {slip:e}: acceleration {a:.6} (Coulomb {expected:.6})"
@@ -443,10 +468,130 @@ fn slides_above_the_friction_angle_and_sticks_below(filament: Filament) {
     let alpha = 10f64.to_radians();
     for slip in [1e-3, 1e-4] {
         let creep = slip * (1.0 - (1.0 - alpha.tan() / mu).sqrt());
-        let (v1, v2) = on_a_tilted_wall(filament, alpha, mu, slip, 1.0);
+        let (v1, v2) = on_a_tilted_wall(filament, alpha, mu, slip, 1.0, None);
         println!(
             "{filament:?}, α = 10°, ε = {slip:e}: velocity {v1:.3e}, {v2:.3e} (creep {creep:.3e})"
         );
         assert!((v2 / creep - 1.0).abs() < 1e-4 && (v1 / creep - 1.0).abs() < 1e-4);
     }
+}
+
+/// Overdamped (ρ = 0) on a substrate of drag β, the same filament slides at the speed
+/// the drag leaves it above the friction angle, `g (sin α − μ cos α)/β`, and below it
+/// creeps at the root `u < ε` of `β u + μ g cos α (2 u/ε − u²/ε²) = g sin α` (the smoothed
+/// Coulomb force's), for a line and a periodic filament. Without cutting the corrections
+/// that carry a contact's slip across its slip velocity, Newton's iteration cycles and
+/// the sliding filament's steps fail (`solver.limit_corrections`, checked below).
+#[test]
+fn an_overdamped_filament_on_a_tilted_wall_slides_at_the_drag_limited_speed_or_creeps() {
+    let (mu, g, beta) = (0.3, 10.0, 2.0);
+    for filament in [Filament::Line, Filament::Periodic] {
+        let alpha = 30f64.to_radians();
+        let expected = g * (alpha.sin() - mu * alpha.cos()) / beta;
+        for slip in [1e-3, 1e-4] {
+            let (v1, v2) = on_a_tilted_wall(filament, alpha, mu, slip, 0.5, Some(beta));
+            println!(
+                "{filament:?}, α = 30°, ε = {slip:e}: {v1:.9}, {v2:.9} (Coulomb {expected:.9})"
+            );
+            for v in [v1, v2] {
+                assert!((v / expected - 1.0).abs() < 1e-6, "speed {v} vs {expected}");
+            }
+        }
+        let alpha = 10f64.to_radians();
+        for slip in [1e-3, 1e-4] {
+            let (s, c) = (g * alpha.sin(), mu * g * alpha.cos());
+            let (qa, qb) = (c / (slip * slip), beta + 2.0 * c / slip);
+            let creep = (qb - (qb * qb - 4.0 * qa * s).sqrt()) / (2.0 * qa);
+            let (v1, v2) = on_a_tilted_wall(filament, alpha, mu, slip, 0.5, Some(beta));
+            println!("{filament:?}, α = 10°, ε = {slip:e}: {v1:.4e}, {v2:.4e} (creep {creep:.4e})");
+            for v in [v1, v2] {
+                assert!((v / creep - 1.0).abs() < 1e-6, "creep {v} vs {creep}");
+            }
+        }
+    }
+    // A sliding line whose load drops below the friction limit (the wall tilted from
+    // 30° to 10° along it at t = 0.2) stops at once, to the creep; with its energy
+    // budget closed. Its step from sliding to creeping cycles without the cut
+    // corrections, and fails.
+    let alpha = 30f64.to_radians();
+    let drop = format!(
+        "[[protocol]]\nat = 0.2\nset = {{ field_x = {} }}\n",
+        g * 10f64.to_radians().sin()
+    );
+    let scenario = tilted_wall(Filament::Line, alpha, mu, 1e-3, 0.5, Some(beta), &drop);
+    let mut sim = Simulation::new(scenario.clone()).unwrap();
+    assert_eq!(
+        sim.run(&mut Recorder::new(false), |_| {}),
+        RunStatus::Completed
+    );
+    let slip = 1e-3;
+    let (s, c) = (g * 10f64.to_radians().sin(), mu * g * alpha.cos());
+    let (qa, qb) = (c / (slip * slip), beta + 2.0 * c / slip);
+    let creep = (qb - (qb * qb - 4.0 * qa * s).sqrt()) / (2.0 * qa);
+    let v = &sim.model.rod.velocities;
+    let v = v.iter().map(|v| v.x).sum::<f64>() / v.len() as f64;
+    let (error, flowed) = (sim.budget_error(), sim.stats.work.dissipated);
+    println!("stopped: {v:.6e} (creep {creep:.6e}); budget error {error:.3e} of {flowed:.4}");
+    assert!((v / creep - 1.0).abs() < 1e-6, "creep {v} vs {creep}");
+    assert!(error.abs() < 1e-6 * flowed, "{error} of {flowed}");
+    let mut uncut = scenario;
+    uncut.solver.limit_corrections = false;
+    let status = Simulation::new(uncut)
+        .unwrap()
+        .run(&mut Recorder::new(false), |_| {});
+    assert!(matches!(status, RunStatus::Failed(_)), "{status:?}");
+}
+
+/// Cutting the corrections that carry a contact's slip across its slip velocity changes
+/// the work, not the answer: a light line (ρ = 0.1) on a substrate (β = 2) sliding down
+/// a wall, whose load drops below the friction limit so that it stops, reaches the same
+/// state with and without the cut (which is taken: the iterations differ). (Lighter
+/// still, the stop sets the midpoint rule's alternating mode going, `v_{n+1} = 2V − v_n`
+/// with `V` the creep, which a step split in one run and not the other leaves different.)
+#[test]
+fn cutting_corrections_at_the_slip_velocity_changes_the_work_not_the_answer() {
+    let g = 10.0;
+    let drop = format!(
+        "[[protocol]]\nat = 0.2\nset = {{ field_x = {} }}\n",
+        g * 10f64.to_radians().sin()
+    );
+    let mut scenario = tilted_wall(
+        Filament::Line,
+        30f64.to_radians(),
+        0.3,
+        1e-3,
+        0.5,
+        Some(2.0),
+        &drop,
+    );
+    scenario.material.density = 0.1;
+    let run = |limit: bool| {
+        let mut scenario = scenario.clone();
+        scenario.solver.limit_corrections = limit;
+        let mut sim = Simulation::new(scenario).unwrap();
+        assert_eq!(
+            sim.run(&mut Recorder::new(false), |_| {}),
+            RunStatus::Completed
+        );
+        let rod = &sim.model.rod;
+        (
+            rod.positions.clone(),
+            rod.velocities.clone(),
+            sim.stats.newton_iterations,
+        )
+    };
+    let (x, v, cut) = run(true);
+    let (y, w, uncut) = run(false);
+    let largest = |a: &[Vec2], b: &[Vec2]| {
+        a.iter()
+            .zip(b)
+            .fold(0.0f64, |m, (p, q)| m.max((p - q).amax()))
+    };
+    let (dx, dv) = (largest(&x, &y), largest(&v, &w));
+    println!(
+        "iterations {cut} cut, {uncut} uncut; differences: positions {dx:.2e}, velocities {dv:.2e}; stopped at {:.3e}",
+        v[8].x
+    );
+    assert!(cut != uncut, "the cut was never taken");
+    assert!(dx < 1e-9 && dv < 1e-9, "{dx:e}, {dv:e}");
 }

@@ -261,6 +261,22 @@ pub trait Force: std::fmt::Debug + Send + Sync {
         false
     }
 
+    /// The fraction of a Newton correction `dv` of the velocities at `state` (the
+    /// iterate's midpoint) over which this force's linearisation can be trusted: 1 for a
+    /// smooth force. The integrator cuts every correction short at the smallest fraction
+    /// its forces report. A force whose derivative changes abruptly (Coulomb friction at
+    /// its slip velocity) reports less for a correction that carries it past the change,
+    /// which a tangent at one side cannot see.
+    fn trusted_fraction(&self, _state: &RodState<'_>, _dv: &[Vec2]) -> f64 {
+        1.0
+    }
+
+    /// Whether [`trusted_fraction`](Self::trusted_fraction) can be below 1 (the
+    /// integrator asks only the forces that say so).
+    fn limits_corrections(&self) -> bool {
+        false
+    }
+
     /// The bending-moment law of a force that acts through one (see [`moment`]).
     fn as_moment(&self) -> Option<&dyn HingeMoment> {
         None
@@ -280,15 +296,6 @@ pub trait Force: std::fmt::Debug + Send + Sync {
     /// Whether this force takes energy out of the rod: a dissipative force whose
     /// coefficients are not all zero.
     fn dissipates(&self) -> bool {
-        false
-    }
-
-    /// Whether this force needs the rod's inertia to be stepped. Coulomb friction does:
-    /// beyond its slip velocity its force no longer grows with the slip, so an overdamped
-    /// step, which balances the forces at once, is left with the drag alone to fix the
-    /// velocity, and Newton's iteration overshoots (it fails, or completes with its
-    /// energy budget off by tens of percent: measured on a tilted wall).
-    fn needs_inertia(&self) -> bool {
         false
     }
 

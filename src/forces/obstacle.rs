@@ -737,7 +737,38 @@ impl Force for ObstacleFriction {
         self.obstacles.iter().any(|(_, mu)| *mu > 0.0)
     }
 
-    fn needs_inertia(&self) -> bool {
+    /// A correction that carries a sliding contact's slip `a = t̂ · v_q` (`|a| ≥ ε`, `t̂`
+    /// along the obstacle) across to the other side, past [`SLIP_LANDING`]`· ε`, is cut
+    /// where the slip reaches that fraction of `ε` on its own side. Beyond `ε` the force
+    /// is flat in the slip, so its tangent sees only the drag: where the contact would
+    /// creep or reverse, the uncut correction overshoots it by `μN/β`, and the next, from
+    /// the saturated other side, back (overdamped, Newton cycles between the two). From
+    /// inside the zone the tangent is steep and the iteration converges. The slip's
+    /// change is the correction's at the current touch (its normal and weights held).
+    fn trusted_fraction(&self, state: &RodState<'_>, dv: &[Vec2]) -> f64 {
+        let eps = self.slip_velocity;
+        let landing = SLIP_LANDING * eps;
+        let mut fraction: f64 = 1.0;
+        for (t, _, _, _) in self.pressed(state) {
+            let along = Vec2::new(-t.nearest.normal.y, t.nearest.normal.x);
+            let w = t.nearest.weights();
+            let a = along.dot(&self.contact_velocity(&t, state.velocities, state.time));
+            let b: f64 = (0..t.count).map(|y| along.dot(&dv[t.ends[y]]) * w[y]).sum();
+            let target = a + b;
+            if a.abs() >= eps && a * target < 0.0 && target.abs() > landing {
+                fraction = fraction.min((a.abs() - landing) / b.abs());
+            }
+        }
+        fraction
+    }
+
+    fn limits_corrections(&self) -> bool {
         self.dissipates()
     }
 }
+
+/// Where a correction that would carry a sliding contact's slip across to the other
+/// side is cut (see [`ObstacleFriction::trusted_fraction`]): at this fraction of the
+/// slip velocity `ε`, inside the zone where the force's tangent is steep and Newton's
+/// iteration converges from. At 1, on the zone's edge, the tangent is flat again.
+const SLIP_LANDING: f64 = 0.5;

@@ -45,6 +45,12 @@ pub struct IntegratorParams {
     pub reuse: Reuse,
     /// How the Newton iteration's start is predicted. Default [`Predictor::Travelling`].
     pub predictor: Predictor,
+    /// Whether Newton corrections are cut short where a force's linearisation stops
+    /// being trusted (see [`crate::forces::Force::trusted_fraction`]: Coulomb friction
+    /// across its slip velocity). Default `true`; without it an overdamped filament
+    /// sliding on an obstacle with friction fails to converge. The converged steps do
+    /// not depend on it.
+    pub limit_corrections: bool,
 }
 
 impl Default for IntegratorParams {
@@ -55,6 +61,7 @@ impl Default for IntegratorParams {
             max_splits: 10,
             reuse: Reuse::Shifted,
             predictor: Predictor::Travelling,
+            limit_corrections: true,
         }
     }
 }

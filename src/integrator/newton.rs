@@ -6,6 +6,7 @@ use super::reuse::lagged::{ObservedRate, RATE_LIFETIME, RATE_RANGE, worth_refres
 use super::stepper::{Integrator, first_impact};
 use super::{IntegratorParams, Reuse, StepError, StepInfo, Work};
 use crate::Vec2;
+use crate::forces::RodState;
 use crate::model::Model;
 
 /// Newton corrections that move positions by less than this many ulps of the largest
@@ -238,33 +239,50 @@ impl Convergence {
 }
 
 impl Integrator {
-    /// The fraction of the Newton correction in the residual buffer that can be applied
-    /// without a vertex crossing a segment, in the motion of the end positions
-    /// `x_{n+1}` or of the midpoint `x_*` it makes (see
-    /// [`crate::forces::Force::time_of_impact`]); 1 for models that no force guards.
+    /// The fraction of the Newton correction in the residual buffer that can be applied:
+    /// without a vertex crossing a segment, in the motion of the end positions `x_{n+1}`
+    /// or of the midpoint `x_*` it makes (see [`crate::forces::Force::time_of_impact`]),
+    /// and within what every force's linearisation is trusted over (see
+    /// [`crate::forces::Force::trusted_fraction`]); 1 for models of smooth forces that no
+    /// force guards.
     fn guard_correction(&mut self, model: &Model, h: f64) -> f64 {
-        if !self.guarded {
-            return 1.0;
-        }
         let mut fraction: f64 = 1.0;
-        for midpoint in [false, true] {
-            let ws = &mut self.ws;
-            let (from, scale) = if midpoint {
-                (&ws.x_mid, 0.5 * h)
-            } else {
-                (&ws.x_end, h)
-            };
-            // A correction changes the positions at one time: the midpoint's or the end's.
-            let at = model.rod.time + scale;
-            for (i, trial) in ws.trial.iter_mut().enumerate() {
-                let d = self.free[i] * Vec2::new(ws.residual[2 * i], ws.residual[2 * i + 1]);
-                *trial = from[i] + d * scale;
+        if self.guarded {
+            for midpoint in [false, true] {
+                let ws = &mut self.ws;
+                let (from, scale) = if midpoint {
+                    (&ws.x_mid, 0.5 * h)
+                } else {
+                    (&ws.x_end, h)
+                };
+                // A correction changes the positions at one time: the midpoint's or the end's.
+                let at = model.rod.time + scale;
+                for (i, trial) in ws.trial.iter_mut().enumerate() {
+                    let d = self.free[i] * Vec2::new(ws.residual[2 * i], ws.residual[2 * i + 1]);
+                    *trial = from[i] + d * scale;
+                }
+                if let Some(impact) = first_impact(model, from, &ws.trial, [at, at])
+                    && impact.time < fraction
+                {
+                    fraction = impact.time;
+                    self.impact = Some(impact);
+                }
             }
-            if let Some(impact) = first_impact(model, from, &ws.trial, [at, at])
-                && impact.time < fraction
-            {
-                fraction = impact.time;
-                self.impact = Some(impact);
+        }
+        if self.limited {
+            let ws = &mut self.ws;
+            for (i, d) in ws.trial.iter_mut().enumerate() {
+                *d = self.free[i] * Vec2::new(ws.residual[2 * i], ws.residual[2 * i + 1]);
+            }
+            let state = RodState {
+                rest: &model.rod.rest,
+                positions: &ws.x_mid,
+                velocities: &ws.big_v,
+                geometry: &ws.geometry,
+                time: model.rod.time + 0.5 * h,
+            };
+            for force in model.forces.iter().filter(|f| f.limits_corrections()) {
+                fraction = fraction.min(force.trusted_fraction(&state, &ws.trial));
             }
         }
         fraction

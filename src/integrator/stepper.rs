@@ -171,6 +171,9 @@ pub struct Integrator {
     pub(super) spent: (usize, usize),
     /// Whether a force guards against crossings (every motion is then checked).
     pub(super) guarded: bool,
+    /// Whether Newton corrections are cut where a force's linearisation is no longer
+    /// trusted ([`IntegratorParams::limit_corrections`], and a force that limits them).
+    pub(super) limited: bool,
     /// Whether any vertex is held in some direction.
     pub(super) any_held: bool,
     /// A held period's entry (strain control), and the axial force its support exerts
@@ -244,15 +247,6 @@ impl Integrator {
             return Err(StepError::IllPosed(format!(
                 "density must be ≥ 0, got {}",
                 rod.density
-            )));
-        }
-        if scheme == Scheme::Overdamped
-            && let Some(force) = model.forces.iter().find(|f| f.needs_inertia())
-        {
-            return Err(StepError::IllPosed(format!(
-                "{} needs a density (material.density > 0): Coulomb friction stops growing \
-                 with the slip beyond its slip velocity, which an overdamped step cannot follow",
-                force.name()
             )));
         }
         let inverse_mass = (0..n).map(|i| {
@@ -339,6 +333,8 @@ impl Integrator {
             rate: None,
             spent: (0, 0),
             guarded: model.forces.iter().any(|f| f.guards_crossings()),
+            limited: params.limit_corrections
+                && model.forces.iter().any(|f| f.limits_corrections()),
             any_held: model.supports.iter().any(|s| *s != Support::Free),
             held_period: held_period.map(|w| (w, f64::NAN)),
             noise: 0.0,

@@ -388,6 +388,11 @@ pub struct Solver {
     /// How each step's Newton iteration starts: `"polynomial"` or `"travelling"`
     /// (default); see [`crate::integrator::Predictor`].
     pub predictor: crate::integrator::Predictor,
+    /// Whether Newton corrections are cut where a force's linearisation is no longer
+    /// trusted (default `true`; see [`crate::integrator::IntegratorParams`]). The answer
+    /// does not depend on it; without it an overdamped filament sliding on an obstacle
+    /// with friction fails.
+    pub limit_corrections: bool,
     /// The most vertices a filament may have (default [`DEFAULT_MAX_VERTICES`]).
     pub max_vertices: usize,
 }
@@ -409,6 +414,7 @@ impl Default for Solver {
             max_splits: p.max_splits,
             reuse: p.reuse,
             predictor: p.predictor,
+            limit_corrections: p.limit_corrections,
             max_vertices: DEFAULT_MAX_VERTICES,
         }
     }

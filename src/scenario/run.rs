@@ -481,6 +481,7 @@ fn integrator_params(s: &Scenario) -> IntegratorParams {
         max_splits: s.solver.max_splits,
         reuse: s.solver.reuse,
         predictor: s.solver.predictor,
+        limit_corrections: s.solver.limit_corrections,
     }
 }
 
