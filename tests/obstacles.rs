@@ -16,7 +16,8 @@
 //!   forces, and the walls' force with differences of their energy, on a line and on a
 //!   periodic filament (whose period vector they leave alone).
 //! * Walls without contact, zero normals, a filament starting inside a wall and unknown
-//!   shapes are refused by key.
+//!   shapes are refused by key, and an overdamped filament that nothing holds against a
+//!   wall with its reason.
 
 mod common;
 
@@ -340,6 +341,12 @@ fn bad_walls_are_refused_by_key() {
         (
             good.replace("shape = \"wall\"", "shape = \"cone\""),
             "unknown variant `cone`",
+        ),
+        (
+            good.replace("friction = 0.5\n", "")
+                .replace("[environment]", "[material]\ndensity = 0.0\n[environment]"),
+            "needs substrate friction (environment.friction > 0) or ends held so that no \
+             rigid motion is free (free here: 3 of 3)",
         ),
         (
             good.replace("normal = [0, 1]", "normal = [0, 1]\nradius = 2.0"),

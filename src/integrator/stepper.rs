@@ -268,10 +268,11 @@ impl Integrator {
             0
         };
         if gauge_count > 0 && model.forces.iter().any(|f| f.exerts_net_load()) {
-            return Err(StepError::IllPosed(
-                "an overdamped filament (density 0) under an external load needs friction or a held end"
-                    .into(),
-            ));
+            return Err(StepError::IllPosed(format!(
+                "an overdamped filament (density 0) under an external load needs substrate \
+                 friction (environment.friction > 0) or ends held so that no rigid motion is \
+                 free (free here: {gauge_count} of 3)"
+            )));
         }
         let m = constraints.len();
         let ws = Workspace {
