@@ -3,7 +3,8 @@
 //! * A conveyor: a filament dropped at rest on a wall moving along itself at u, with
 //!   Coulomb friction μ, is accelerated at μ g while it slips, then carried at the belt's
 //!   speed; the run's energy budget (the belt's work counted as active power) stays
-//!   within 10⁻⁶ of the energy that flowed.
+//!   within 10⁻⁶ of the energy that flowed. Overdamped on a substrate it is carried at
+//!   the speed where its drag balances the friction of its slip, or slips at μ g/β.
 //! * A disc driven through a resting ring pushes it ahead without any of the ring's
 //!   segments reaching the disc where it is at each step's end (checked by the test's own
 //!   distances); the ring ends ahead of the disc, moving with it.
@@ -82,6 +83,48 @@ fn a_conveyor_belt_accelerates_a_filament_at_mu_g_then_carries_it() {
         budget < 1e-6,
         "the belt's work is not in the budget: {budget:e}"
     );
+}
+
+/// Overdamped (ρ = 0) on a substrate of drag β, a filament on the belt is carried at the
+/// speed where the drag balances the smoothed friction of its slip `s = u − v`,
+/// `β v = μ g (2 s/ε − s²/ε²)`, when the belt is slower than `μ g/β`, and slides behind
+/// it at `μ g/β` when faster; at dt = 10⁻³ and 10⁻², from the first step (the belt starts
+/// at full speed under a filament at rest), with the budget closed.
+#[test]
+fn an_overdamped_filament_on_a_conveyor_is_carried_or_slips_at_mu_g_over_beta() {
+    let (g, h, mu, belt, slip): (f64, f64, f64, f64, f64) = (10.0, 0.05, 0.3, 0.5, 1e-4);
+    let y0 = barrier_rest_fraction(g, h, 1.0 / h.powi(3)) * h;
+    for (beta, dt) in [(2.0, 1e-3), (2.0, 1e-2), (10.0, 1e-3), (10.0, 1e-2)] {
+        let text = format!(
+            "[filament]\nshape = \"points\"\npoints = [[0.0, 0.0], [1.0, 0.0]]\nvertices = 17\n\
+             [material]\nviscosity = 0.0\ndensity = 0.0\n\
+             [environment]\nfriction = {beta}\nfield = [0.0, {}]\n\
+             contact = {{ thickness = {h}, slip_velocity = {slip} }}\n\
+             [[obstacle]]\nshape = \"wall\"\npoint = [0.0, {}]\nnormal = [0.0, 1.0]\n\
+             velocity = [{belt}, 0.0]\nfriction = {mu}\n\
+             [time]\ndt = {dt}\nduration = 0.5\noutput_interval = 0.1\n[output]\nframes = false\n",
+            -g, -y0
+        );
+        let mut sim = Simulation::new(Scenario::parse(&text, &[]).unwrap()).unwrap();
+        let mut recorder = Recorder::new(false);
+        assert_eq!(sim.run(&mut recorder, |_| {}), RunStatus::Completed);
+        let expected = if belt < mu * g / beta {
+            // β (u − s) = μ g (2 s/ε − s²/ε²): the root s < ε.
+            let (a, b, c) = (
+                mu * g / (slip * slip),
+                2.0 * mu * g / slip + beta,
+                beta * belt,
+            );
+            belt - (b - (b * b - 4.0 * a * c).sqrt()) / (2.0 * a)
+        } else {
+            mu * g / beta
+        };
+        let v = sim.model.rod.velocities.iter().map(|v| v.x).sum::<f64>() / 17.0;
+        let (_, budget) = relative_budget_error(&sim, &recorder.series);
+        println!("β = {beta}, dt = {dt:e}: {v:.10} (expected {expected:.10}); budget {budget:.1e}");
+        assert!((v / expected - 1.0).abs() < 1e-9, "{v} vs {expected}");
+        assert!(budget < 1e-6, "budget off by {budget:e}");
+    }
 }
 
 fn pushing(speed: f64, dt: f64, vertices: usize, duration: f64) -> String {
