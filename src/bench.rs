@@ -102,3 +102,41 @@ pub fn near_linear_text(steps: usize) -> String {
         duration = steps as f64 * NEAR_LINEAR_DT,
     )
 }
+
+/// Vertices of each ring of the many-rings workload.
+pub const BOX_RING_VERTICES: usize = 64;
+
+/// Time step of the many-rings workload.
+pub const BOX_DT: f64 = 0.005;
+
+/// The many-rings workload as scenario text: `rings` rings (radius 0.25,
+/// [`BOX_RING_VERTICES`] vertices, no activity) on a square grid 0.06 apart, in a box of
+/// three walls 0.03 from the outer rings, falling under gravity (g = 10, light
+/// substrate drag β = 0.1) onto each other and piling up for `steps` steps of
+/// [`BOX_DT`]: contact between neighbours throughout, from the first steps.
+pub fn rings_in_a_box_text(rings: usize, steps: usize) -> String {
+    let side = (rings as f64).sqrt().ceil() as usize;
+    let (radius, pitch) = (0.25, 0.56);
+    let mut filaments = String::new();
+    for k in 0..rings {
+        let (column, row) = (k % side, k / side);
+        filaments += &format!(
+            "[[filament]]\nshape = \"ring\"\nradius = {radius}\nvertices = {BOX_RING_VERTICES}\n\
+             position = [{}, {}]\n",
+            pitch * column as f64,
+            pitch * row as f64
+        );
+    }
+    let (left, right) = (-radius - 0.03, pitch * (side - 1) as f64 + radius + 0.03);
+    format!(
+        "{filaments}[material]\nviscosity = 0.1\n\
+         [environment]\nfield = [0.0, -10.0]\nfriction = 0.1\ncontact = {{ thickness = 0.05 }}\n\
+         [[obstacle]]\nshape = \"wall\"\npoint = [0.0, {floor}]\nnormal = [0.0, 1.0]\n\
+         [[obstacle]]\nshape = \"wall\"\npoint = [{left}, 0.0]\nnormal = [1.0, 0.0]\n\
+         [[obstacle]]\nshape = \"wall\"\npoint = [{right}, 0.0]\nnormal = [-1.0, 0.0]\n\
+         [time]\ndt = {BOX_DT}\nduration = {duration}\noutput_interval = {duration}\n\
+         [output]\nframes = false\nplots = false\n",
+        floor = -radius - 0.03,
+        duration = steps as f64 * BOX_DT,
+    )
+}

@@ -10,8 +10,12 @@ pub struct EdgeLengths {
     /// the order of the edges along the rod.
     vertices: Vec<(usize, usize)>,
     /// Whether constraint `j` shares its end vertex with the start of the next one
-    /// (`j + 1`, or the first after the last on a ring whose edges are all active).
+    /// (`j + 1`, or the first of its filament after its last on a ring whose edges are
+    /// all active).
     linked: Vec<bool>,
+    /// The constraints of each filament (one range but on several filaments), whose
+    /// normal systems are independent.
+    blocks: Vec<std::ops::Range<usize>>,
     /// On a periodic filament, the constraint of the edge across the seam and the entry
     /// of the period vector `W` its edge vector `x_b − x_a + W` includes.
     seam: Option<(usize, usize)>,
@@ -43,15 +47,29 @@ impl EdgeLengths {
             let last = edges.iter().position(|&k| k + 1 == polyline.vertices);
             (last.expect("a periodic filament has no fixed vertex"), w)
         });
-        let linked = (0..m)
-            .map(|j| {
-                let next = if j + 1 < m { j + 1 } else { 0 };
-                (next > j || cyclic) && vertices[j].1 == vertices[next].0
-            })
-            .collect();
+        let blocks: Vec<_> = if polyline.filaments == 1 {
+            std::iter::once(0..m).collect()
+        } else {
+            assert_eq!(m, polyline.edge_count(), "several filaments hold no vertex");
+            (0..polyline.filaments)
+                .map(|f| polyline.filament_edge_range(f))
+                .collect()
+        };
+        let mut linked = vec![false; m];
+        for block in &blocks {
+            for j in block.clone() {
+                let next = if j + 1 < block.end {
+                    j + 1
+                } else {
+                    block.start
+                };
+                linked[j] = (next > j || cyclic) && vertices[j].1 == vertices[next].0;
+            }
+        }
         Self {
             vertices,
             linked,
+            blocks,
             seam,
             rest,
             inverse_rest,
@@ -245,18 +263,32 @@ impl EdgeLengths {
             rhs[j] = rhs_of((a, b), Some(p), g);
         }
         // Row j couples to the next constraint through their shared vertex, if they share
-        // one (+g_j · −g_next); the last row wraps to the first on a ring.
-        for j in 0..m {
-            let next = if j + 1 < m { j + 1 } else { 0 };
-            sup[j] = if self.linked[j] {
-                -gradients[j].dot(&w.apply(self.vertices[j].1, gradients[next]))
-            } else {
-                0.0
-            };
-            sub[next] = sup[j];
+        // one (+g_j · −g_next); a ring's last row wraps to its first.
+        for block in &self.blocks {
+            for j in block.clone() {
+                let next = if j + 1 < block.end {
+                    j + 1
+                } else {
+                    block.start
+                };
+                sup[j] = if self.linked[j] {
+                    -gradients[j].dot(&w.apply(self.vertices[j].1, gradients[next]))
+                } else {
+                    0.0
+                };
+                sub[next] = sup[j];
+            }
+            let cyclic = self.linked[block.end - 1];
+            let r = block.clone();
+            super::solve_tridiagonal(
+                &sub[r.clone()],
+                &diag[r.clone()],
+                &sup[r.clone()],
+                &mut rhs[r.clone()],
+                &mut work[3 * r.start..3 * r.end],
+                cyclic,
+            );
         }
-        let cyclic = self.linked[m - 1];
-        super::solve_tridiagonal(sub, diag, sup, rhs, work, cyclic);
         rhs
     }
 }

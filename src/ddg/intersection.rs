@@ -31,7 +31,7 @@ pub fn segments_intersect(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
 pub fn self_intersects(polyline: Polyline, points: &[Vec2]) -> bool {
     let m = polyline.edge_count();
     let edge = |k: usize| {
-        let start = points[k];
+        let start = points[polyline.edge_vertices(k).0];
         (start, start + super::edge(polyline, points, k))
     };
     match polyline.period_index() {
@@ -42,6 +42,7 @@ pub fn self_intersects(polyline: Polyline, points: &[Vec2]) -> bool {
                 let (c, d) = polyline.edge_vertices(l);
                 a == c || a == d || b == c || b == d
             })
+            .is_some()
         }
         Some(w) => {
             // Edges of the periods −1, 0 and 1, unwrapped index `u = k + (c + 1) m`.
@@ -58,13 +59,17 @@ pub fn self_intersects(polyline: Polyline, points: &[Vec2]) -> bool {
             any_crossing(&segments, |u, v| {
                 u.abs_diff(v) <= 1 || !(central.contains(&u) || central.contains(&v))
             })
+            .is_some()
         }
     }
 }
 
 /// Whether any two of `segments` cross or touch, other than pairs `skip(k, l)` says
 /// not to compare.
-fn any_crossing(segments: &[(Vec2, Vec2)], skip: impl Fn(usize, usize) -> bool) -> bool {
+fn any_crossing(
+    segments: &[(Vec2, Vec2)],
+    skip: impl Fn(usize, usize) -> bool,
+) -> Option<(usize, usize)> {
     let mut ranges: Vec<(f64, f64, usize)> = segments
         .iter()
         .enumerate()
@@ -79,11 +84,26 @@ fn any_crossing(segments: &[(Vec2, Vec2)], skip: impl Fn(usize, usize) -> bool) 
             }
             let (c, d) = segments[l];
             if !skip(k, l) && segments_intersect(a, b, c, d) {
-                return true;
+                return Some((k, l));
             }
         }
     }
-    false
+    None
+}
+
+/// The first two of several filaments (of `polyline`, at `points`) that cross or touch
+/// each other, if any (their own crossings aside).
+pub fn crossing_filaments(polyline: Polyline, points: &[Vec2]) -> Option<(usize, usize)> {
+    let segments: Vec<(Vec2, Vec2)> = (0..polyline.edge_count())
+        .map(|k| {
+            let (a, b) = polyline.edge_vertices(k);
+            (points[a], points[b])
+        })
+        .collect();
+    let filament = |k: usize| polyline.filament_of(polyline.edge_vertices(k).0);
+    let (k, l) = any_crossing(&segments, |k, l| filament(k) == filament(l))?;
+    let (a, b) = (filament(k), filament(l));
+    Some((a.min(b), a.max(b)))
 }
 
 #[cfg(test)]

@@ -22,7 +22,7 @@ mod turning;
 pub use area::{area, area_gradient, area_hessian_block, centroid};
 pub use ccd::{PointSegmentMotion, point_segment_distance};
 pub use geometry::CurveGeometry;
-pub use intersection::{segments_intersect, self_intersects};
+pub use intersection::{crossing_filaments, segments_intersect, self_intersects};
 pub use nearest::Nearest;
 pub use polyline::{Closure, Polyline};
 pub use turning::{

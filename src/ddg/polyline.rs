@@ -1,5 +1,6 @@
 //! Topology of a polyline: how many vertices, whether it closes into a ring or repeats
-//! periodically, and which of its vertices are hinges (carry a turning angle).
+//! periodically, which of its vertices are hinges (carry a turning angle), and how many
+//! filaments of that topology it holds.
 
 /// Whether the polyline closes on itself.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -22,15 +23,23 @@ pub enum Closure {
 /// `N − 1` edges and turning angles at its `N − 2` interior vertices ("hinges"), and at
 /// an end whose tangent is held (a clamp): that end vertex turns from the held tangent,
 /// a fixed "ghost" edge before vertex 0 or after vertex `N − 1`, to its own edge.
+///
+/// It may hold several filaments of one topology ([`repeated`](Self::repeated)): `F`
+/// rings, or `F` free open filaments, of `n = N/F` vertices each, one after another in
+/// the vertex arrays (filament `f` at vertices `f n … f n + n − 1`, its edges likewise
+/// after the edges of the filaments before it). Neighbours, offsets, edges and hinges
+/// stay within a filament.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Polyline {
-    /// Number of vertices `N`.
+    /// Number of vertices `N` (of all its filaments).
     pub vertices: usize,
     /// Ring or open filament.
     pub closure: Closure,
     /// Whether the tangent is held at the start (vertex 0) and at the end (vertex
     /// `N − 1`) of an open filament, making the end vertex a hinge. Never on a ring.
     pub held_tangents: [bool; 2],
+    /// Number of filaments `F` (1 unless [`repeated`](Self::repeated)).
+    pub filaments: usize,
 }
 
 impl Polyline {
@@ -40,6 +49,7 @@ impl Polyline {
             vertices: n,
             closure: Closure::Closed,
             held_tangents: [false; 2],
+            filaments: 1,
         }
     }
 
@@ -50,6 +60,7 @@ impl Polyline {
             vertices: n,
             closure: Closure::Periodic,
             held_tangents: [false; 2],
+            filaments: 1,
         }
     }
 
@@ -59,6 +70,67 @@ impl Polyline {
             vertices: n,
             closure: Closure::Open,
             held_tangents: [false; 2],
+            filaments: 1,
+        }
+    }
+
+    /// `count` filaments of this topology, one after another in the vertex arrays.
+    ///
+    /// # Panics
+    /// On a periodic filament, on one with held tangents, or on one already repeated.
+    pub fn repeated(self, count: usize) -> Self {
+        assert!(
+            !self.is_periodic() && !self.held_tangents.contains(&true) && self.filaments == 1,
+            "only free rings and open filaments repeat"
+        );
+        assert!(count >= 1, "at least one filament");
+        Self {
+            vertices: self.vertices * count,
+            filaments: count,
+            ..self
+        }
+    }
+
+    /// Vertices per filament, `n = N/F`.
+    #[inline]
+    pub fn filament_vertices(self) -> usize {
+        self.vertices / self.filaments
+    }
+
+    /// Edges per filament.
+    #[inline]
+    fn filament_edges(self) -> usize {
+        self.edge_count() / self.filaments
+    }
+
+    /// The filament vertex `i` belongs to.
+    #[inline]
+    pub fn filament_of(self, i: usize) -> usize {
+        if self.filaments == 1 {
+            0
+        } else {
+            i / self.filament_vertices()
+        }
+    }
+
+    /// The vertices of filament `f`.
+    pub fn filament_range(self, f: usize) -> std::ops::Range<usize> {
+        let n = self.filament_vertices();
+        f * n..(f + 1) * n
+    }
+
+    /// The edges of filament `f`.
+    pub fn filament_edge_range(self, f: usize) -> std::ops::Range<usize> {
+        let m = self.filament_edges();
+        f * m..(f + 1) * m
+    }
+
+    /// The same topology as one filament of `n = N/F` vertices.
+    pub fn single(self) -> Self {
+        Self {
+            vertices: self.filament_vertices(),
+            filaments: 1,
+            ..self
         }
     }
 
@@ -115,11 +187,19 @@ impl Polyline {
         &x[..self.vertices]
     }
 
-    /// Number of edges: `N` on a ring or per period, `N − 1` on an open filament.
+    /// The vertices among the entries `x` of a vertex array, to change (see
+    /// [`vertices_of`](Self::vertices_of)).
+    #[inline]
+    pub fn vertices_of_mut<T>(self, x: &mut [T]) -> &mut [T] {
+        &mut x[..self.vertices]
+    }
+
+    /// Number of edges: `N` on a ring or per period, `N − 1` on an open filament (`N − F`
+    /// on `F` of them).
     pub fn edge_count(self) -> usize {
         match self.closure {
             Closure::Closed | Closure::Periodic => self.vertices,
-            Closure::Open => self.vertices.saturating_sub(1),
+            Closure::Open => self.vertices.saturating_sub(self.filaments),
         }
     }
 
@@ -171,16 +251,35 @@ impl Polyline {
         }
     }
 
-    /// The two vertices `(k, k + 1)` of edge `k` (modulo `N` on a ring).
+    /// The two vertices `(k, k + 1)` of edge `k` (modulo `N` on a ring; within its
+    /// filament on several).
     #[inline]
     pub fn edge_vertices(self, k: usize) -> (usize, usize) {
+        if self.filaments > 1 {
+            return self.filament_edge_vertices(k);
+        }
         let next = if k + 1 == self.vertices { 0 } else { k + 1 };
         (k, next)
+    }
+
+    /// [`edge_vertices`](Self::edge_vertices) on several filaments.
+    fn filament_edge_vertices(self, k: usize) -> (usize, usize) {
+        let (n, m) = (self.filament_vertices(), self.filament_edges());
+        let (f, j) = (k / m, k % m);
+        let start = f * n;
+        (start + j, start + if j + 1 == n { 0 } else { j + 1 })
     }
 
     /// The edge that ends at vertex `i`, if any.
     #[inline]
     pub fn edge_before(self, i: usize) -> Option<usize> {
+        if self.filaments > 1 {
+            let (f, j) = self.local(i);
+            return self
+                .single()
+                .edge_before(j)
+                .map(|k| k + f * self.filament_edges());
+        }
         match (self.closure, i) {
             (Closure::Open, 0) => None,
             (_, 0) => Some(self.vertices - 1),
@@ -191,6 +290,13 @@ impl Polyline {
     /// The edge that starts at vertex `i`, if any.
     #[inline]
     pub fn edge_after(self, i: usize) -> Option<usize> {
+        if self.filaments > 1 {
+            let (f, j) = self.local(i);
+            return self
+                .single()
+                .edge_after(j)
+                .map(|k| k + f * self.filament_edges());
+        }
         if self.closure == Closure::Open && i + 1 == self.vertices {
             None
         } else {
@@ -198,9 +304,22 @@ impl Polyline {
         }
     }
 
+    /// Vertex `i`'s filament and its index within it.
+    #[inline]
+    fn local(self, i: usize) -> (usize, usize) {
+        let n = self.filament_vertices();
+        (i / n, i % n)
+    }
+
     /// The previous and next vertex of `i`, if it has both.
     #[inline]
     pub fn neighbours(self, i: usize) -> Option<(usize, usize)> {
+        if self.filaments > 1 {
+            let (f, j) = self.local(i);
+            let start = f * self.filament_vertices();
+            let (p, q) = self.single().neighbours(j)?;
+            return Some((start + p, start + q));
+        }
         let n = self.vertices;
         match self.closure {
             // Comparisons rather than `%`: an integer division costs tens of cycles, and
@@ -215,9 +334,14 @@ impl Polyline {
     }
 
     /// Vertex `i + offset`, wrapped on a ring or a periodic filament; `None` past the
-    /// ends of an open filament.
+    /// ends of an open filament (within its filament on several).
     #[inline]
     pub fn offset(self, i: usize, offset: isize) -> Option<usize> {
+        if self.filaments > 1 {
+            let (f, j) = self.local(i);
+            let start = f * self.filament_vertices();
+            return self.single().offset(j, offset).map(|k| start + k);
+        }
         let n = self.vertices as isize;
         let j = i as isize + offset;
         match self.closure {
@@ -233,15 +357,30 @@ impl Polyline {
     }
 
     /// The vertices that carry a turning angle, in increasing order: every vertex of a
-    /// ring or a periodic filament; the interior vertices of an open filament, and its ends whose tangents are
-    /// held.
-    pub fn hinges(self) -> std::ops::Range<usize> {
+    /// ring or a periodic filament; the interior vertices of an open filament, and its
+    /// ends whose tangents are held.
+    pub fn hinges(self) -> impl Iterator<Item = usize> + Clone {
+        self.hinge_ranges().flatten()
+    }
+
+    /// The hinges as runs of consecutive vertices, in increasing order: one per open
+    /// filament, one for all rings.
+    pub fn hinge_ranges(self) -> impl Iterator<Item = std::ops::Range<usize>> + Clone {
+        let (runs, n) = match self.closure {
+            Closure::Open => (self.filaments, self.filament_vertices()),
+            _ => (1, self.vertices),
+        };
+        let one = self.single_hinges(n);
+        (0..runs).map(move |f| one.start + f * n..one.end + f * n)
+    }
+
+    /// The hinges of one filament of `n` vertices.
+    fn single_hinges(self, n: usize) -> std::ops::Range<usize> {
         let (start, end) = match self.closure {
-            Closure::Closed | Closure::Periodic => (0, self.vertices),
+            Closure::Closed | Closure::Periodic => (0, n),
             Closure::Open => (
                 usize::from(!self.held_tangents[0]),
-                self.vertices
-                    .saturating_sub(usize::from(!self.held_tangents[1])),
+                n.saturating_sub(usize::from(!self.held_tangents[1])),
             ),
         };
         start..end.max(start)
@@ -250,6 +389,9 @@ impl Polyline {
     /// Whether vertex `i` carries a turning angle.
     #[inline]
     pub fn is_hinge(self, i: usize) -> bool {
+        if self.filaments > 1 {
+            return i < self.vertices && self.single().is_hinge(self.local(i).1);
+        }
         i < self.vertices
             && match self.closure {
                 Closure::Closed | Closure::Periodic => true,
@@ -295,6 +437,42 @@ mod tests {
     use super::*;
     use crate::Vec2;
 
+    fn hinges(p: Polyline) -> Vec<usize> {
+        p.hinges().collect()
+    }
+
+    /// Several filaments: each keeps its neighbours, offsets, edges and hinges to itself.
+    #[test]
+    fn repeated_filaments_keep_to_themselves() {
+        let rings = Polyline::ring(4).repeated(3);
+        assert_eq!((rings.vertices, rings.edge_count()), (12, 12));
+        assert_eq!(rings.neighbours(4), Some((7, 5)));
+        assert_eq!(rings.neighbours(11), Some((10, 8)));
+        assert_eq!(rings.offset(9, -2), Some(11));
+        assert_eq!(rings.edge_vertices(7), (7, 4));
+        assert_eq!(
+            (rings.edge_before(8), rings.edge_after(8)),
+            (Some(11), Some(8))
+        );
+        assert_eq!(hinges(rings), (0..12).collect::<Vec<_>>());
+        let lines = Polyline::open(4).repeated(3);
+        assert_eq!(lines.edge_count(), 9);
+        assert_eq!(lines.edge_vertices(3), (4, 5));
+        assert_eq!(lines.edge_vertices(5), (6, 7));
+        assert_eq!((lines.edge_before(4), lines.edge_after(4)), (None, Some(3)));
+        assert_eq!((lines.edge_before(7), lines.edge_after(7)), (Some(5), None));
+        assert_eq!(lines.neighbours(4), None);
+        assert_eq!(lines.neighbours(5), Some((4, 6)));
+        assert_eq!(lines.offset(5, -2), None);
+        assert_eq!(hinges(lines), vec![1, 2, 5, 6, 9, 10]);
+        assert!(!lines.is_hinge(8) && lines.is_hinge(9));
+        assert_eq!(
+            lines.hinge_ranges().collect::<Vec<_>>(),
+            vec![1..3, 5..7, 9..11]
+        );
+        assert_eq!((lines.filament_of(7), lines.filament_range(2)), (1, 8..12));
+    }
+
     /// Neighbours and offsets wrap on a ring exactly as modular arithmetic does, for
     /// offsets within one turn (the division-free branches) and beyond.
     #[test]
@@ -320,25 +498,25 @@ mod tests {
     #[test]
     fn held_ends_are_hinges() {
         let free = Polyline::open(5);
-        assert_eq!(free.hinges(), 1..4);
+        assert_eq!(hinges(free), (1..4).collect::<Vec<_>>());
         assert_eq!(free.hinge_stencil(0), None);
         assert_eq!(free.hinge_neighbours(1), (1, 2));
         let start = free.holding_tangents([true, false]);
-        assert_eq!(start.hinges(), 0..4);
+        assert_eq!(hinges(start), (0..4).collect::<Vec<_>>());
         assert_eq!(start.hinge_stencil(0), Some([0, 0, 1]));
         assert_eq!(start.hinge_neighbours(0), (0, 1));
         assert_eq!(start.hinge_neighbours(1), (0, 2));
         assert_eq!(start.hinge_neighbours(3), (2, 3));
         let both = free.holding_tangents([true, true]);
-        assert_eq!(both.hinges(), 0..5);
+        assert_eq!(hinges(both), (0..5).collect::<Vec<_>>());
         assert_eq!(both.hinge_stencil(4), Some([3, 4, 4]));
         assert_eq!(
-            Polyline::open(2).holding_tangents([true, true]).hinges(),
-            0..2
+            hinges(Polyline::open(2).holding_tangents([true, true])),
+            (0..2).collect::<Vec<_>>()
         );
-        assert_eq!(Polyline::open(3).hinges(), 1..2);
+        assert_eq!(hinges(Polyline::open(3)), (1..2).collect::<Vec<_>>());
         assert_eq!(Polyline::open(3).hinge_neighbours(1), (1, 1));
-        assert_eq!(Polyline::open(1).hinges(), 1..1);
+        assert_eq!(hinges(Polyline::open(1)), (1..1).collect::<Vec<_>>());
         assert_eq!(Polyline::ring(4).hinge_neighbours(0), (3, 1));
     }
 
@@ -351,7 +529,7 @@ mod tests {
             (p.edge_count(), p.entries(), p.period_index()),
             (6, 7, Some(6))
         );
-        assert_eq!(p.hinges(), 0..6);
+        assert_eq!(hinges(p), (0..6).collect::<Vec<_>>());
         assert!(!p.is_hinge(6) && p.is_cyclic() && !p.is_closed());
         assert_eq!(p.neighbours(0), Some((5, 1)));
         assert_eq!(p.edge_vertices(5), (5, 0));

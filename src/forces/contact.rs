@@ -117,7 +117,6 @@ impl SelfContact {
         for l in rest_edges {
             start.push(start.last().copied().unwrap_or(0.0) + l);
         }
-        let total = start[m];
         let exclusion = self.exclusion_length();
         let grow = Vec2::repeat(0.5 * h);
         let boxes = segment_copies(polyline).map(|(j, image)| {
@@ -125,10 +124,22 @@ impl SelfContact {
             (a.inf(&b) - grow, a.sup(&b) + grow)
         });
         // Rest arclength from vertex v to the nearest point of segment j (in the period
-        // `image` along, on a periodic filament).
+        // `image` along, on a periodic filament); infinite on another filament. Vertex v
+        // starts the edge `f m + (v − f n)` of its filament f (n vertices, m edges each):
+        // arclengths along one filament differ as along the concatenation.
+        let (per, edges_per) = (polyline.filament_vertices(), m / polyline.filaments);
         let gap = |v: usize, j: usize, image: f64| {
+            let (f, local) = (v / per, v % per);
+            if j / edges_per != f {
+                return f64::INFINITY;
+            }
+            let total = start[(f + 1) * edges_per] - start[f * edges_per];
             let shift = image * total;
-            let (sv, a, b) = (start[v], start[j] + shift, start[j + 1] + shift);
+            let (sv, a, b) = (
+                start[f * edges_per + local],
+                start[j] + shift,
+                start[j + 1] + shift,
+            );
             let inside = if sv < a {
                 a - sv
             } else if sv > b {

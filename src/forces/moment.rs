@@ -110,15 +110,20 @@ pub fn add_moment_forces_with_powers<'a>(
     out: &mut [Vec2],
     mut powers: Option<&mut Powers>,
 ) {
-    let hinges = state.rest.polyline.hinges();
-    let period = state.rest.polyline.period_index();
+    let polyline = state.rest.polyline;
+    let period = polyline.period_index();
     let v = state.velocities;
     let mut moments = [0.0; MOMENT_BLOCK];
     let mut active = [0.0; MOMENT_BLOCK];
     let mut dissipative = [0.0; MOMENT_BLOCK];
     let mut own = [0.0; MOMENT_BLOCK];
-    for start in hinges.clone().step_by(MOMENT_BLOCK) {
-        let block = start..(start + MOMENT_BLOCK).min(hinges.end);
+    let blocks = polyline.hinge_ranges().flat_map(|hinges| {
+        hinges
+            .clone()
+            .step_by(MOMENT_BLOCK)
+            .map(move |start| start..(start + MOMENT_BLOCK).min(hinges.end))
+    });
+    for block in blocks {
         let len = block.len();
         let moments = &mut moments[..len];
         moments.fill(0.0);

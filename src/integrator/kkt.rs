@@ -73,6 +73,38 @@ struct Pattern {
     scratch: MemBuffer,
 }
 
+impl Pattern {
+    /// The position in the value array of each entry `(rows[k], cols[k])`, if every one
+    /// is in the pattern.
+    fn slots_of(&self, rows: &[usize], cols: &[usize]) -> Option<Vec<usize>> {
+        let col_ptr = self.matrix.symbolic().col_ptr();
+        let row_idx = self.matrix.symbolic().row_idx();
+        rows.iter()
+            .zip(cols)
+            .map(|(&row, &col)| {
+                let start = col_ptr[col];
+                row_idx[start..col_ptr[col + 1]]
+                    .binary_search(&row)
+                    .ok()
+                    .map(|k| start + k)
+            })
+            .collect()
+    }
+
+    /// Its entries `(row, col)`.
+    fn entries(&self) -> Vec<(usize, usize)> {
+        let col_ptr = self.matrix.symbolic().col_ptr();
+        let row_idx = self.matrix.symbolic().row_idx();
+        (0..col_ptr.len() - 1)
+            .flat_map(|col| {
+                row_idx[col_ptr[col]..col_ptr[col + 1]]
+                    .iter()
+                    .map(move |&r| (r, col))
+            })
+            .collect()
+    }
+}
+
 impl std::fmt::Debug for Pattern {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Pattern")
@@ -129,9 +161,14 @@ impl KktSolver {
         m
     }
 
-    /// Discards the factorisation (the next solve needs a new assembly).
+    /// Discards the factorisation (the next solve needs a new assembly), and a general
+    /// pattern grown over earlier ones, so that what follows depends only on the
+    /// matrices from here (a run resumed from a checkpoint starts without either).
     pub fn invalidate(&mut self) {
         self.factorized = false;
+        if matches!(self.backend, Some(Backend::Sparse { .. })) {
+            self.backend = None;
+        }
     }
 
     /// Factorises the assembled matrix.
@@ -147,10 +184,28 @@ impl KktSolver {
             && *rows == self.rows
             && *cols == self.cols;
         if !fits {
-            self.backend = Some(match self.band_backend() {
-                Some(band) => band,
-                None => self.sparse_backend()?,
-            });
+            // A general pattern that holds the new one is kept (contacts come and go
+            // between filaments at every step, and its analysis costs several
+            // factorisations); one that does not is analysed again with the entries of
+            // both, so that it settles on their union.
+            let kept = match &mut self.backend {
+                Some(Backend::Sparse { pattern, .. }) if *size == self.size => pattern
+                    .slots_of(&self.rows, &self.cols)
+                    .map(|slots| pattern.slots = slots),
+                _ => None,
+            };
+            if kept.is_none() {
+                let previous = match self.backend.take() {
+                    Some(Backend::Sparse { pattern, .. }) if *size == self.size => {
+                        pattern.entries()
+                    }
+                    _ => Vec::new(),
+                };
+                self.backend = Some(match self.band_backend() {
+                    Some(band) => band,
+                    None => self.sparse_backend(&previous)?,
+                });
+            }
             self.built_for = (self.size, self.rows.clone(), self.cols.clone());
         }
         match self.backend.as_mut().expect("backend was just built") {
@@ -230,19 +285,22 @@ impl KktSolver {
         Some(Backend::Band { slots, lu })
     }
 
-    fn sparse_backend(&self) -> Result<Backend, StepError> {
+    /// The general backend for the current pattern and the `also` entries.
+    fn sparse_backend(&self, also: &[(usize, usize)]) -> Result<Backend, StepError> {
         Ok(Backend::Sparse {
-            pattern: self.build_pattern()?,
+            pattern: self.build_pattern(also)?,
             numeric: Box::default(),
         })
     }
 
-    fn build_pattern(&self) -> Result<Pattern, StepError> {
+    fn build_pattern(&self, also: &[(usize, usize)]) -> Result<Pattern, StepError> {
         let triplets: Vec<Triplet<usize, usize, f64>> = self
             .rows
             .iter()
             .zip(&self.cols)
-            .map(|(&row, &col)| Triplet::new(row, col, 0.0))
+            .map(|(&row, &col)| (row, col))
+            .chain(also.iter().copied())
+            .map(|(row, col)| Triplet::new(row, col, 0.0))
             .collect();
         let matrix =
             SparseColMat::try_new_from_triplets(self.size, self.size, &triplets).map_err(|e| {

@@ -16,26 +16,33 @@ use crate::forces::JACOBIAN_BAND;
 /// `0, n−1, 1, n−2, …`, which keeps its periodic wrap inside a band twice as wide
 /// (rather than in a dense border, whose Schur complement loses digits to the soft
 /// modes of the cut-open ring); a periodic filament the same way, after its period
-/// vector. `None` with gauge rows, which couple every vertex.
+/// vector; several filaments one after another. `None` with gauge rows, which couple
+/// every vertex.
 pub(super) fn band_layout(
     polyline: Polyline,
     constraints: &EdgeLengths,
     gauge: usize,
 ) -> Option<BandLayout> {
     let vertices = polyline.vertices;
-    if gauge > 0 || vertices < 4 * JACOBIAN_BAND {
+    if gauge > 0 || polyline.filament_vertices() < 4 * JACOBIAN_BAND {
         return None;
     }
     let (n, m) = (polyline.entries(), constraints.len());
     // A periodic filament's period vector couples only to the vertices at its seam,
     // where the zig-zag starts: it goes first.
+    // Filament by filament, each ring zig-zag within its own vertices.
+    let per = polyline.filament_vertices();
     let visits: Vec<usize> = polyline
         .period_index()
         .into_iter()
-        .chain((0..vertices).map(|k| match (polyline.is_cyclic(), k % 2) {
-            (false, _) => k,
-            (true, 0) => k / 2,
-            (true, _) => vertices - 1 - k / 2,
+        .chain((0..vertices).map(|i| {
+            let (start, k) = (i - i % per, i % per);
+            start
+                + match (polyline.is_cyclic(), k % 2) {
+                    (false, _) => k,
+                    (true, 0) => k / 2,
+                    (true, _) => per - 1 - k / 2,
+                }
         }))
         .collect();
     let mut visited_at = vec![0; n];

@@ -262,6 +262,13 @@ impl Integrator {
             InverseMasses::Isotropic(inverse_mass.map(|w| w[(0, 0)]).collect())
         };
         let damped = model.forces.iter().any(|f| f.damps_rigid_motion());
+        if scheme == Scheme::Overdamped && !damped && polyline.filaments > 1 {
+            return Err(StepError::IllPosed(
+                "several overdamped filaments (density 0) need substrate friction \
+                 (environment.friction > 0): each would have rigid motions nothing resists"
+                    .into(),
+            ));
+        }
         let gauge_count = if scheme == Scheme::Overdamped && !damped {
             free_rigid_motions(polyline, &supports, &rod.positions, rod.centroid()).len
         } else {
@@ -356,9 +363,11 @@ impl Integrator {
     pub fn edge_tensions(&self, polyline: crate::ddg::Polyline) -> Vec<f64> {
         let mut tensions = vec![f64::NAN; polyline.edge_count()];
         for (j, lambda) in self.ws.lambda.iter().enumerate() {
-            // Edge k runs from vertex k to the next.
             let (a, _) = self.constraints.vertices(j);
-            tensions[a] = -2.0 * lambda / self.last_dt;
+            let edge = polyline
+                .edge_after(a)
+                .expect("a constraint's edge starts at a");
+            tensions[edge] = -2.0 * lambda / self.last_dt;
         }
         tensions
     }

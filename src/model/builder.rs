@@ -2,7 +2,7 @@
 //! material's and the environment's, or one's own — contact and rigid obstacles.
 
 use super::Model;
-use crate::constraints::Boundary;
+use crate::constraints::{Boundary, EndCondition};
 use crate::forces::{Force, Obstacle, ObstacleFriction, Obstacles, SelfContact};
 use crate::rod::Rod;
 
@@ -117,6 +117,47 @@ impl ModelBuilder {
         })
     }
 
+    /// Several filaments start free, apart: none crosses another, and with contact
+    /// none comes within the thickness of another.
+    fn check_filaments_apart(&self) -> Result<(), String> {
+        let (polyline, x) = (self.rod.polyline(), &self.rod.positions);
+        let (start, end) = (self.boundary.start.condition, self.boundary.end.condition);
+        if start != EndCondition::Free || end != EndCondition::Free {
+            return Err(
+                "several filaments are free: a boundary holds a single filament's ends".into(),
+            );
+        }
+        if let Some((a, b)) = crate::ddg::crossing_filaments(polyline, x) {
+            return Err(format!(
+                "filament[{a}] and filament[{b}] cross at the start"
+            ));
+        }
+        if let Some(c) = self.contact {
+            let contacts = SelfContact::new(c.thickness, c.stiffness).contacts(
+                polyline,
+                x,
+                &self.rod.rest.edge_lengths,
+            );
+            let filament = |v| polyline.filament_of(v);
+            if let Some(touch) = contacts
+                .iter()
+                .find(|t| filament(t.vertex) != filament(polyline.edge_vertices(t.segment).0))
+            {
+                let a = filament(touch.vertex);
+                let b = filament(polyline.edge_vertices(touch.segment).0);
+                return Err(format!(
+                    "filament[{}] and filament[{}] start closer than the contact thickness \
+                     ({:.3e} < {})",
+                    a.min(b),
+                    a.max(b),
+                    touch.distance,
+                    c.thickness
+                ));
+            }
+        }
+        Ok(())
+    }
+
     fn refuse(mut self, why: String) -> Self {
         self.refused.get_or_insert(why);
         self
@@ -136,6 +177,9 @@ impl ModelBuilder {
                  build the rod on the boundary's polyline (Boundary::polyline)",
                 polyline.held_tangents
             ));
+        }
+        if polyline.filaments > 1 {
+            self.check_filaments_apart()?;
         }
         let supports = self.boundary.supports(polyline, &self.rod.positions);
         Ok(Model {

@@ -31,18 +31,20 @@ pub fn write_run_plots(
     obstacles: &[Obstacle],
 ) -> std::io::Result<()> {
     register_font();
+    // Several filaments' curvatures are drawn side by side, along their vertices.
+    let one_ring = closed && recorder.frames.filaments <= 1;
     if !recorder.frames.t.is_empty() {
         write_atomic_with(&dir.join(SNAPSHOTS_PNG), |p| {
-            snapshots(p, recorder, obstacles).map_err(other)
+            snapshots(p, recorder, closed, obstacles).map_err(other)
         })?;
         write_atomic_with(&dir.join(KYMOGRAPH_PNG), |p| {
-            kymograph(p, recorder, closed, kymograph_window).map_err(other)
+            kymograph(p, recorder, one_ring, kymograph_window).map_err(other)
         })?;
     }
     if recorder.series.rows.len() > 1 {
         energy(&dir.join(ENERGY_PNG), recorder)?;
     }
-    if closed && recorder.series.rows.len() > 1 {
+    if one_ring && recorder.series.rows.len() > 1 {
         write_atomic_with(&dir.join(MODES_PNG), |p| modes(p, recorder).map_err(other))?;
     }
     Ok(())
@@ -169,7 +171,27 @@ fn obstacle_in(
 
 /// Shapes at eight times, earlier ones fainter; vertex 0 (a material point) marked; the
 /// obstacles in grey.
-fn snapshots(path: &Path, r: &Recorder, obstacles: &[Obstacle]) -> Result<()> {
+/// The shapes of frame `k`, one path per filament (closed back to its first vertex on
+/// rings).
+fn filament_paths(f: &Frames, k: usize, closed: bool) -> Vec<Vec<(f64, f64)>> {
+    f.offsets()
+        .windows(2)
+        .map(|w| {
+            let (a, b) = (w[0] as usize, w[1] as usize);
+            let mut pts: Vec<(f64, f64)> = f.x[k][a..b]
+                .iter()
+                .copied()
+                .zip(f.y[k][a..b].iter().copied())
+                .collect();
+            if closed && !pts.is_empty() {
+                pts.push(pts[0]);
+            }
+            pts
+        })
+        .collect()
+}
+
+fn snapshots(path: &Path, r: &Recorder, closed: bool, obstacles: &[Obstacle]) -> Result<()> {
     let f = &r.frames;
     let picks = spread(f.t.len(), 8);
     // Moving obstacles are drawn where they are at each shape's time, fixed ones once.
@@ -202,15 +224,16 @@ fn snapshots(path: &Path, r: &Recorder, obstacles: &[Obstacle]) -> Result<()> {
         let alpha = OBSTACLE_ALPHA * (j + 1) as f64 / picks.len() as f64;
         draw_obstacles(&mut chart, &here, &xs, &ys, alpha)?;
     }
-    let closed = r.series.columns.iter().any(|c| c == "amp_rms");
     let period_column = r.series.columns.iter().position(|c| c == "period");
     for (j, &k) in picks.iter().enumerate() {
         let alpha = 0.15 + 0.85 * (j + 1) as f64 / picks.len() as f64;
-        let mut pts: Vec<(f64, f64)> = f.x[k].iter().copied().zip(f.y[k].iter().copied()).collect();
-        if closed {
-            pts.push(pts[0]);
-        }
+        let mut paths = filament_paths(f, k, closed);
         let colour = RGBColor(30, 80, 180).mix(alpha);
+        let last = paths.pop().expect("a filament");
+        for pts in paths {
+            chart.draw_series(LineSeries::new(pts, colour.stroke_width(2)))?;
+        }
+        let mut pts = last;
         // A periodic filament: its seam edge to vertex 0's image, and the neighbouring
         // periods faintly (the series row of the frame's time holds its period).
         let period = period_column.and_then(|c| {
@@ -468,11 +491,9 @@ fn animation(path: &Path, f: &Frames, closed: bool, obstacles: &[Obstacle]) -> R
             .build_cartesian_2d(xs.clone(), ys.clone())?;
         let here: Vec<Obstacle> = obstacles.iter().map(|o| o.at(f.t[k])).collect();
         draw_obstacles(&mut chart, &here, &xs, &ys, OBSTACLE_ALPHA)?;
-        let mut pts: Vec<(f64, f64)> = f.x[k].iter().copied().zip(f.y[k].iter().copied()).collect();
-        if closed {
-            pts.push(pts[0]);
+        for pts in filament_paths(f, k, closed) {
+            chart.draw_series(LineSeries::new(pts, RGBColor(30, 80, 180).stroke_width(3)))?;
         }
-        chart.draw_series(LineSeries::new(pts, RGBColor(30, 80, 180).stroke_width(3)))?;
         chart.draw_series(std::iter::once(Circle::new(
             (f.x[k][0], f.y[k][0]),
             5,

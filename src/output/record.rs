@@ -90,6 +90,8 @@ pub struct Frames {
     pub tension: Vec<Vec<f64>>,
     /// A periodic filament's period per frame (empty otherwise).
     pub period: Vec<f64>,
+    /// How many filaments each frame holds, one after another (0 read as 1).
+    pub filaments: usize,
 }
 
 impl Frames {
@@ -106,14 +108,16 @@ impl Frames {
         ]
     }
 
-    /// `offsets`: where each filament's vertices start, and the end (`[0, N]`).
-    pub fn offsets(&self) -> [i64; 2] {
-        [0, self.x.first().map_or(0, Vec::len) as i64]
+    /// `offsets`: where each filament's vertices start, and the end (`[0, N]` for one).
+    pub fn offsets(&self) -> Vec<i64> {
+        let filaments = self.filaments.max(1);
+        let n = self.x.first().map_or(0, Vec::len) / filaments;
+        (0..=filaments).map(|f| (f * n) as i64).collect()
     }
 
     /// Writes `t` (F), `x`, `y`, `kappa`, `vx`, `vy` (F × N), `tension` (F × edges),
-    /// `offsets` (`[0, N]`: where each filament's vertices start, and the end) and for a
-    /// periodic filament `period` (F) as a numpy `.npz` archive.
+    /// `offsets` (where each filament's vertices start, and the end: `[0, N]` for one)
+    /// and for a periodic filament `period` (F) as a numpy `.npz` archive.
     pub fn write_npz(&self, path: &Path) -> std::io::Result<()> {
         let to2 = |rows: &[Vec<f64>]| {
             let width = rows.first().map_or(0, Vec::len);
@@ -127,7 +131,7 @@ impl Frames {
             for (name, rows) in self.arrays() {
                 npz.add_array(name, &to2(rows)).map_err(io)?;
             }
-            npz.add_array("offsets", &Array1::from_vec(self.offsets().to_vec()))
+            npz.add_array("offsets", &Array1::from_vec(self.offsets()))
                 .map_err(io)?;
             if !self.period.is_empty() {
                 npz.add_array("period", &Array1::from_vec(self.period.clone()))
@@ -163,6 +167,7 @@ impl Observer for Recorder {
     fn observe(&mut self, sim: &Simulation) -> std::io::Result<()> {
         if self.series.columns.is_empty() {
             self.series.columns = series_columns(sim.model.rod.polyline());
+            self.frames.filaments = sim.model.rod.polyline().filaments;
         }
         self.series.rows.push(series_row(sim));
         if self.keep_frames {
@@ -205,6 +210,8 @@ pub struct FrameLayout {
     pub edges: usize,
     /// Whether a period follows.
     pub periodic: bool,
+    /// Filaments, one after another.
+    pub filaments: usize,
 }
 
 impl FrameLayout {
@@ -214,6 +221,7 @@ impl FrameLayout {
             vertices: polyline.vertices,
             edges: polyline.edge_count(),
             periodic: polyline.is_periodic(),
+            filaments: polyline.filaments,
         }
     }
 
@@ -321,7 +329,14 @@ pub fn series_row(sim: &Simulation) -> Vec<f64> {
         ))),
     ];
     let polyline = rod.polyline();
-    if polyline.is_closed() {
+    if polyline.filaments > 1 {
+        for f in 0..polyline.filaments {
+            let r = polyline.filament_range(f);
+            let c = ddg::centroid(&rod.positions[r.clone()], &rod.rest.voronoi[r]);
+            row.push(c.x);
+            row.push(c.y);
+        }
+    } else if polyline.is_closed() {
         row.push(ddg::area(&rod.positions));
         let modes = ring_modes(&rod.positions, &rod.rest.voronoi, rod.rest.length());
         row.push(modes.amp_rms);
@@ -348,8 +363,9 @@ pub fn csv_line(row: &[f64]) -> String {
     cells.join(",")
 }
 
-/// The names of the series columns (rings add area and mode coefficients, periodic
-/// filaments their period and mode coefficients).
+/// The names of the series columns (a ring adds its area and mode coefficients, a
+/// periodic filament its period and mode coefficients, several filaments each one's
+/// centroid).
 pub fn series_columns(polyline: Polyline) -> Vec<String> {
     let mut c: Vec<String> = [
         "t",
@@ -370,7 +386,12 @@ pub fn series_columns(polyline: Polyline) -> Vec<String> {
     ]
     .map(String::from)
     .to_vec();
-    if polyline.is_closed() {
+    if polyline.filaments > 1 {
+        for f in 0..polyline.filaments {
+            c.push(format!("centroid_x_{f}"));
+            c.push(format!("centroid_y_{f}"));
+        }
+    } else if polyline.is_closed() {
         c.push("area".into());
         c.push("amp_rms".into());
         for m in MODES {

@@ -349,7 +349,10 @@ fn read_frames(path: &Path, layout: FrameLayout) -> std::io::Result<Frames> {
         .chunks_exact(8)
         .map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes")))
         .collect();
-    let mut frames = Frames::default();
+    let mut frames = Frames {
+        filaments: layout.filaments,
+        ..Frames::default()
+    };
     for frame in values.chunks_exact(layout.values()) {
         frames.push(&Frame::from_values(layout, frame));
     }

@@ -1,6 +1,6 @@
 //! From a validated scenario to a model.
 
-use super::{DEFAULT_SLIP_VELOCITY, EndSpec, Scenario, ScenarioError, Shape};
+use super::{DEFAULT_SLIP_VELOCITY, EndSpec, Filament, Scenario, ScenarioError, Shape};
 use crate::Vec2;
 use crate::constraints::{Boundary, EndSupport, Path};
 use crate::ddg::Polyline;
@@ -25,13 +25,15 @@ fn boundary(s: &Scenario) -> Boundary {
     }
 }
 
-/// Builds the rod, forces and boundary of a scenario.
-pub fn build(s: &Scenario) -> Result<Model, ScenarioError> {
-    let f = &s.filament;
+/// The topology and initial points of filament `f` (with the supports of `boundary`),
+/// placed: turned by its `rotation` about the origin, then moved by its `position`.
+fn filament_points(
+    f: &Filament,
+    boundary: &Boundary,
+) -> Result<(Polyline, Vec<Vec2>), ScenarioError> {
     let n = f.vertices;
-    let boundary = boundary(s);
     let perturbations: Vec<Perturbation> = f.perturbation.iter().map(|&p| p.into()).collect();
-    let (polyline, points) = match f.shape {
+    let (polyline, mut points) = match f.shape {
         Shape::Ring => (
             Polyline::ring(n),
             shapes::ring(f.radius.expect("validated"), n, &perturbations),
@@ -65,12 +67,46 @@ pub fn build(s: &Scenario) -> Result<Model, ScenarioError> {
                 .map_err(|e| ScenarioError(format!("filament.points: {e}")))?,
         ),
     };
+    let (sin, cos) = f.rotation.unwrap_or(0.0).sin_cos();
+    let [px, py] = f.position.unwrap_or([0.0, 0.0]);
+    for p in polyline.vertices_of_mut(&mut points) {
+        *p = Vec2::new(cos * p.x - sin * p.y + px, sin * p.x + cos * p.y + py);
+    }
     if points.iter().any(|p| !p.x.is_finite() || !p.y.is_finite()) {
         return Err(ScenarioError(
             "filament: the initial shape could not be sampled".into(),
         ));
     }
+    Ok((polyline, points))
+}
+
+/// Builds the rod, forces and boundary of a scenario: its filaments one after another
+/// in the rod's vertex arrays, each at rest or moving rigidly at its `velocity`.
+pub fn build(s: &Scenario) -> Result<Model, ScenarioError> {
+    let f = &*s.filament;
+    let n = f.vertices;
+    let boundary = boundary(s);
+    let mut polyline = Polyline::ring(n);
+    let (mut points, mut velocities) = (Vec::new(), Vec::new());
+    for (k, filament) in s.filament.all().iter().enumerate() {
+        let (own, placed) =
+            filament_points(filament, &boundary).map_err(|e| match s.filament.count() {
+                1 => e,
+                _ => ScenarioError(e.0.replacen("filament", &s.filament.key(k), 1)),
+            })?;
+        let [vx, vy] = filament.velocity.unwrap_or([0.0, 0.0]);
+        velocities.extend(own.vertices_of(&placed).iter().map(|_| Vec2::new(vx, vy)));
+        velocities.resize(points.len() + placed.len(), Vec2::zeros());
+        points.extend(placed);
+        polyline = own;
+    }
+    if s.filament.count() > 1 {
+        polyline = polyline.repeated(s.filament.count());
+    }
     let mut rod = Rod::at_rest(polyline, points, s.material.density);
+    if s.material.density > 0.0 {
+        rod.velocities = velocities;
+    }
     let turn = |e: &EndSpec| {
         e.turn.as_deref().map_or_else(Path::zero, |knots| {
             Path::new(knots.iter().map(|&[t, angle]| (t, angle)))

@@ -5,12 +5,14 @@
 //! See the README for the full reference.
 
 mod build;
+mod filaments;
 mod obstacles;
 mod points_file;
 mod protocol;
 mod run;
 
 pub use build::build;
+pub use filaments::Filaments;
 pub use obstacles::{ObstacleShape, ObstacleSpec};
 pub use protocol::Protocol;
 pub use run::{Invariants, Observer, RunStats, RunStatus, Simulation, SimulationState};
@@ -24,8 +26,9 @@ use std::path::Path;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
-    /// The filament's shape and discretisation.
-    pub filament: Filament,
+    /// The filaments' shapes and discretisations: one `[filament]` table, or several
+    /// `[[filament]]` tables (read as the first where one is meant).
+    pub filament: Filaments,
     /// Material parameters.
     #[serde(default)]
     pub material: Material,
@@ -113,6 +116,17 @@ pub struct Filament {
     /// that the filament's `length` fits that period.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub period: Option<f64>,
+    /// Where the shape is placed (length): a ring's centre, a line's start, the origin
+    /// of given points is moved there (default `[0, 0]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub position: Option<[f64; 2]>,
+    /// The angle the shape is turned by about `position` (radians, counter-clockwise;
+    /// default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rotation: Option<f64>,
+    /// The filament's initial rigid velocity (length/time; default at rest).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<[f64; 2]>,
 }
 
 impl Filament {
@@ -507,17 +521,24 @@ impl Scenario {
         let Ok(mut doc) = text.parse::<toml::Table>() else {
             return text.to_string();
         };
-        let Some(toml::Value::String(file)) = doc
-            .get_mut("filament")
-            .and_then(|f| f.as_table_mut())
-            .and_then(|f| f.get_mut("file"))
-        else {
-            return text.to_string();
+        let tables: Vec<&mut toml::Table> = match doc.get_mut("filament") {
+            Some(toml::Value::Table(t)) => vec![t],
+            Some(toml::Value::Array(a)) => a.iter_mut().filter_map(|v| v.as_table_mut()).collect(),
+            _ => Vec::new(),
         };
-        if Path::new(file.as_str()).is_relative() {
-            let beside = directory.join(file.as_str());
-            let beside = std::path::absolute(&beside).unwrap_or(beside);
-            *file = beside.to_string_lossy().into_owned();
+        let mut changed = false;
+        for table in tables {
+            if let Some(toml::Value::String(file)) = table.get_mut("file")
+                && Path::new(file.as_str()).is_relative()
+            {
+                let beside = directory.join(file.as_str());
+                let beside = std::path::absolute(&beside).unwrap_or(beside);
+                *file = beside.to_string_lossy().into_owned();
+                changed = true;
+            }
+        }
+        if !changed {
+            return text.to_string();
         }
         doc.to_string()
     }
@@ -575,20 +596,24 @@ impl Scenario {
             }
         })?;
         let mut scenario = scenario;
-        if let Some(file) = scenario.filament.file.take() {
-            if scenario.filament.points.is_some() {
-                return Err(bad(
-                    "filament.points and filament.file: give the points or a file, not both",
-                ));
+        for k in 0..scenario.filament.count() {
+            let key = scenario.filament.key(k);
+            let filament = &mut scenario.filament.all_mut()[k];
+            if let Some(file) = filament.file.take() {
+                if filament.points.is_some() {
+                    return Err(bad(format!(
+                        "{key}.points and {key}.file: give the points or a file, not both"
+                    )));
+                }
+                let path = directory.join(&file);
+                let points = points_file::read(&path, filament.frame.take())
+                    .map_err(|e| bad(format!("{key}.file = \"{file}\": {e}")))?;
+                filament.points = Some(points);
+            } else if filament.frame.is_some() {
+                return Err(bad(format!(
+                    "{key}.frame is for a run's frames.npz as {key}.file"
+                )));
             }
-            let path = directory.join(&file);
-            let points = points_file::read(&path, scenario.filament.frame.take())
-                .map_err(|e| bad(format!("filament.file = \"{file}\": {e}")))?;
-            scenario.filament.points = Some(points);
-        } else if scenario.filament.frame.is_some() {
-            return Err(bad(
-                "filament.frame is for a run's frames.npz as filament.file",
-            ));
         }
         scenario.validate()?;
         Ok(scenario)
@@ -596,7 +621,58 @@ impl Scenario {
 
     /// Checks every value; the error names the key.
     pub fn validate(&self) -> Result<(), ScenarioError> {
-        let f = &self.filament;
+        for (k, f) in self.filament.all().iter().enumerate() {
+            self.validate_filament(f)
+                .map_err(|e| match self.filament.count() {
+                    1 => e,
+                    _ => ScenarioError(e.0.replace("filament.", &format!("filament[{k}]."))),
+                })?;
+        }
+        if self.filament.count() > 1 {
+            self.validate_several()?;
+        }
+        let f = &*self.filament;
+        self.validate_rest(f)
+    }
+
+    /// The checks of several filaments: of one topology (rings or lines, with the same
+    /// number of vertices), free, and none periodic.
+    fn validate_several(&self) -> Result<(), ScenarioError> {
+        let first = &*self.filament;
+        for (k, f) in self.filament.all().iter().enumerate() {
+            if f.is_periodic() {
+                return Err(bad(format!(
+                    "filament[{k}]: a periodic filament is the only filament of its scenario"
+                )));
+            }
+            if f.is_closed() != first.is_closed() || f.vertices != first.vertices {
+                return Err(bad(format!(
+                    "filament[{k}]: several filaments must all be rings or all lines, with the \
+                     same number of vertices (filament[0]: {} of {} vertices)",
+                    if first.is_closed() {
+                        "a ring"
+                    } else {
+                        "a line"
+                    },
+                    first.vertices
+                )));
+            }
+        }
+        if self.boundary != BoundarySpec::default() {
+            return Err(bad(
+                "boundary: ends are held or loaded on a single filament; several are free",
+            ));
+        }
+        if self.environment.pressure.is_some() {
+            return Err(bad(
+                "environment.pressure is for a single ring (it sets the area it encloses)",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The checks of one filament's own keys.
+    fn validate_filament(&self, f: &Filament) -> Result<(), ScenarioError> {
         let min_vertices = 3;
         if f.vertices < min_vertices {
             return Err(bad(format!(
@@ -714,6 +790,33 @@ impl Scenario {
                 "filament.perturbation amplitudes of a ring must sum to < 1 (relative radial displacement)",
             ));
         }
+        for (key, values) in [
+            ("position", f.position.unwrap_or_default().to_vec()),
+            ("rotation", vec![f.rotation.unwrap_or_default()]),
+            ("velocity", f.velocity.unwrap_or_default().to_vec()),
+        ] {
+            for v in values {
+                finite(&format!("filament.{key}"), v)?;
+            }
+        }
+        if f.velocity.is_some() && self.material.density == 0.0 {
+            return Err(bad(
+                "filament.velocity is an initial velocity; an overdamped filament \
+                 (material.density = 0) has none",
+            ));
+        }
+        if f.is_periodic() && (f.position.is_some() || f.rotation.is_some() || f.velocity.is_some())
+        {
+            return Err(bad(
+                "filament.position, rotation and velocity place rings and lines; a periodic \
+                 filament runs along x through the whole plane",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The checks of everything but the filaments' own keys (`f`: the first filament).
+    fn validate_rest(&self, f: &Filament) -> Result<(), ScenarioError> {
         let m = &self.material;
         non_negative("material.bending", m.bending)?;
         non_negative("material.viscosity", m.viscosity)?;
@@ -806,8 +909,12 @@ impl Scenario {
                 }
             };
             let farthest = if f.is_closed() { 0.5 * length } else { length };
-            // (A periodic filament's images are as far along it as they come.)
-            if !f.is_periodic() && 0.5 * std::f64::consts::PI * c.thickness >= farthest {
+            // (A periodic filament's images are as far along it as they come; several
+            // filaments touch each other.)
+            if !f.is_periodic()
+                && self.filament.count() == 1
+                && 0.5 * std::f64::consts::PI * c.thickness >= farthest
+            {
                 return Err(bad(format!(
                     "environment.contact.thickness = {} leaves nothing to touch: points closer \
                      than π·thickness/2 along the filament are excluded, and none of this \
