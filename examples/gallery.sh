@@ -14,7 +14,7 @@ for entry in fig5d_m2:snapshots fig5d_m3:snapshots fig5d_m4:snapshots \
     flat_prestress_travelling:snapshots,kymograph ring_collapse_contact:snapshots \
     ring_on_a_wall:snapshots rope_over_a_disc:snapshots \
     ring_in_a_cradle:snapshots disc_pushes_ring:snapshots \
-    arch_snap_by_turning:kymograph; do
+    arch_snap_by_turning:kymograph two_rings_collide:snapshots rings_in_a_box:snapshots; do
   name=${entry%%:*}
   start=$SECONDS
   $oddrod run "examples/$name.toml" --out "$out/$name" --force --quiet

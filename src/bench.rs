@@ -107,16 +107,17 @@ pub fn near_linear_text(steps: usize) -> String {
 pub const BOX_RING_VERTICES: usize = 64;
 
 /// Time step of the many-rings workload.
-pub const BOX_DT: f64 = 0.005;
+pub const BOX_DT: f64 = 0.002;
 
 /// The many-rings workload as scenario text: `rings` rings (radius 0.25,
-/// [`BOX_RING_VERTICES`] vertices, no activity) on a square grid 0.06 apart, in a box of
-/// three walls 0.03 from the outer rings, falling under gravity (g = 10, light
-/// substrate drag β = 0.1) onto each other and piling up for `steps` steps of
-/// [`BOX_DT`]: contact between neighbours throughout, from the first steps.
+/// [`BOX_RING_VERTICES`] vertices, bending viscosity 0.1, no activity) on a square grid
+/// 0.06 apart, in a box of three walls 0.06 from the outer rings, falling under gravity
+/// (g = 10, light substrate drag β = 0.1) for `steps` steps of [`BOX_DT`]: the bottom row
+/// lands on the floor and the rows above on it, with contact between neighbours (of
+/// thickness 0.05) from about the 50th step.
 pub fn rings_in_a_box_text(rings: usize, steps: usize) -> String {
     let side = (rings as f64).sqrt().ceil() as usize;
-    let (radius, pitch) = (0.25, 0.56);
+    let (radius, pitch, gap) = (0.25, 0.56, 0.06);
     let mut filaments = String::new();
     for k in 0..rings {
         let (column, row) = (k % side, k / side);
@@ -127,7 +128,7 @@ pub fn rings_in_a_box_text(rings: usize, steps: usize) -> String {
             pitch * row as f64
         );
     }
-    let (left, right) = (-radius - 0.03, pitch * (side - 1) as f64 + radius + 0.03);
+    let (left, right) = (-radius - gap, pitch * (side - 1) as f64 + radius + gap);
     format!(
         "{filaments}[material]\nviscosity = 0.1\n\
          [environment]\nfield = [0.0, -10.0]\nfriction = 0.1\ncontact = {{ thickness = 0.05 }}\n\
@@ -136,7 +137,7 @@ pub fn rings_in_a_box_text(rings: usize, steps: usize) -> String {
          [[obstacle]]\nshape = \"wall\"\npoint = [{right}, 0.0]\nnormal = [-1.0, 0.0]\n\
          [time]\ndt = {BOX_DT}\nduration = {duration}\noutput_interval = {duration}\n\
          [output]\nframes = false\nplots = false\n",
-        floor = -radius - 0.03,
+        floor = -radius - gap,
         duration = steps as f64 * BOX_DT,
     )
 }

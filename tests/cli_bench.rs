@@ -53,6 +53,32 @@ fn prints_the_step_cost_table_and_the_near_linear_rate() {
     assert!(number_after(rate, ": ") > 0.0, "{rate}");
 }
 
+/// `--rings` adds the many-rings table: a row per ring count, with its vertices.
+#[test]
+fn prints_the_many_rings_table() {
+    let output = bench(&[
+        "--sizes",
+        "16",
+        "--no-reference",
+        "--no-sweep",
+        "--setup-sizes",
+        "0",
+        "--repeat",
+        "1",
+        "--rings",
+        "4",
+    ]);
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(output.status.success(), "{stdout}");
+    line(&stdout, "Many rings: rings of 64 vertices");
+    let row = stdout
+        .lines()
+        .find(|l| l.split_whitespace().take(2).eq(["4", "256"]))
+        .unwrap_or_else(|| panic!("no row for 4 rings:\n{stdout}"));
+    let cost: f64 = row.split_whitespace().nth(3).unwrap().parse().unwrap();
+    assert!(cost > 0.0 && cost.is_finite(), "{row}");
+}
+
 /// The first line of `stdout` that starts with `start`.
 fn line<'a>(stdout: &'a str, start: &str) -> &'a str {
     stdout

@@ -237,3 +237,81 @@ fn bad_sets_of_filaments_are_refused_by_key() {
     ];
     assert_refused(&cases);
 }
+
+/// A run of colliding rings killed (SIGKILL) between two checkpoints, during the
+/// collision, resumes to the same files, bit for bit, as the run left alone.
+#[test]
+fn a_killed_run_of_colliding_rings_resumes_bit_for_bit() {
+    use std::process::{Command, Stdio};
+    use std::time::{Duration, Instant};
+    let base = std::env::temp_dir().join(format!("oddrod-filaments-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    std::fs::create_dir_all(&base).unwrap();
+    let file = base.join("two.toml");
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/two_rings_collide.toml"),
+    )
+    .unwrap()
+    .replace(
+        "output_interval = 0.02",
+        "output_interval = 0.002\n[output]\ncheckpoint_every = 5\nplots = false",
+    );
+    std::fs::write(&file, text).unwrap();
+    let run = |out: &std::path::Path| {
+        Command::new(env!("CARGO_BIN_EXE_oddrod"))
+            .args([
+                "run",
+                file.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+                "--quiet",
+            ])
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap()
+    };
+    let checkpoint_step = |dir: &std::path::Path| {
+        std::fs::read_to_string(dir.join("checkpoint.json"))
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .and_then(|v| v["simulation"]["steps_taken"].as_u64())
+            .unwrap_or(0)
+    };
+    let (whole, cut) = (base.join("whole"), base.join("cut"));
+    assert!(run(&whole).wait().unwrap().success());
+    let mut child = run(&cut);
+    let start = Instant::now();
+    // The rings touch from about step 170: kill it after a checkpoint in the collision.
+    while checkpoint_step(&cut) < 250 && start.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    std::thread::sleep(Duration::from_millis(7));
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let killed_at = checkpoint_step(&cut);
+    assert!(
+        (250..1600).contains(&killed_at),
+        "killed at step {killed_at}"
+    );
+    let status = Command::new(env!("CARGO_BIN_EXE_oddrod"))
+        .args(["resume", cut.to_str().unwrap(), "--quiet"])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    for f in ["series.csv", "frames.npz"] {
+        let same = std::fs::read(whole.join(f)).unwrap() == std::fs::read(cut.join(f)).unwrap();
+        assert!(same, "{f} differs after resuming from step {killed_at}");
+    }
+    println!("resumed from step {killed_at}");
+}
+
+/// `--set filament.KEY=…` on several `[[filament]]` tables sets it in every one.
+#[test]
+fn an_override_of_a_filament_key_sets_it_in_every_filament() {
+    let text = "[[filament]]\nshape = \"ring\"\nradius = 0.5\nvertices = 32\nposition = [-0.6, 0.0]\n\
+                [[filament]]\nshape = \"ring\"\nradius = 0.5\nvertices = 32\nposition = [0.6, 0.0]\n\
+                [time]\ndt = 0.01\nduration = 0.1\noutput_interval = 0.1\n";
+    let scenario = Scenario::parse(text, &["filament.vertices=48".into()]).unwrap();
+    assert!(scenario.filament.all().iter().all(|f| f.vertices == 48));
+    assert_eq!(scenario.filament.all()[1].position, Some([0.6, 0.0]));
+}

@@ -401,21 +401,15 @@ fn tilted_wall(
     Scenario::parse(&text, &[]).unwrap()
 }
 
-/// The mean velocity along the wall of the filament of [`tilted_wall`] at `duration / 2`
-/// and at `duration`.
-fn on_a_tilted_wall(
-    filament: Filament,
-    alpha: f64,
-    mu: f64,
-    slip: f64,
-    duration: f64,
-    drag: Option<f64>,
-) -> (f64, f64) {
-    let mut sim =
-        Simulation::new(tilted_wall(filament, alpha, mu, slip, duration, drag, "")).unwrap();
+/// The mean velocity along the wall of the filament of a [`tilted_wall`] scenario at
+/// half its duration and at its end.
+fn on_a_tilted_wall(scenario: Scenario) -> (f64, f64) {
+    let duration = scenario.time.duration;
+    let overdamped = scenario.material.density == 0.0;
+    let mut sim = Simulation::new(scenario).unwrap();
     let mean_vx = |sim: &Simulation| {
         let rod = &sim.model.rod;
-        if drag.is_some() {
+        if overdamped {
             let v = rod.polyline().vertices_of(&rod.velocities);
             v.iter().map(|v| v.x).sum::<f64>() / v.len() as f64
         } else {
@@ -460,7 +454,7 @@ fn slides_above_the_friction_angle_and_sticks_below(filament: Filament) {
     let alpha = 30f64.to_radians();
     let expected = g * (alpha.sin() - mu * alpha.cos());
     for slip in [1e-3, 1e-4] {
-        let (v1, v2) = on_a_tilted_wall(filament, alpha, mu, slip, 1.0, None);
+        let (v1, v2) = on_a_tilted_wall(tilted_wall(filament, alpha, mu, slip, 1.0, None, ""));
         let a = (v2 - v1) / 0.5;
         println!(
             "{filament:?}, α = 30°, ε = {slip:e}: acceleration {a:.6} (Coulomb {expected:.6})"
@@ -475,7 +469,7 @@ fn slides_above_the_friction_angle_and_sticks_below(filament: Filament) {
     let alpha = 10f64.to_radians();
     for slip in [1e-3, 1e-4] {
         let creep = slip * (1.0 - (1.0 - alpha.tan() / mu).sqrt());
-        let (v1, v2) = on_a_tilted_wall(filament, alpha, mu, slip, 1.0, None);
+        let (v1, v2) = on_a_tilted_wall(tilted_wall(filament, alpha, mu, slip, 1.0, None, ""));
         println!(
             "{filament:?}, α = 10°, ε = {slip:e}: velocity {v1:.3e}, {v2:.3e} (creep {creep:.3e})"
         );
@@ -496,7 +490,8 @@ fn an_overdamped_filament_on_a_tilted_wall_slides_at_the_drag_limited_speed_or_c
         let alpha = 30f64.to_radians();
         let expected = g * (alpha.sin() - mu * alpha.cos()) / beta;
         for slip in [1e-3, 1e-4] {
-            let (v1, v2) = on_a_tilted_wall(filament, alpha, mu, slip, 0.5, Some(beta));
+            let (v1, v2) =
+                on_a_tilted_wall(tilted_wall(filament, alpha, mu, slip, 0.5, Some(beta), ""));
             println!(
                 "{filament:?}, α = 30°, ε = {slip:e}: {v1:.9}, {v2:.9} (Coulomb {expected:.9})"
             );
@@ -509,7 +504,8 @@ fn an_overdamped_filament_on_a_tilted_wall_slides_at_the_drag_limited_speed_or_c
             let (s, c) = (g * alpha.sin(), mu * g * alpha.cos());
             let (qa, qb) = (c / (slip * slip), beta + 2.0 * c / slip);
             let creep = (qb - (qb * qb - 4.0 * qa * s).sqrt()) / (2.0 * qa);
-            let (v1, v2) = on_a_tilted_wall(filament, alpha, mu, slip, 0.5, Some(beta));
+            let (v1, v2) =
+                on_a_tilted_wall(tilted_wall(filament, alpha, mu, slip, 0.5, Some(beta), ""));
             println!("{filament:?}, α = 10°, ε = {slip:e}: {v1:.4e}, {v2:.4e} (creep {creep:.4e})");
             for v in [v1, v2] {
                 assert!((v / creep - 1.0).abs() < 1e-6, "creep {v} vs {creep}");

@@ -94,3 +94,26 @@ def test_a_scenario_round_trips_through_a_dict():
     d["material"]["zeta"] = 2.5
     assert oddrod.Scenario.from_dict(d).to_dict()["material"]["zeta"] == 2.5
     assert oddrod.Scenario.from_dict(d, ["material.zeta=3.0"]).to_dict()["material"]["zeta"] == 3.0
+
+
+def test_several_filaments_run_from_a_dict_with_their_offsets():
+    ring = {"shape": "ring", "radius": 0.5, "vertices": 32}
+    d = {
+        "filament": [
+            dict(ring, position=[-0.7, 0.0], velocity=[1.0, 0.0]),
+            dict(ring, position=[0.7, 0.0], velocity=[-1.0, 0.0]),
+        ],
+        "material": {"viscosity": 0.0},
+        "environment": {"contact": {"thickness": 0.05}},
+        "time": {"dt": 0.002, "duration": 1.0, "output_interval": 0.1},
+    }
+    sc = oddrod.Scenario.from_dict(d)
+    assert len(sc.to_dict()["filament"]) == 2
+    run = oddrod.run(sc)
+    assert list(run.frames["offsets"]) == [0, 32, 64]
+    assert run.frames["x"].shape == (11, 64)
+    # They met and parted: the left ring came in and went back, the momentum kept.
+    left = run.series["centroid_x_0"]
+    turn = int(np.argmax(left))
+    assert 0 < turn < len(left) - 1 and left[-1] < left[turn] - 0.1
+    assert np.abs(run.series["momentum_x"]).max() < 1e-13

@@ -5,8 +5,9 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use oddrod::bench::{
-    NEAR_LINEAR_DT, NEAR_LINEAR_VERTICES, STEP_COST_DT, held_period_step_cost_scenario,
-    near_linear_text, periodic_step_cost_scenario, step_cost_scenario, step_cost_text,
+    BOX_DT, BOX_RING_VERTICES, NEAR_LINEAR_DT, NEAR_LINEAR_VERTICES, STEP_COST_DT,
+    held_period_step_cost_scenario, near_linear_text, periodic_step_cost_scenario,
+    rings_in_a_box_text, step_cost_scenario, step_cost_text,
 };
 use oddrod::output::run_files::read_summary;
 use oddrod::output::{LIMIT_CYCLE_FRACTION, Recorder, limit_cycle};
@@ -40,6 +41,10 @@ pub struct BenchArgs {
     /// machine other load only ever slows a run down).
     #[arg(long, default_value_t = 3)]
     repeat: usize,
+    /// Ring counts for the many-rings table (rings of 64 vertices piling up in a walled
+    /// box), e.g. 4,16,64 (none by default).
+    #[arg(long, value_delimiter = ',')]
+    rings: Vec<usize>,
 }
 
 /// The fastest and slowest wall times (s) of repeated runs of one workload.
@@ -153,6 +158,9 @@ fn against_ring(
 /// The fastest run of each size of a step-cost workload (`workload(N, steps)`), in
 /// rounds over all sizes: the sizes are compared with one another, so a busy spell of a
 /// shared machine should slow them alike, not only the sizes measured while it lasts.
+/// Steps of the many-rings workload: the bottom rows land from about the 50th.
+const BOX_STEPS: usize = 150;
+
 fn step_costs(
     sizes: &[usize],
     repeat: usize,
@@ -348,6 +356,25 @@ pub fn bench(args: BenchArgs) -> Result<(), Failure> {
                 wall.fastest * 1e9 / n as f64,
                 wall.text()
             );
+        }
+    }
+
+    if !args.rings.is_empty() {
+        println!();
+        println!(
+            "Many rings: rings of {BOX_RING_VERTICES} vertices piling up in a walled box under gravity, \
+             contact on, dt = {BOX_DT}, {BOX_STEPS} steps"
+        );
+        println!(
+            "{:>7} {:>7} {:>7} {:>11} {:>13} {:>10} {:>14} {:>8}",
+            "rings", "N", "steps", "µs/step", "ns/step/N", "Newton/it", "factor./step", "spread"
+        );
+        let sizes: Vec<usize> = args.rings.iter().map(|r| r * BOX_RING_VERTICES).collect();
+        let costs = step_costs(&sizes, repeat, |n, _| {
+            Scenario::parse(&rings_in_a_box_text(n / BOX_RING_VERTICES, BOX_STEPS), &[])
+        })?;
+        for ((run, &n), rings) in costs.iter().zip(&sizes).zip(&args.rings) {
+            println!("{rings:>7} {n:>7} {}", run.row(n));
         }
     }
 

@@ -274,11 +274,7 @@ impl Polyline {
     #[inline]
     pub fn edge_before(self, i: usize) -> Option<usize> {
         if self.filaments > 1 {
-            let (f, j) = self.local(i);
-            return self
-                .single()
-                .edge_before(j)
-                .map(|k| k + f * self.filament_edges());
+            return self.filament_edge(i, Self::edge_before);
         }
         match (self.closure, i) {
             (Closure::Open, 0) => None,
@@ -291,17 +287,21 @@ impl Polyline {
     #[inline]
     pub fn edge_after(self, i: usize) -> Option<usize> {
         if self.filaments > 1 {
-            let (f, j) = self.local(i);
-            return self
-                .single()
-                .edge_after(j)
-                .map(|k| k + f * self.filament_edges());
+            return self.filament_edge(i, Self::edge_after);
         }
         if self.closure == Closure::Open && i + 1 == self.vertices {
             None
         } else {
             Some(i)
         }
+    }
+
+    /// The edge `edge` (of one filament's topology) gives for vertex `i` within its
+    /// filament, numbered among all the edges.
+    #[inline]
+    fn filament_edge(self, i: usize, edge: fn(Self, usize) -> Option<usize>) -> Option<usize> {
+        let (f, j) = self.local(i);
+        edge(self.single(), j).map(|k| k + f * self.filament_edges())
     }
 
     /// Vertex `i`'s filament and its index within it.

@@ -1248,15 +1248,36 @@ fn apply_override(doc: &mut toml::Table, assignment: &str) -> Result<(), Scenari
     if parts.iter().any(|p| p.is_empty()) {
         return Err(bad(format!("--set {assignment}: empty key segment")));
     }
-    let mut table = doc;
-    for part in &parts[..parts.len() - 1] {
-        let entry = table
-            .entry(part.to_string())
-            .or_insert_with(|| toml::Value::Table(Default::default()));
-        table = entry
-            .as_table_mut()
-            .ok_or_else(|| bad(format!("--set {assignment}: `{part}` is not a table")))?;
+    set_in(doc, &parts, parsed)
+        .map_err(|part| bad(format!("--set {assignment}: `{part}` is not a table")))
+}
+
+/// Sets `value` at the key path `parts` of `table`, creating tables on the way; through
+/// an array of tables (`[[filament]]`) in every one of them. The part that is no table
+/// on failure.
+fn set_in<'k>(
+    table: &mut toml::Table,
+    parts: &[&'k str],
+    value: toml::Value,
+) -> Result<(), &'k str> {
+    let [part, rest @ ..] = parts else {
+        return Ok(());
+    };
+    if rest.is_empty() {
+        table.insert(part.to_string(), value);
+        return Ok(());
     }
-    table.insert(parts[parts.len() - 1].to_string(), parsed);
-    Ok(())
+    match table
+        .entry(part.to_string())
+        .or_insert_with(|| toml::Value::Table(Default::default()))
+    {
+        toml::Value::Table(inner) => set_in(inner, rest, value),
+        toml::Value::Array(tables) if tables.iter().all(toml::Value::is_table) => {
+            for inner in tables {
+                set_in(inner.as_table_mut().expect("a table"), rest, value.clone())?;
+            }
+            Ok(())
+        }
+        _ => Err(part),
+    }
 }
