@@ -47,11 +47,11 @@ impl EdgeLengths {
             let last = edges.iter().position(|&k| k + 1 == polyline.vertices);
             (last.expect("a periodic filament has no fixed vertex"), w)
         });
-        let blocks: Vec<_> = if polyline.filaments == 1 {
+        let blocks: Vec<_> = if polyline.filaments() == 1 {
             std::iter::once(0..m).collect()
         } else {
             assert_eq!(m, polyline.edge_count(), "several filaments hold no vertex");
-            (0..polyline.filaments)
+            (0..polyline.filaments())
                 .map(|f| polyline.filament_edge_range(f))
                 .collect()
         };

@@ -1,5 +1,7 @@
 //! The geometry of one configuration, evaluated once and shared by every force.
 
+use std::ops::Range;
+
 use super::{Polyline, angle_gradient, angle_hessian, turning_angle, turning_angle_hessian};
 use crate::{Mat2, Vec2};
 
@@ -103,20 +105,33 @@ impl CurveGeometry {
         for (g, e) in self.edge_angle_gradients.iter_mut().zip(&self.edges) {
             *g = angle_gradient(*e);
         }
-        for i in self.polyline.hinges() {
-            let (before, after) = self.hinge_edge_indices(i);
-            // A ghost edge is fixed: its polar angle has no gradient.
-            let (a, ga) = before.map_or((self.held_tangents[0], Vec2::zeros()), |k| {
-                (self.edges[k], self.edge_angle_gradients[k])
-            });
-            let (b, gb) = after.map_or((self.held_tangents[1], Vec2::zeros()), |k| {
-                (self.edges[k], self.edge_angle_gradients[k])
-            });
-            let phi = turning_angle(a, b);
-            let s = -1.0 / voronoi[i];
-            self.turning[i] = phi;
-            self.curvature[i] = phi * s;
-            self.curvature_gradient[i] = [ga * s, (-ga - gb) * s, gb * s];
+        // One filament's indexing, known as such, is as short as it was without several.
+        match self.polyline.one_filament() {
+            Some(one) => self.update_hinges(one, voronoi),
+            None => self.update_hinges(self.polyline, voronoi),
+        }
+    }
+
+    /// The turning angles, curvatures and their gradients at the hinges of `polyline`
+    /// (this geometry's), from the edges.
+    #[inline(always)]
+    fn update_hinges(&mut self, polyline: Polyline, voronoi: &[f64]) {
+        for hinges in polyline.hinge_ranges() {
+            for i in hinges {
+                let (before, after) = polyline.edges_around(i);
+                // A ghost edge is fixed: its polar angle has no gradient.
+                let (a, ga) = before.map_or((self.held_tangents[0], Vec2::zeros()), |k| {
+                    (self.edges[k], self.edge_angle_gradients[k])
+                });
+                let (b, gb) = after.map_or((self.held_tangents[1], Vec2::zeros()), |k| {
+                    (self.edges[k], self.edge_angle_gradients[k])
+                });
+                let phi = turning_angle(a, b);
+                let s = -1.0 / voronoi[i];
+                self.turning[i] = phi;
+                self.curvature[i] = phi * s;
+                self.curvature_gradient[i] = [ga * s, (-ga - gb) * s, gb * s];
+            }
         }
     }
 
@@ -135,7 +150,7 @@ impl CurveGeometry {
     #[inline]
     fn hinge_edge_indices(&self, i: usize) -> (Option<usize>, Option<usize>) {
         debug_assert!(self.polyline.is_hinge(i), "vertex {i} is not a hinge");
-        (self.polyline.edge_before(i), self.polyline.edge_after(i))
+        self.polyline.edges_around(i)
     }
 
     /// `∇²κ_i = −∇²φ_i / ℓ̄_i` as 3×3 blocks over the hinge's stencil
@@ -197,7 +212,33 @@ impl CurveGeometry {
     /// period's rate.
     #[inline(always)]
     pub fn curvature_rate(&self, i: usize, v: &[Vec2]) -> f64 {
-        let [p, _, n] = self.polyline.hinge_stencil(i).expect("hinge");
+        self.curvature_rate_on(self.polyline, i, v)
+    }
+
+    /// `out[k] += scale · κ̇_i` at the hinges `i = hinges.start + k` (see
+    /// [`curvature_rate`](Self::curvature_rate)).
+    pub fn add_curvature_rates(
+        &self,
+        hinges: Range<usize>,
+        v: &[Vec2],
+        scale: f64,
+        out: &mut [f64],
+    ) {
+        let add = |polyline| {
+            for (i, o) in hinges.zip(out) {
+                *o += scale * self.curvature_rate_on(polyline, i, v);
+            }
+        };
+        match self.polyline.one_filament() {
+            Some(one) => add(one),
+            None => add(self.polyline),
+        }
+    }
+
+    /// [`curvature_rate`](Self::curvature_rate) with this geometry's `polyline`.
+    #[inline(always)]
+    fn curvature_rate_on(&self, polyline: Polyline, i: usize, v: &[Vec2]) -> f64 {
+        let [p, _, n] = polyline.hinge_stencil(i).expect("hinge");
         let g = &self.curvature_gradient[i];
         let rate = g[0].dot(&v[p]) + g[1].dot(&v[i]) + g[2].dot(&v[n]) + self.turning_rate(i);
         // `Σ_k ∇_k κ · (v_k + image_k v_W)`, the images' part gathered.

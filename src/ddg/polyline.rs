@@ -38,8 +38,9 @@ pub struct Polyline {
     /// Whether the tangent is held at the start (vertex 0) and at the end (vertex
     /// `N − 1`) of an open filament, making the end vertex a hinge. Never on a ring.
     pub held_tangents: [bool; 2],
-    /// Number of filaments `F` (1 unless [`repeated`](Self::repeated)).
-    pub filaments: usize,
+    /// Number of filaments `F` (1 unless [`repeated`](Self::repeated)); 32 bits, so that
+    /// the topology, passed by value everywhere, stays two machine words.
+    filaments: u32,
 }
 
 impl Polyline {
@@ -74,6 +75,12 @@ impl Polyline {
         }
     }
 
+    /// Number of filaments `F`.
+    #[inline]
+    pub fn filaments(self) -> usize {
+        self.filaments as usize
+    }
+
     /// `count` filaments of this topology, one after another in the vertex arrays.
     ///
     /// # Panics
@@ -86,7 +93,7 @@ impl Polyline {
         assert!(count >= 1, "at least one filament");
         Self {
             vertices: self.vertices * count,
-            filaments: count,
+            filaments: u32::try_from(count).expect("fewer than 2³² filaments"),
             ..self
         }
     }
@@ -94,13 +101,13 @@ impl Polyline {
     /// Vertices per filament, `n = N/F`.
     #[inline]
     pub fn filament_vertices(self) -> usize {
-        self.vertices / self.filaments
+        self.vertices / self.filaments()
     }
 
     /// Edges per filament.
     #[inline]
     fn filament_edges(self) -> usize {
-        self.edge_count() / self.filaments
+        self.edge_count() / self.filaments()
     }
 
     /// The filament vertex `i` belongs to.
@@ -123,6 +130,17 @@ impl Polyline {
     pub fn filament_edge_range(self, f: usize) -> std::ops::Range<usize> {
         let m = self.filament_edges();
         f * m..(f + 1) * m
+    }
+
+    /// This polyline, if it holds one filament, as such: its indexing then skips the
+    /// test for several (the compiler sees the count), which is what keeps the hot loops
+    /// of one filament as fast as before there could be several.
+    #[inline(always)]
+    pub fn one_filament(self) -> Option<Self> {
+        (self.filaments == 1).then_some(Self {
+            filaments: 1,
+            ..self
+        })
     }
 
     /// The same topology as one filament of `n = N/F` vertices.
@@ -199,7 +217,7 @@ impl Polyline {
     pub fn edge_count(self) -> usize {
         match self.closure {
             Closure::Closed | Closure::Periodic => self.vertices,
-            Closure::Open => self.vertices.saturating_sub(self.filaments),
+            Closure::Open => self.vertices.saturating_sub(self.filaments()),
         }
     }
 
@@ -209,7 +227,7 @@ impl Polyline {
     /// everywhere on rings and open filaments. Every term of a force is a function of
     /// the positions around its anchor, unwrapped this way; its gradient with respect to
     /// the period vector is the sum of its gradients at the images, times their images.
-    #[inline]
+    #[inline(always)]
     pub fn image(self, i: usize, offset: isize) -> f64 {
         if !self.is_periodic() {
             return 0.0;
@@ -227,7 +245,7 @@ impl Polyline {
 
     /// Vertex `i + offset` and its image as a term anchored at vertex `i` sees it (see
     /// [`image`](Self::image)); `None` past the ends of an open filament.
-    #[inline]
+    #[inline(always)]
     pub fn imaged(self, i: usize, offset: isize) -> Option<(usize, f64)> {
         Some((self.offset(i, offset)?, self.image(i, offset)))
     }
@@ -253,7 +271,7 @@ impl Polyline {
 
     /// The two vertices `(k, k + 1)` of edge `k` (modulo `N` on a ring; within its
     /// filament on several).
-    #[inline]
+    #[inline(always)]
     pub fn edge_vertices(self, k: usize) -> (usize, usize) {
         if self.filaments > 1 {
             return self.filament_edge_vertices(k);
@@ -262,7 +280,10 @@ impl Polyline {
         (k, next)
     }
 
-    /// [`edge_vertices`](Self::edge_vertices) on several filaments.
+    /// [`edge_vertices`](Self::edge_vertices) on several filaments (out of line, so that
+    /// one filament's indexing stays as short as it is without them).
+    #[cold]
+    #[inline(never)]
     fn filament_edge_vertices(self, k: usize) -> (usize, usize) {
         let (n, m) = (self.filament_vertices(), self.filament_edges());
         let (f, j) = (k / m, k % m);
@@ -271,11 +292,17 @@ impl Polyline {
     }
 
     /// The edge that ends at vertex `i`, if any.
-    #[inline]
+    #[inline(always)]
     pub fn edge_before(self, i: usize) -> Option<usize> {
         if self.filaments > 1 {
-            return self.filament_edge(i, Self::edge_before);
+            return self.filament_edge(i, Self::edge_before_one);
         }
+        self.edge_before_one(i)
+    }
+
+    /// [`edge_before`](Self::edge_before) on one filament.
+    #[inline(always)]
+    fn edge_before_one(self, i: usize) -> Option<usize> {
         match (self.closure, i) {
             (Closure::Open, 0) => None,
             (_, 0) => Some(self.vertices - 1),
@@ -284,11 +311,17 @@ impl Polyline {
     }
 
     /// The edge that starts at vertex `i`, if any.
-    #[inline]
+    #[inline(always)]
     pub fn edge_after(self, i: usize) -> Option<usize> {
         if self.filaments > 1 {
-            return self.filament_edge(i, Self::edge_after);
+            return self.filament_edge(i, Self::edge_after_one);
         }
+        self.edge_after_one(i)
+    }
+
+    /// [`edge_after`](Self::edge_after) on one filament.
+    #[inline(always)]
+    fn edge_after_one(self, i: usize) -> Option<usize> {
         if self.closure == Closure::Open && i + 1 == self.vertices {
             None
         } else {
@@ -296,12 +329,52 @@ impl Polyline {
         }
     }
 
+    /// The edges that end and that start at vertex `i`, if any ([`edge_before`],
+    /// [`edge_after`]).
+    ///
+    /// [`edge_before`]: Self::edge_before
+    /// [`edge_after`]: Self::edge_after
+    #[inline(always)]
+    pub fn edges_around(self, i: usize) -> (Option<usize>, Option<usize>) {
+        if self.filaments > 1 {
+            return (self.edge_before(i), self.edge_after(i));
+        }
+        (self.edge_before_one(i), self.edge_after_one(i))
+    }
+
     /// The edge `edge` (of one filament's topology) gives for vertex `i` within its
     /// filament, numbered among all the edges.
-    #[inline]
+    #[cold]
+    #[inline(never)]
     fn filament_edge(self, i: usize, edge: fn(Self, usize) -> Option<usize>) -> Option<usize> {
         let (f, j) = self.local(i);
         edge(self.single(), j).map(|k| k + f * self.filament_edges())
+    }
+
+    /// [`neighbours`](Self::neighbours) on several filaments.
+    #[cold]
+    #[inline(never)]
+    fn filament_neighbours(self, i: usize) -> Option<(usize, usize)> {
+        let (f, j) = self.local(i);
+        let start = f * self.filament_vertices();
+        let (p, q) = self.single().neighbours(j)?;
+        Some((start + p, start + q))
+    }
+
+    /// [`offset`](Self::offset) on several filaments.
+    #[cold]
+    #[inline(never)]
+    fn filament_offset(self, i: usize, offset: isize) -> Option<usize> {
+        let (f, j) = self.local(i);
+        let start = f * self.filament_vertices();
+        self.single().offset(j, offset).map(|k| start + k)
+    }
+
+    /// [`is_hinge`](Self::is_hinge) on several filaments.
+    #[cold]
+    #[inline(never)]
+    fn filament_is_hinge(self, i: usize) -> bool {
+        i < self.vertices && self.single().is_hinge(self.local(i).1)
     }
 
     /// Vertex `i`'s filament and its index within it.
@@ -312,14 +385,17 @@ impl Polyline {
     }
 
     /// The previous and next vertex of `i`, if it has both.
-    #[inline]
+    #[inline(always)]
     pub fn neighbours(self, i: usize) -> Option<(usize, usize)> {
         if self.filaments > 1 {
-            let (f, j) = self.local(i);
-            let start = f * self.filament_vertices();
-            let (p, q) = self.single().neighbours(j)?;
-            return Some((start + p, start + q));
+            return self.filament_neighbours(i);
         }
+        self.neighbours_one(i)
+    }
+
+    /// [`neighbours`](Self::neighbours) on one filament.
+    #[inline(always)]
+    fn neighbours_one(self, i: usize) -> Option<(usize, usize)> {
         let n = self.vertices;
         match self.closure {
             // Comparisons rather than `%`: an integer division costs tens of cycles, and
@@ -335,13 +411,17 @@ impl Polyline {
 
     /// Vertex `i + offset`, wrapped on a ring or a periodic filament; `None` past the
     /// ends of an open filament (within its filament on several).
-    #[inline]
+    #[inline(always)]
     pub fn offset(self, i: usize, offset: isize) -> Option<usize> {
         if self.filaments > 1 {
-            let (f, j) = self.local(i);
-            let start = f * self.filament_vertices();
-            return self.single().offset(j, offset).map(|k| start + k);
+            return self.filament_offset(i, offset);
         }
+        self.offset_one(i, offset)
+    }
+
+    /// [`offset`](Self::offset) on one filament.
+    #[inline(always)]
+    fn offset_one(self, i: usize, offset: isize) -> Option<usize> {
         let n = self.vertices as isize;
         let j = i as isize + offset;
         match self.closure {
@@ -367,7 +447,7 @@ impl Polyline {
     /// filament, one for all rings.
     pub fn hinge_ranges(self) -> impl Iterator<Item = std::ops::Range<usize>> + Clone {
         let (runs, n) = match self.closure {
-            Closure::Open => (self.filaments, self.filament_vertices()),
+            Closure::Open => (self.filaments(), self.filament_vertices()),
             _ => (1, self.vertices),
         };
         let one = self.single_hinges(n);
@@ -387,11 +467,17 @@ impl Polyline {
     }
 
     /// Whether vertex `i` carries a turning angle.
-    #[inline]
+    #[inline(always)]
     pub fn is_hinge(self, i: usize) -> bool {
         if self.filaments > 1 {
-            return i < self.vertices && self.single().is_hinge(self.local(i).1);
+            return self.filament_is_hinge(i);
         }
+        self.is_hinge_one(i)
+    }
+
+    /// [`is_hinge`](Self::is_hinge) on one filament.
+    #[inline(always)]
+    fn is_hinge_one(self, i: usize) -> bool {
         i < self.vertices
             && match self.closure {
                 Closure::Closed | Closure::Periodic => true,
@@ -406,12 +492,15 @@ impl Polyline {
     /// depends on; at a held end the end vertex stands in for the missing neighbour
     /// (the ghost edge is fixed, so the angle does not depend on it). `None` if `i` is
     /// not a hinge.
-    #[inline]
+    #[inline(always)]
     pub fn hinge_stencil(self, i: usize) -> Option<[usize; 3]> {
-        if let Some((p, n)) = self.neighbours(i) {
+        if self.filaments > 1 {
+            return self.filament_hinge_stencil(i);
+        }
+        if let Some((p, n)) = self.neighbours_one(i) {
             return Some([p, i, n]);
         }
-        if !self.is_hinge(i) {
+        if !self.is_hinge_one(i) {
             return None;
         }
         // An end whose tangent is held, with a neighbour on one side (two or more vertices).
@@ -421,14 +510,40 @@ impl Polyline {
     /// The nearest hinges on either side of hinge `i` (`i` itself on a side without
     /// one): the stencil of a central difference of a hinge field, one-sided at the
     /// first and last hinges of an open filament.
-    #[inline]
+    #[inline(always)]
     pub fn hinge_neighbours(self, i: usize) -> (usize, usize) {
+        if self.filaments > 1 {
+            return self.filament_hinge_neighbours(i);
+        }
         let prev = self
-            .offset(i, -1)
-            .filter(|&p| self.is_hinge(p))
+            .offset_one(i, -1)
+            .filter(|&p| self.is_hinge_one(p))
             .unwrap_or(i);
-        let next = self.offset(i, 1).filter(|&n| self.is_hinge(n)).unwrap_or(i);
+        let next = self
+            .offset_one(i, 1)
+            .filter(|&n| self.is_hinge_one(n))
+            .unwrap_or(i);
         (prev, next)
+    }
+
+    /// [`hinge_stencil`](Self::hinge_stencil) on several filaments.
+    #[cold]
+    #[inline(never)]
+    fn filament_hinge_stencil(self, i: usize) -> Option<[usize; 3]> {
+        let (f, j) = self.local(i);
+        let start = f * self.filament_vertices();
+        let [a, b, c] = self.single().hinge_stencil(j)?;
+        Some([start + a, start + b, start + c])
+    }
+
+    /// [`hinge_neighbours`](Self::hinge_neighbours) on several filaments.
+    #[cold]
+    #[inline(never)]
+    fn filament_hinge_neighbours(self, i: usize) -> (usize, usize) {
+        let (f, j) = self.local(i);
+        let start = f * self.filament_vertices();
+        let (p, n) = self.single().hinge_neighbours(j);
+        (start + p, start + n)
     }
 }
 

@@ -127,7 +127,7 @@ impl SelfContact {
         // `image` along, on a periodic filament); infinite on another filament. Vertex v
         // starts the edge `f m + (v − f n)` of its filament f (n vertices, m edges each):
         // arclengths along one filament differ as along the concatenation.
-        let (per, edges_per) = (polyline.filament_vertices(), m / polyline.filaments);
+        let (per, edges_per) = (polyline.filament_vertices(), m / polyline.filaments());
         let gap = |v: usize, j: usize, image: f64| {
             let (f, local) = (v / per, v % per);
             if j / edges_per != f {

@@ -108,68 +108,81 @@ pub fn add_moment_forces_with_powers<'a>(
     laws: impl Iterator<Item = (&'a dyn HingeMoment, ForceKind)> + Clone,
     state: &RodState<'_>,
     out: &mut [Vec2],
+    powers: Option<&mut Powers>,
+) {
+    // One filament's indexing, known as such, is as short as it was without several.
+    match state.rest.polyline.one_filament() {
+        Some(one) => moment_forces_on(one, laws, state, out, powers),
+        None => moment_forces_on(state.rest.polyline, laws, state, out, powers),
+    }
+}
+
+/// [`add_moment_forces_with_powers`] with the state's `polyline`.
+#[inline(always)]
+fn moment_forces_on<'a>(
+    polyline: crate::ddg::Polyline,
+    laws: impl Iterator<Item = (&'a dyn HingeMoment, ForceKind)> + Clone,
+    state: &RodState<'_>,
+    out: &mut [Vec2],
     mut powers: Option<&mut Powers>,
 ) {
-    let polyline = state.rest.polyline;
     let period = polyline.period_index();
     let v = state.velocities;
     let mut moments = [0.0; MOMENT_BLOCK];
     let mut active = [0.0; MOMENT_BLOCK];
     let mut dissipative = [0.0; MOMENT_BLOCK];
     let mut own = [0.0; MOMENT_BLOCK];
-    let blocks = polyline.hinge_ranges().flat_map(|hinges| {
-        hinges
-            .clone()
-            .step_by(MOMENT_BLOCK)
-            .map(move |start| start..(start + MOMENT_BLOCK).min(hinges.end))
-    });
-    for block in blocks {
-        let len = block.len();
-        let moments = &mut moments[..len];
-        moments.fill(0.0);
-        let (active, dissipative) = (&mut active[..len], &mut dissipative[..len]);
-        active.fill(0.0);
-        dissipative.fill(0.0);
-        for (law, kind) in laws.clone() {
-            let kept = match (&powers, kind) {
-                (None, _) | (_, ForceKind::Conservative) => None,
-                (Some(_), ForceKind::Active) => Some(&mut *active),
-                (Some(_), ForceKind::Dissipative) => Some(&mut *dissipative),
-            };
-            match kept {
-                None => law.add_moments(state, block.clone(), moments),
-                Some(kept) => {
-                    let own = &mut own[..len];
-                    own.fill(0.0);
-                    law.add_moments(state, block.clone(), own);
-                    for ((m, k), o) in moments.iter_mut().zip(kept.iter_mut()).zip(&*own) {
-                        *m += o;
-                        *k += o;
+    for hinges in polyline.hinge_ranges() {
+        for start in hinges.clone().step_by(MOMENT_BLOCK) {
+            let block = start..(start + MOMENT_BLOCK).min(hinges.end);
+            let len = block.len();
+            let moments = &mut moments[..len];
+            moments.fill(0.0);
+            let (active, dissipative) = (&mut active[..len], &mut dissipative[..len]);
+            active.fill(0.0);
+            dissipative.fill(0.0);
+            for (law, kind) in laws.clone() {
+                let kept = match (&powers, kind) {
+                    (None, _) | (_, ForceKind::Conservative) => None,
+                    (Some(_), ForceKind::Active) => Some(&mut *active),
+                    (Some(_), ForceKind::Dissipative) => Some(&mut *dissipative),
+                };
+                match kept {
+                    None => law.add_moments(state, block.clone(), moments),
+                    Some(kept) => {
+                        let own = &mut own[..len];
+                        own.fill(0.0);
+                        law.add_moments(state, block.clone(), own);
+                        for ((m, k), o) in moments.iter_mut().zip(kept.iter_mut()).zip(&*own) {
+                            *m += o;
+                            *k += o;
+                        }
                     }
                 }
             }
-        }
-        for (k, i) in block.enumerate() {
-            let g = &state.geometry.curvature_gradient[i];
-            let vertices = hinge_vertices(state, i);
-            let c = -moments[k] * state.rest.voronoi[i];
-            for (&j, gv) in vertices.iter().zip(g) {
-                out[j] += gv * c;
-            }
-            let period_gradient = period.map(|w| (w, state.geometry.curvature_period_gradient(i)));
-            if let Some((w, gw)) = period_gradient {
-                out[w] += gw * c;
-            }
-            if let Some(p) = powers.as_deref_mut() {
-                // κ̇_i = ∇κ_i · v + ∂κ_i/∂t (see `CurveGeometry::curvature_rate`): the
-                // vertices' share is the forces' power, the turning clamp's its own.
-                let own: f64 = vertices.iter().zip(g).map(|(&j, gv)| gv.dot(&v[j])).sum();
-                let rate = period_gradient.map_or(own, |(w, gw)| own + gw.dot(&v[w]));
-                let w = state.rest.voronoi[i] * rate;
-                let clamp = state.rest.voronoi[i] * state.geometry.turning_rate(i);
-                p.active -= active[k] * w;
-                p.dissipation += dissipative[k] * (w + clamp);
-                p.clamp += dissipative[k] * clamp;
+            for (k, i) in block.enumerate() {
+                let g = &state.geometry.curvature_gradient[i];
+                let vertices = polyline.hinge_stencil(i).expect("hinge");
+                let c = -moments[k] * state.rest.voronoi[i];
+                for (&j, gv) in vertices.iter().zip(g) {
+                    out[j] += gv * c;
+                }
+                let period_gradient =
+                    period.map(|w| (w, state.geometry.curvature_period_gradient(i)));
+                if let Some((w, gw)) = period_gradient {
+                    out[w] += gw * c;
+                }
+                if let Some(p) = powers.as_deref_mut() {
+                    // κ̇_i = ∇κ_i · v + ∂κ_i/∂t (see `CurveGeometry::curvature_rate`): the
+                    // vertices' share is the forces' power, the turning clamp's its own.
+                    let own: f64 = vertices.iter().zip(g).map(|(&j, gv)| gv.dot(&v[j])).sum();
+                    let rate = period_gradient.map_or(own, |(w, gw)| own + gw.dot(&v[w]));
+                    let w = state.rest.voronoi[i] * rate;
+                    let clamp = state.rest.voronoi[i] * state.geometry.turning_rate(i);
+                    p.active -= active[k] * w;
+                    p.dissipation += dissipative[k] * (w + clamp);
+                    p.clamp += dissipative[k] * clamp;
+                }
             }
         }
     }
@@ -187,30 +200,34 @@ pub fn add_moment_jacobians<'a>(
 ) {
     let polyline = state.rest.polyline;
     let reach = MOMENT_REACH as isize;
-    for i in polyline.hinges() {
-        let voronoi = state.rest.voronoi[i];
-        let hessian = state.geometry.curvature_hessian(i, voronoi);
-        let mut dm = [Vec2::zeros(); 2 * MOMENT_REACH + 1];
-        let mut moment = 0.0;
-        for law in laws.clone() {
-            moment += law.moment(state, i);
-            law.add_moment_gradient(state, i, scale, &hessian, &mut dm);
-        }
-        let c = -voronoi;
-        let curvature = -voronoi * scale.position * moment;
-        let g = &state.geometry.curvature_gradient[i];
-        let (stencil_vertices, images) = (hinge_vertices(state, i), state.geometry.hinge_images(i));
-        let vertices: [(usize, f64); 3] = std::array::from_fn(|k| (stencil_vertices[k], images[k]));
-        let stencil: [Option<(usize, f64)>; 2 * MOMENT_REACH + 1] =
-            std::array::from_fn(|d| polyline.imaged(i, d as isize - reach));
-        for (a, (ga, row)) in vertices.into_iter().zip(g.iter().zip(&hessian)) {
-            for (b, gm) in stencil.iter().zip(&dm) {
-                if let Some(b) = *b {
-                    jac.add_imaged(a, b, ga * gm.transpose() * c);
-                }
+    for hinges in polyline.hinge_ranges() {
+        for i in hinges {
+            let voronoi = state.rest.voronoi[i];
+            let hessian = state.geometry.curvature_hessian(i, voronoi);
+            let mut dm = [Vec2::zeros(); 2 * MOMENT_REACH + 1];
+            let mut moment = 0.0;
+            for law in laws.clone() {
+                moment += law.moment(state, i);
+                law.add_moment_gradient(state, i, scale, &hessian, &mut dm);
             }
-            for (b, block) in vertices.into_iter().zip(row) {
-                jac.add_imaged(a, b, block * curvature);
+            let c = -voronoi;
+            let curvature = -voronoi * scale.position * moment;
+            let g = &state.geometry.curvature_gradient[i];
+            let (stencil_vertices, images) =
+                (hinge_vertices(state, i), state.geometry.hinge_images(i));
+            let vertices: [(usize, f64); 3] =
+                std::array::from_fn(|k| (stencil_vertices[k], images[k]));
+            let stencil: [Option<(usize, f64)>; 2 * MOMENT_REACH + 1] =
+                std::array::from_fn(|d| polyline.imaged(i, d as isize - reach));
+            for (a, (ga, row)) in vertices.into_iter().zip(g.iter().zip(&hessian)) {
+                for (b, gm) in stencil.iter().zip(&dm) {
+                    if let Some(b) = *b {
+                        jac.add_imaged(a, b, ga * gm.transpose() * c);
+                    }
+                }
+                for (b, block) in vertices.into_iter().zip(row) {
+                    jac.add_imaged(a, b, block * curvature);
+                }
             }
         }
     }

@@ -25,6 +25,17 @@ impl HingeMoment for BendingViscosity {
         self.eta * state.geometry.curvature_rate(i, state.velocities)
     }
 
+    fn add_moments(
+        &self,
+        state: &RodState<'_>,
+        hinges: std::ops::Range<usize>,
+        moments: &mut [f64],
+    ) {
+        state
+            .geometry
+            .add_curvature_rates(hinges, state.velocities, self.eta, moments);
+    }
+
     /// `∂M_i/∂v = η ∇κ_i`, `∂M_i/∂x = η ∇²κ_i v`.
     fn add_moment_gradient(
         &self,

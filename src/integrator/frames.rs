@@ -33,8 +33,8 @@ pub(super) fn update_frames(
                 continue;
             }
         }
-        let before = polyline.edge_before(i).map(|k| edges[k]);
-        let after = polyline.edge_after(i).map(|k| edges[k]);
+        let (before, after) = polyline.edges_around(i);
+        let (before, after) = (before.map(|k| edges[k]), after.map(|k| edges[k]));
         let mut t = before.unwrap_or_default() + after.unwrap_or_default();
         let mut length_squared = t.norm_squared();
         if length_squared <= f64::MIN_POSITIVE {

@@ -262,7 +262,7 @@ impl Integrator {
             InverseMasses::Isotropic(inverse_mass.map(|w| w[(0, 0)]).collect())
         };
         let damped = model.forces.iter().any(|f| f.damps_rigid_motion());
-        if scheme == Scheme::Overdamped && !damped && polyline.filaments > 1 {
+        if scheme == Scheme::Overdamped && !damped && polyline.filaments() > 1 {
             return Err(StepError::IllPosed(
                 "several overdamped filaments (density 0) need substrate friction \
                  (environment.friction > 0): each would have rigid motions nothing resists"

@@ -178,7 +178,7 @@ impl ModelBuilder {
                 polyline.held_tangents
             ));
         }
-        if polyline.filaments > 1 {
+        if polyline.filaments() > 1 {
             self.check_filaments_apart()?;
         }
         let supports = self.boundary.supports(polyline, &self.rod.positions);

@@ -167,7 +167,7 @@ impl Observer for Recorder {
     fn observe(&mut self, sim: &Simulation) -> std::io::Result<()> {
         if self.series.columns.is_empty() {
             self.series.columns = series_columns(sim.model.rod.polyline());
-            self.frames.filaments = sim.model.rod.polyline().filaments;
+            self.frames.filaments = sim.model.rod.polyline().filaments();
         }
         self.series.rows.push(series_row(sim));
         if self.keep_frames {
@@ -221,7 +221,7 @@ impl FrameLayout {
             vertices: polyline.vertices,
             edges: polyline.edge_count(),
             periodic: polyline.is_periodic(),
-            filaments: polyline.filaments,
+            filaments: polyline.filaments(),
         }
     }
 
@@ -329,8 +329,8 @@ pub fn series_row(sim: &Simulation) -> Vec<f64> {
         ))),
     ];
     let polyline = rod.polyline();
-    if polyline.filaments > 1 {
-        for f in 0..polyline.filaments {
+    if polyline.filaments() > 1 {
+        for f in 0..polyline.filaments() {
             let r = polyline.filament_range(f);
             let c = ddg::centroid(&rod.positions[r.clone()], &rod.rest.voronoi[r]);
             row.push(c.x);
@@ -386,8 +386,8 @@ pub fn series_columns(polyline: Polyline) -> Vec<String> {
     ]
     .map(String::from)
     .to_vec();
-    if polyline.filaments > 1 {
-        for f in 0..polyline.filaments {
+    if polyline.filaments() > 1 {
+        for f in 0..polyline.filaments() {
             c.push(format!("centroid_x_{f}"));
             c.push(format!("centroid_y_{f}"));
         }

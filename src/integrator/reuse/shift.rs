@@ -85,7 +85,7 @@ impl CyclicShift {
         };
         gauge == 0
             && polyline.is_cyclic()
-            && polyline.filaments == 1
+            && polyline.filaments() == 1
             && polyline
                 .vertices_of(&model.supports)
                 .iter()
