@@ -6,7 +6,8 @@
 //!   edge keeps its length, and no segment of one ever reaches the other (checked at
 //!   every output by the test's own distances). Two lines thrown crosswise do the same.
 //! * Filaments are placed (`position`, `rotation`) and set moving (`velocity`) as given;
-//!   the frames hold their offsets, the series each one's centroid.
+//!   the frames hold their offsets, the series each one's centroid, the summary each
+//!   one's locomotion.
 //! * Filaments that cross or touch at the start, of different topologies, periodic, with
 //!   a boundary or a pressure, or moving when overdamped are refused by key.
 
@@ -129,7 +130,7 @@ fn filaments_are_placed_and_set_moving_as_given() {
                 position = [2.0, 1.0]\nrotation = 0.3\nvelocity = [0.5, -0.25]\n\
                 [[filament]]\nshape = \"ring\"\nradius = 0.25\nvertices = 32\n\
                 position = [-2.0, 0.0]\n\
-                [time]\ndt = 0.01\nduration = 0.1\noutput_interval = 0.1\n";
+                [time]\ndt = 0.01\nduration = 0.1\noutput_interval = 0.02\n";
     let (sim, recorder) = run(text);
     let row = recorder.series.rows.last().unwrap();
     let at = |name: &str| {
@@ -148,6 +149,16 @@ fn filaments_are_placed_and_set_moving_as_given() {
     );
     assert!((cx - 2.05).abs() < 1e-12 && (cy - 0.975).abs() < 1e-12);
     assert!((at("centroid_x_1") + 2.0).abs() < 1e-12 && at("centroid_y_1").abs() < 1e-12);
+    // The summary's locomotion of each: the first moved by its velocity over 0.1.
+    let summary = oddrod::output::Summary::of(&sim, None).with_analyses(&sim, &recorder.series);
+    let moved: Vec<[f64; 2]> = summary
+        .filament_locomotion
+        .iter()
+        .map(|l| l.displacement)
+        .collect();
+    assert_eq!(moved.len(), 2);
+    assert!((moved[0][0] - 0.05).abs() < 1e-12 && (moved[0][1] + 0.025).abs() < 1e-12);
+    assert!(moved[1][0].abs() < 1e-12 && moved[1][1].abs() < 1e-12);
     // Vertex 0 of the first ring, turned by 0.3 about its centre.
     let x0 = sim.model.rod.positions[0] - Vec2::new(2.05, 0.975);
     assert!((x0.y.atan2(x0.x) - 0.3).abs() < 1e-12);

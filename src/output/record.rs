@@ -462,6 +462,9 @@ pub struct Summary {
     pub limit_cycle: Option<LimitCycle>,
     /// Centre-of-mass displacement and velocity.
     pub locomotion: Option<Locomotion>,
+    /// With several filaments, each one's (of its own centroid), in order.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub filament_locomotion: Vec<Locomotion>,
     /// The files this run writes into its directory: what replacing it removes.
     pub files: Vec<String>,
 }
@@ -478,11 +481,26 @@ pub struct Locomotion {
 impl Locomotion {
     /// From the `t`, `centroid_x`, `centroid_y` columns of a series.
     pub fn of(series: &Series) -> Option<Self> {
-        let (t, x, y) = (
-            series.column("t")?,
-            series.column("centroid_x")?,
-            series.column("centroid_y")?,
-        );
+        Self::of_columns(series, "centroid_x", "centroid_y")
+    }
+
+    /// Each filament's, from the `centroid_x_k`, `centroid_y_k` columns of a series of
+    /// several (none for one).
+    pub fn of_filaments(series: &Series) -> Vec<Self> {
+        (0..)
+            .map_while(|k| {
+                Self::of_columns(
+                    series,
+                    &format!("centroid_x_{k}"),
+                    &format!("centroid_y_{k}"),
+                )
+            })
+            .collect()
+    }
+
+    /// From the `t` column and the centroid's columns `x` and `y` of a series.
+    fn of_columns(series: &Series, x: &str, y: &str) -> Option<Self> {
+        let (t, x, y) = (series.column("t")?, series.column(x)?, series.column(y)?);
         let last = t.len().checked_sub(1).filter(|&l| l > 0)?;
         let from = t
             .iter()
@@ -544,16 +562,18 @@ impl Summary {
             split_steps: sim.stats.split_steps,
             limit_cycle: None,
             locomotion: None,
+            filament_locomotion: Vec::new(),
             files: super::run_files::run_outputs(&sim.scenario.output),
         }
     }
 
     /// Adds the analyses of a run's series: the limit cycle of a ring (last quarter of
     /// the run, with the phases followed at every step), the locomotion of the centre of
-    /// mass, the energy budget's residual, and the warnings.
+    /// mass (and of each filament's), the energy budget's residual, and the warnings.
     pub fn with_analyses(mut self, sim: &Simulation, series: &Series) -> Self {
         self.limit_cycle = limit_cycle(series, LIMIT_CYCLE_FRACTION, sim.phases.as_ref());
         self.locomotion = Locomotion::of(series);
+        self.filament_locomotion = Locomotion::of_filaments(series);
         (self.max_budget_error, self.relative_budget_error) = relative_budget_error(sim, series);
         self.warnings = warnings(sim, series, self.limit_cycle.as_ref());
         self
