@@ -91,9 +91,14 @@ impl Polyline {
             "only free rings and open filaments repeat"
         );
         assert!(count >= 1, "at least one filament");
+        let vertices = self.vertices * count;
+        assert!(
+            u32::try_from(vertices).is_ok(),
+            "fewer than 2³² vertices in all"
+        );
         Self {
-            vertices: self.vertices * count,
-            filaments: u32::try_from(count).expect("fewer than 2³² filaments"),
+            vertices,
+            filaments: count as u32,
             ..self
         }
     }
@@ -101,13 +106,18 @@ impl Polyline {
     /// Vertices per filament, `n = N/F`.
     #[inline]
     pub fn filament_vertices(self) -> usize {
-        self.vertices / self.filaments()
+        // In 32 bits, which divide several times faster (no filament has 2³² vertices).
+        (self.vertices as u32 / self.filaments) as usize
     }
 
-    /// Edges per filament.
+    /// Edges per filament: a ring's vertices, one fewer on an open filament.
     #[inline]
     fn filament_edges(self) -> usize {
-        self.edge_count() / self.filaments()
+        let n = self.filament_vertices();
+        match self.closure {
+            Closure::Open => n.saturating_sub(1),
+            _ => n,
+        }
     }
 
     /// The filament vertex `i` belongs to.
@@ -285,8 +295,16 @@ impl Polyline {
     #[cold]
     #[inline(never)]
     fn filament_edge_vertices(self, k: usize) -> (usize, usize) {
-        let (n, m) = (self.filament_vertices(), self.filament_edges());
-        let (f, j) = (k / m, k % m);
+        let n = self.filament_vertices();
+        let m = if self.closure == Closure::Open {
+            n - 1
+        } else {
+            n
+        };
+        let (f, j) = (
+            (k as u32 / m as u32) as usize,
+            (k as u32 % m as u32) as usize,
+        );
         let start = f * n;
         (start + j, start + if j + 1 == n { 0 } else { j + 1 })
     }
@@ -348,7 +366,8 @@ impl Polyline {
     #[inline(never)]
     fn filament_edge(self, i: usize, edge: fn(Self, usize) -> Option<usize>) -> Option<usize> {
         let (f, j) = self.local(i);
-        edge(self.single(), j).map(|k| k + f * self.filament_edges())
+        let single = self.single();
+        edge(single, j).map(|k| k + f * single.edge_count())
     }
 
     /// [`neighbours`](Self::neighbours) on several filaments.
@@ -380,8 +399,8 @@ impl Polyline {
     /// Vertex `i`'s filament and its index within it.
     #[inline]
     fn local(self, i: usize) -> (usize, usize) {
-        let n = self.filament_vertices();
-        (i / n, i % n)
+        let n = self.filament_vertices() as u32;
+        ((i as u32 / n) as usize, (i as u32 % n) as usize)
     }
 
     /// The previous and next vertex of `i`, if it has both.

@@ -154,7 +154,7 @@ impl SelfContact {
             }
         };
         let mut out = Vec::new();
-        for (v, j, image) in self.candidates(polyline, boxes) {
+        for (v, j, image) in self.candidates(polyline, boxes, false) {
             if gap(v, j, image) < exclusion {
                 continue;
             }
@@ -194,7 +194,7 @@ impl SelfContact {
             (a0.inf(&b0).inf(&a1.inf(&b1)), a0.sup(&b0).sup(&a1.sup(&b1)))
         });
         let mut first: Option<Impact> = None;
-        for (v, j, image) in self.candidates(polyline, boxes) {
+        for (v, j, image) in self.candidates(polyline, boxes, true) {
             let [(_, _, a0), (_, _, b0)] = segment_ends(polyline, from, j, image);
             let [(_, _, a1), (_, _, b1)] = segment_ends(polyline, to, j, image);
             let motion = PointSegmentMotion {
@@ -215,13 +215,15 @@ impl SelfContact {
     }
 
     /// The vertex–segment pairs `(v, j, image)`, sorted, `v` not an end of `j`, from the
-    /// segments whose `boxes` (lower, upper corners; one per [`segment_copies`]) overlap:
+    /// segments whose `boxes` (lower, upper corners; one per [`segment_copies`]) overlap
+    /// (through the segment each vertex starts, or with `both_ends` either of its own):
     /// parry's bounding-volume hierarchy over them, refitted from the last call's. `image`
     /// is the segment's period relative to the vertex's (see [`VertexContact::image`]).
     fn candidates(
         &self,
         polyline: Polyline,
         boxes: impl Iterator<Item = (Vec2, Vec2)>,
+        both_ends: bool,
     ) -> Vec<(usize, usize, f64)> {
         let copies: Vec<(usize, f64)> = segment_copies(polyline).collect();
         let m = copies.len();
@@ -237,35 +239,53 @@ impl SelfContact {
             }
             bvh.refit(&mut bp.workspace);
         }
-        let mut candidates = Vec::new();
+        // Each vertex starts one segment (an open filament's last one ends its last
+        // segment), whose box holds it: every pair closer than the boxes' growth is found
+        // through that segment alone, once per pair of copies (`both_ends` false, for
+        // the contacts). The guard pairs a vertex with what either of its segments'
+        // swept boxes overlaps (`both_ends`). Pairs are packed into one integer each,
+        // `(v, j, image + 1)`, which sorts as the triples do.
+        let mut candidates: Vec<u64> = Vec::new();
+        let pack = |v: usize, j: usize, relative: f64| {
+            debug_assert!(v < 1 << 30 && j < 1 << 30);
+            ((v as u64) << 34) | ((j as u64) << 2) | (relative + 1.0) as u64
+        };
         bp.bvh
             .as_ref()
             .expect("built")
             .traverse_bvtt_single_tree::<false>(&mut bp.workspace, &mut |p, q| {
                 let (p, q) = (copies[p as usize], copies[q as usize]);
                 for ((j, image), (k, other)) in [(p, q), (q, p)] {
-                    // The ends of segment j (in period `image`) against segment k.
+                    // The vertices segment j (in period `image`) stands for, against k.
                     let (a, b) = polyline.edge_vertices(j);
+                    let last = both_ends || polyline.edge_after(b).is_none();
                     let ends = [(a, image), (b, image + polyline.image(j, 1))];
-                    for (v, at) in ends {
+                    for &(v, at) in &ends[..1 + usize::from(last)] {
                         // Relative images of ±2 would be two periods apart: too far.
                         let relative = other - at;
                         if relative.abs() <= 1.0 {
-                            candidates.push((v, k, relative as i8));
+                            candidates.push(pack(v, k, relative));
                         }
                     }
                 }
             });
+        // A periodic filament's copies meet the same relative pair more than once.
         candidates.sort_unstable();
         candidates.dedup();
-        candidates.retain(|&(v, j, image)| {
-            let (c, d) = polyline.edge_vertices(j);
-            let d_image = f64::from(image) + polyline.image(j, 1);
-            !((v == c && image == 0) || (v == d && d_image == 0.0))
-        });
         candidates
             .into_iter()
-            .map(|(v, j, image)| (v, j, f64::from(image)))
+            .map(|key| {
+                let (v, j) = (
+                    (key >> 34) as usize,
+                    ((key >> 2) & ((1 << 32) - 1)) as usize,
+                );
+                (v, j, (key & 3) as f64 - 1.0)
+            })
+            .filter(|&(v, j, image)| {
+                let (c, d) = polyline.edge_vertices(j);
+                let d_image = image + polyline.image(j, 1);
+                !((v == c && image == 0.0) || (v == d && d_image == 0.0))
+            })
             .collect()
     }
 
