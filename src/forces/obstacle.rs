@@ -738,7 +738,7 @@ impl Force for ObstacleFriction {
     }
 
     /// A correction that carries a sliding contact's slip `a = t̂ · v_q` (`|a| ≥ ε`, `t̂`
-    /// along the obstacle) across to the other side, past [`SLIP_LANDING`]`· ε`, is cut
+    /// along the obstacle) across to the other side, past `SLIP_LANDING · ε` (ε/2), is cut
     /// where the slip reaches that fraction of `ε` on its own side. Beyond `ε` the force
     /// is flat in the slip, so its tangent sees only the drag: where the contact would
     /// creep or reverse, the uncut correction overshoots it by `μN/β`, and the next, from
