@@ -14,19 +14,12 @@
 
 mod common;
 
-use common::{Landing, assert_refused, land};
+use common::{Landing, assert_refused, land, segment_distance};
 use oddrod::Vec2;
 use oddrod::constraints::Motion;
 use oddrod::forces::{Disc, Force, Obstacle, Obstacles};
 use oddrod::output::Recorder;
 use oddrod::scenario::{RunStatus, Scenario, Simulation};
-
-/// Distance from `c` to the segment `[a, b]`, computed here independently of the crate.
-fn segment_distance(c: Vec2, a: Vec2, b: Vec2) -> f64 {
-    let e = b - a;
-    let t = ((c - a).dot(&e) / e.norm_squared()).clamp(0.0, 1.0);
-    (a + e * t - c).norm()
-}
 
 /// The smallest gap between the segments of a filament (`closed`: a ring) and a disc.
 fn smallest_gap(x: &[Vec2], closed: bool, center: Vec2, radius: f64) -> f64 {

@@ -13,17 +13,10 @@
 
 mod common;
 
-use common::assert_refused;
+use common::{assert_refused, segment_distance};
 use oddrod::Vec2;
 use oddrod::output::Recorder;
 use oddrod::scenario::{RunStatus, Scenario, Simulation};
-
-/// Distance from `c` to the segment `[a, b]`, computed here independently of the crate.
-fn segment_distance(c: Vec2, a: Vec2, b: Vec2) -> f64 {
-    let e = b - a;
-    let t = ((c - a).dot(&e) / e.norm_squared()).clamp(0.0, 1.0);
-    (a + e * t - c).norm()
-}
 
 /// The smallest distance between a vertex of one of two filaments (vertices `0..n` and
 /// `n..2n`) and a segment of the other.

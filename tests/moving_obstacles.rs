@@ -15,18 +15,11 @@
 
 mod common;
 
-use common::barrier_rest_fraction;
+use common::{barrier_rest_fraction, segment_distance};
 use oddrod::Vec2;
 use oddrod::output::Recorder;
 use oddrod::output::warnings::relative_budget_error;
 use oddrod::scenario::{RunStatus, Scenario, Simulation};
-
-/// Distance from `c` to the segment `[a, b]`, computed here independently of the crate.
-fn segment_distance(c: Vec2, a: Vec2, b: Vec2) -> f64 {
-    let e = b - a;
-    let t = ((c - a).dot(&e) / e.norm_squared()).clamp(0.0, 1.0);
-    (a + e * t - c).norm()
-}
 
 /// The smallest gap between a ring's segments and a disc.
 fn ring_gap(x: &[Vec2], center: Vec2, radius: f64) -> f64 {

@@ -12,7 +12,7 @@
 
 mod common;
 
-use common::{Landing, assert_refused, land};
+use common::{Landing, assert_refused, land, segment_distance};
 use oddrod::Vec2;
 use oddrod::constraints::Motion;
 use oddrod::forces::{Force, Obstacle, Obstacles, Polygon};
@@ -21,12 +21,6 @@ use oddrod::scenario::{RunStatus, Scenario, Simulation};
 
 /// The filament thickness of the scenes.
 const THICKNESS: f64 = 0.05;
-
-fn segment_distance(c: Vec2, a: Vec2, b: Vec2) -> f64 {
-    let e = b - a;
-    let t = ((c - a).dot(&e) / e.norm_squared()).clamp(0.0, 1.0);
-    (a + e * t - c).norm()
-}
 
 /// Whether the segments `[a, b]` and `[c, d]` cross or touch (computed here).
 fn cross(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {

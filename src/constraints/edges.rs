@@ -58,11 +58,7 @@ impl EdgeLengths {
         let mut linked = vec![false; m];
         for block in &blocks {
             for j in block.clone() {
-                let next = if j + 1 < block.end {
-                    j + 1
-                } else {
-                    block.start
-                };
+                let next = next_in(block, j);
                 linked[j] = (next > j || cyclic) && vertices[j].1 == vertices[next].0;
             }
         }
@@ -266,11 +262,7 @@ impl EdgeLengths {
         // one (+g_j · −g_next); a ring's last row wraps to its first.
         for block in &self.blocks {
             for j in block.clone() {
-                let next = if j + 1 < block.end {
-                    j + 1
-                } else {
-                    block.start
-                };
+                let next = next_in(block, j);
                 sup[j] = if self.linked[j] {
                     -gradients[j].dot(&w.apply(self.vertices[j].1, gradients[next]))
                 } else {
@@ -290,6 +282,16 @@ impl EdgeLengths {
             );
         }
         rhs
+    }
+}
+
+/// The constraint after `j` in its filament's `block`, the first after the last.
+#[inline]
+fn next_in(block: &std::ops::Range<usize>, j: usize) -> usize {
+    if j + 1 < block.end {
+        j + 1
+    } else {
+        block.start
     }
 }
 

@@ -123,11 +123,7 @@ impl Polyline {
     /// The filament vertex `i` belongs to.
     #[inline]
     pub fn filament_of(self, i: usize) -> usize {
-        if self.filaments == 1 {
-            0
-        } else {
-            i / self.filament_vertices()
-        }
+        self.local(i).0
     }
 
     /// The vertices of filament `f`.
@@ -295,16 +291,8 @@ impl Polyline {
     #[cold]
     #[inline(never)]
     fn filament_edge_vertices(self, k: usize) -> (usize, usize) {
-        let n = self.filament_vertices();
-        let m = if self.closure == Closure::Open {
-            n - 1
-        } else {
-            n
-        };
-        let (f, j) = (
-            (k as u32 / m as u32) as usize,
-            (k as u32 % m as u32) as usize,
-        );
+        let (n, m) = (self.filament_vertices(), self.filament_edges() as u32);
+        let (f, j) = ((k as u32 / m) as usize, (k as u32 % m) as usize);
         let start = f * n;
         (start + j, start + if j + 1 == n { 0 } else { j + 1 })
     }
@@ -366,16 +354,14 @@ impl Polyline {
     #[inline(never)]
     fn filament_edge(self, i: usize, edge: fn(Self, usize) -> Option<usize>) -> Option<usize> {
         let (f, j) = self.local(i);
-        let single = self.single();
-        edge(single, j).map(|k| k + f * single.edge_count())
+        edge(self.single(), j).map(|k| k + f * self.filament_edges())
     }
 
     /// [`neighbours`](Self::neighbours) on several filaments.
     #[cold]
     #[inline(never)]
     fn filament_neighbours(self, i: usize) -> Option<(usize, usize)> {
-        let (f, j) = self.local(i);
-        let start = f * self.filament_vertices();
+        let (start, j) = self.located(i);
         let (p, q) = self.single().neighbours(j)?;
         Some((start + p, start + q))
     }
@@ -384,8 +370,7 @@ impl Polyline {
     #[cold]
     #[inline(never)]
     fn filament_offset(self, i: usize, offset: isize) -> Option<usize> {
-        let (f, j) = self.local(i);
-        let start = f * self.filament_vertices();
+        let (start, j) = self.located(i);
         self.single().offset(j, offset).map(|k| start + k)
     }
 
@@ -401,6 +386,13 @@ impl Polyline {
     fn local(self, i: usize) -> (usize, usize) {
         let n = self.filament_vertices() as u32;
         ((i as u32 / n) as usize, (i as u32 % n) as usize)
+    }
+
+    /// The first vertex of vertex `i`'s filament, and `i`'s index within it.
+    #[inline]
+    fn located(self, i: usize) -> (usize, usize) {
+        let (f, j) = self.local(i);
+        (f * self.filament_vertices(), j)
     }
 
     /// The previous and next vertex of `i`, if it has both.
@@ -549,8 +541,7 @@ impl Polyline {
     #[cold]
     #[inline(never)]
     fn filament_hinge_stencil(self, i: usize) -> Option<[usize; 3]> {
-        let (f, j) = self.local(i);
-        let start = f * self.filament_vertices();
+        let (start, j) = self.located(i);
         let [a, b, c] = self.single().hinge_stencil(j)?;
         Some([start + a, start + b, start + c])
     }
@@ -559,8 +550,7 @@ impl Polyline {
     #[cold]
     #[inline(never)]
     fn filament_hinge_neighbours(self, i: usize) -> (usize, usize) {
-        let (f, j) = self.local(i);
-        let start = f * self.filament_vertices();
+        let (start, j) = self.located(i);
         let (p, n) = self.single().hinge_neighbours(j);
         (start + p, start + n)
     }

@@ -138,13 +138,16 @@ impl ModelBuilder {
                 x,
                 &self.rod.rest.edge_lengths,
             );
-            let filament = |v| polyline.filament_of(v);
-            if let Some(touch) = contacts
-                .iter()
-                .find(|t| filament(t.vertex) != filament(polyline.edge_vertices(t.segment).0))
-            {
-                let a = filament(touch.vertex);
-                let b = filament(polyline.edge_vertices(touch.segment).0);
+            // The filaments of each contact's vertex and segment.
+            let mut between = contacts.iter().map(|t| {
+                let segment = polyline.edge_vertices(t.segment).0;
+                (
+                    polyline.filament_of(t.vertex),
+                    polyline.filament_of(segment),
+                    t,
+                )
+            });
+            if let Some((a, b, touch)) = between.find(|(a, b, _)| a != b) {
                 return Err(format!(
                     "filament[{}] and filament[{}] start closer than the contact thickness \
                      ({:.3e} < {})",

@@ -281,3 +281,11 @@ pub fn land(
     }
     landing
 }
+
+/// Distance from `c` to the segment `[a, b]`, computed here independently of the crate
+/// (to check what the crate's contact does).
+pub fn segment_distance(c: Vec2, a: Vec2, b: Vec2) -> f64 {
+    let e = b - a;
+    let t = ((c - a).dot(&e) / e.norm_squared()).clamp(0.0, 1.0);
+    (a + e * t - c).norm()
+}
